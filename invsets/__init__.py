@@ -1,0 +1,72 @@
+"""invsets: polyhedral invariant sets for receding horizon sliding control.
+
+The package follows the structure of Hansen, *Receding Horizon Sliding Control
+with Sliding Surfaces and its Application to Vehicle Dynamics* (UC Berkeley,
+2017): :mod:`invsets.geometry` (polytopes), then invariant sets and the
+sliding-domain sets of chapters 3-4 built on top of it.
+"""
+
+from .errors import (
+    AssumptionError,
+    DimensionError,
+    EmptySetError,
+    FormatError,
+    InvsetsError,
+    NonFiniteError,
+    NotConvergedError,
+    SolverError,
+    UnboundedSetError,
+)
+from .geometry import (
+    Polytope,
+    affine_map,
+    chebyshev_center,
+    contains,
+    convex_hull,
+    equals,
+    inclusion_margin,
+    intersection,
+    issubset,
+    minkowski_sum,
+    pontryagin_difference,
+    preimage,
+    project,
+    slice_set,
+    support,
+    volume,
+)
+from .testing import assert_polytopes_equal
+from .tolerance import DEFAULT_TOL, Tolerance
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AssumptionError",
+    "DEFAULT_TOL",
+    "DimensionError",
+    "EmptySetError",
+    "FormatError",
+    "InvsetsError",
+    "NonFiniteError",
+    "NotConvergedError",
+    "Polytope",
+    "SolverError",
+    "Tolerance",
+    "UnboundedSetError",
+    "affine_map",
+    "assert_polytopes_equal",
+    "chebyshev_center",
+    "contains",
+    "convex_hull",
+    "equals",
+    "inclusion_margin",
+    "intersection",
+    "issubset",
+    "minkowski_sum",
+    "pontryagin_difference",
+    "preimage",
+    "project",
+    "slice_set",
+    "support",
+    "volume",
+]

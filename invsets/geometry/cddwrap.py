@@ -1,0 +1,141 @@
+"""Thin, numpy-friendly wrappers around pycddlib's representation conversions.
+
+Conventions: an H-representation is ``(A, b, Ae, be)`` meaning
+``{x : A x <= b, Ae x = be}``; a V-representation is ``(V, R, L)`` meaning
+``conv(V) + cone(R) + span(L)`` (rows are points / directions).  cddlib stores
+``[b, -A]`` for inequalities and ``[1, v]`` / ``[0, r]`` for generators.
+
+The ``exact_*`` variants run cddlib in GMP rational arithmetic
+(``cdd.gmp``) on :class:`fractions.Fraction` input, for certification.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import cdd
+import cdd.gmp
+import numpy as np
+
+from ..errors import SolverError
+
+__all__ = ["h_to_v", "v_to_h", "exact_h_to_v", "implicit_equalities"]
+
+
+def _h_matrix(A, b, Ae, be, module=cdd):
+    m = A.shape[0]
+    rows = [np.hstack([b[:, None], -A])]
+    if Ae.shape[0]:
+        rows.append(np.hstack([be[:, None], -Ae]))
+    arr = np.vstack(rows)
+    return module.matrix_from_array(
+        arr, rep_type=cdd.RepType.INEQUALITY, lin_set=range(m, m + Ae.shape[0])
+    )
+
+
+def _split_generators(gen, n):
+    arr = np.asarray(gen.array, dtype=float).reshape(-1, n + 1)
+    lin = sorted(gen.lin_set)
+    is_line = np.zeros(arr.shape[0], dtype=bool)
+    is_line[lin] = True
+    is_vertex = (arr[:, 0] != 0) & ~is_line
+    V = arr[is_vertex, 1:] / arr[is_vertex, :1]
+    R = arr[(arr[:, 0] == 0) & ~is_line, 1:]
+    L = arr[is_line, 1:]
+    return V, R, L
+
+
+def h_to_v(A, b, Ae, be):
+    """Generators ``(V, R, L)`` of ``{x : A x <= b, Ae x = be}`` in float arithmetic."""
+    n = A.shape[1]
+    try:
+        poly = cdd.polyhedron_from_matrix(_h_matrix(A, b, Ae, be))
+        gen = cdd.copy_generators(poly)
+    except RuntimeError as exc:  # cddlib numerical failure
+        raise SolverError(f"cddlib failed to enumerate vertices ({exc}); try exact=True") from exc
+    return _split_generators(gen, n)
+
+
+def v_to_h(V, R=None, L=None):
+    """Irredundant H-representation ``(A, b, Ae, be)`` of ``conv(V) + cone(R) + span(L)``."""
+    n = V.shape[1]
+    R = np.zeros((0, n)) if R is None else R
+    L = np.zeros((0, n)) if L is None else L
+    arr = np.vstack(
+        [
+            np.hstack([np.ones((V.shape[0], 1)), V]),
+            np.hstack([np.zeros((R.shape[0], 1)), R]),
+            np.hstack([np.zeros((L.shape[0], 1)), L]),
+        ]
+    )
+    nvr = V.shape[0] + R.shape[0]
+    mat = cdd.matrix_from_array(
+        arr, rep_type=cdd.RepType.GENERATOR, lin_set=range(nvr, nvr + L.shape[0])
+    )
+    try:
+        poly = cdd.polyhedron_from_matrix(mat)
+        ineq = cdd.copy_inequalities(poly)
+    except RuntimeError as exc:
+        raise SolverError(f"cddlib failed to compute facets ({exc})") from exc
+    H = np.asarray(ineq.array, dtype=float).reshape(-1, n + 1)
+    lin = np.zeros(H.shape[0], dtype=bool)
+    lin[sorted(ineq.lin_set)] = True
+    # drop the trivial row 0 <= 1 that cddlib emits for some degenerate inputs
+    keep = np.any(H[:, 1:] != 0, axis=1) | (H[:, 0] < 0)
+    H, lin = H[keep], lin[keep]
+    A, b = -H[~lin, 1:], H[~lin, 0]
+    Ae, be = -H[lin, 1:], H[lin, 0]
+    return A, b, Ae, be
+
+
+def extreme_points(V):
+    """Rows of ``V`` that are extreme points of ``conv(V)`` (duplicates removed)."""
+    if V.shape[0] <= 1:
+        return V.copy()
+    arr = np.hstack([np.ones((V.shape[0], 1)), V])
+    mat = cdd.matrix_from_array(arr, rep_type=cdd.RepType.GENERATOR)
+    try:
+        cdd.matrix_redundancy_remove(mat)
+    except RuntimeError as exc:
+        raise SolverError(f"cddlib failed to remove redundant points ({exc})") from exc
+    out = np.asarray(mat.array, dtype=float).reshape(-1, V.shape[1] + 1)
+    return out[:, 1:] / out[:, :1]
+
+
+def implicit_equalities(A, b):
+    """Indices of rows of ``A x <= b`` that hold with equality on the whole set (cddlib LPs)."""
+    mat = cdd.matrix_from_array(np.hstack([b[:, None], -A]), rep_type=cdd.RepType.INEQUALITY)
+    return sorted(cdd.implicit_linearity_rows(mat))
+
+
+def _to_fraction_rows(arr):
+    return [[Fraction(float(v)) if not isinstance(v, Fraction) else v for v in row] for row in arr]
+
+
+def exact_h_to_v(A, b, Ae=None, be=None):
+    """Exact generators of ``{x : A x <= b, Ae x = be}``.
+
+    Entries may be floats (converted exactly with ``Fraction(float)``) or
+    ``Fraction``s.  Returns lists of tuples of ``Fraction``: ``(V, R, L)``.
+    """
+    n = len(A[0]) if len(A) else len(Ae[0])
+    rows = [[bi] + [-aij for aij in ai] for ai, bi in zip(A, b)]
+    m = len(rows)
+    if Ae is not None:
+        rows += [[bi] + [-aij for aij in ai] for ai, bi in zip(Ae, be)]
+    nlin = len(rows) - m
+    mat = cdd.gmp.matrix_from_array(
+        _to_fraction_rows(rows), rep_type=cdd.RepType.INEQUALITY, lin_set=range(m, m + nlin)
+    )
+    poly = cdd.gmp.polyhedron_from_matrix(mat)
+    gen = cdd.gmp.copy_generators(poly)
+    V, R, L = [], [], []
+    for i, row in enumerate(gen.array):
+        if i in gen.lin_set:
+            L.append(tuple(row[1:]))
+        elif row[0] == 0:
+            R.append(tuple(row[1:]))
+        else:
+            V.append(tuple(x / row[0] for x in row[1:]))
+    del n
+    return V, R, L

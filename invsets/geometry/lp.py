@@ -1,0 +1,248 @@
+"""One internal facade for the many small linear programs of the geometry code.
+
+Redundancy removal, emptiness, containment, support functions and the
+Chebyshev centre all reduce to LPs with a handful of variables.  Their cost is
+dominated by per-call overhead, so the back end matters:
+
+* ``"cdd"`` (default): cddlib's dual simplex through pycddlib, about 10-100 us
+  for these sizes.  Its answer is checked (primal feasibility of the returned
+  point) and any failure -- an exception such as "LP cycling", an undecided
+  status, an infeasible "optimum" or an infeasibility claim -- is re-solved
+  with HiGHS, so a fast answer is never a wrong one.
+* ``"highs"``: scipy's HiGHS, about 2-5 ms per call on this machine class.
+
+All problems are ``minimize c @ x`` subject to ``A_ub @ x <= b_ub`` and
+``A_eq @ x = b_eq`` with free variables.  :func:`count_lps` counts calls, which
+the benchmarks report.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from dataclasses import dataclass
+
+import cdd
+import numpy as np
+from scipy.optimize import linprog as _scipy_linprog
+
+from ..errors import SolverError
+
+__all__ = ["LPResult", "solve_lp", "max_linear", "count_lps", "BACKENDS"]
+
+BACKENDS = ("cdd", "highs")
+_DEFAULT_BACKEND = "cdd"
+
+
+@dataclass(frozen=True)
+class LPResult:
+    """Outcome of one LP.
+
+    Attributes
+    ----------
+    status : str
+        ``"optimal"``, ``"infeasible"`` or ``"unbounded"``.
+    x : numpy.ndarray or None
+        A minimiser when ``status == "optimal"``.
+    fun : float
+        Optimal value (``+inf`` if infeasible, ``-inf`` if unbounded).
+    backend : str
+        The back end whose answer was accepted.
+    """
+
+    status: str
+    x: np.ndarray | None
+    fun: float
+    backend: str
+
+    @property
+    def optimal(self) -> bool:
+        return self.status == "optimal"
+
+
+class _Counter:
+    def __init__(self) -> None:
+        self.total = 0
+        self.by_backend = {b: 0 for b in BACKENDS}
+
+
+_COUNTERS: list[_Counter] = []
+
+
+@contextlib.contextmanager
+def count_lps():
+    """Context manager counting the LPs solved inside it.
+
+    >>> from invsets.geometry.lp import count_lps, solve_lp
+    >>> import numpy as np
+    >>> with count_lps() as c:
+    ...     r = solve_lp(np.array([1.0]), np.array([[-1.0]]), np.array([2.0]))
+    >>> c.total, r.status, float(r.fun)
+    (1, 'optimal', -2.0)
+    """
+    counter = _Counter()
+    _COUNTERS.append(counter)
+    try:
+        yield counter
+    finally:
+        _COUNTERS.remove(counter)
+
+
+def _tick(backend: str) -> None:
+    for c in _COUNTERS:
+        c.total += 1
+        c.by_backend[backend] += 1
+
+
+_CDD_STATUS = {
+    cdd.LPStatusType.OPTIMAL: "optimal",
+    cdd.LPStatusType.INCONSISTENT: "infeasible",
+    cdd.LPStatusType.STRUC_INCONSISTENT: "infeasible",
+    cdd.LPStatusType.DUAL_INCONSISTENT: "unbounded",
+    cdd.LPStatusType.STRUC_DUAL_INCONSISTENT: "unbounded",
+    cdd.LPStatusType.UNBOUNDED: "unbounded",
+}
+
+
+def _solve_cdd(c, A_ub, b_ub, A_eq, b_eq):
+    # pycddlib converts Python lists several times faster than numpy arrays,
+    # and this conversion, not the simplex, dominates for small LPs.
+    n = c.shape[0]
+    rows = np.empty((A_ub.shape[0] + 1, n + 1))
+    rows[:-1, 0] = b_ub
+    rows[:-1, 1:] = -A_ub
+    rows[-1, 0] = 0.0
+    rows[-1, 1:] = c
+    if A_eq.shape[0]:
+        m = A_ub.shape[0]
+        arr = np.vstack([rows[:-1], np.hstack([b_eq[:, None], -A_eq])]).tolist()
+        mat = cdd.matrix_from_array(
+            arr,
+            rep_type=cdd.RepType.INEQUALITY,
+            lin_set=range(m, m + A_eq.shape[0]),
+            obj_type=cdd.LPObjType.MIN,
+            obj_func=rows[-1].tolist(),
+        )
+        lp = cdd.linprog_from_matrix(mat)
+    else:
+        lp = cdd.linprog_from_array(rows.tolist(), obj_type=cdd.LPObjType.MIN)
+    cdd.linprog_solve(lp)
+    status = _CDD_STATUS.get(lp.status)
+    if status == "optimal":
+        x = np.array(lp.primal_solution, dtype=float)
+        if x.shape != (n,):
+            return None
+        return LPResult("optimal", x, float(lp.obj_value), "cdd")
+    if status == "unbounded":
+        return LPResult("unbounded", None, -np.inf, "cdd")
+    if status == "infeasible":
+        return LPResult("infeasible", None, np.inf, "cdd")
+    return None
+
+
+def _solve_highs(c, A_ub, b_ub, A_eq, b_eq):
+    kw = {}
+    if A_ub.shape[0]:
+        kw.update(A_ub=A_ub, b_ub=b_ub)
+    if A_eq.shape[0]:
+        kw.update(A_eq=A_eq, b_eq=b_eq)
+    res = _scipy_linprog(c, bounds=(None, None), method="highs", **kw)
+    if res.status == 0:
+        return LPResult("optimal", np.asarray(res.x, dtype=float), float(res.fun), "highs")
+    if res.status == 2:
+        return LPResult("infeasible", None, np.inf, "highs")
+    if res.status == 3:
+        return LPResult("unbounded", None, -np.inf, "highs")
+    raise SolverError(f"HiGHS failed on an LP with {c.shape[0]} variables: {res.message}")
+
+
+def _feasible(x, A_ub, b_ub, A_eq, b_eq) -> bool:
+    """Primal feasibility of an LP answer, to 1e-7 relative to the data's scale."""
+    xs = 1.0 + float(np.abs(x).max(initial=0.0))
+    if A_ub.shape[0]:
+        r = A_ub @ x - b_ub
+        if r.max() > 1e-7 * xs * (1.0 + float(np.abs(b_ub).max())):
+            return False
+    if A_eq.shape[0]:
+        r = np.abs(A_eq @ x - b_eq)
+        if r.max() > 1e-7 * xs * (1.0 + float(np.abs(b_eq).max())):
+            return False
+    return True
+
+
+def max_linear(a, A_ub, b_ub):
+    """Fast path for the redundancy LPs: ``max a @ x  s.t.  A_ub @ x <= b_ub``.
+
+    Returns ``(value, x)`` with ``value = inf`` when unbounded and ``-inf`` when
+    infeasible.  Same back end and checks as :func:`solve_lp` with less
+    per-call overhead (about 40 us for 30 rows in 6 variables).
+    """
+    n = a.shape[0]
+    rows = np.empty((A_ub.shape[0] + 1, n + 1))
+    rows[:-1, 0] = b_ub
+    rows[:-1, 1:] = -A_ub
+    rows[-1, 0] = 0.0
+    rows[-1, 1:] = a
+    try:
+        lp = cdd.linprog_from_array(rows.tolist(), obj_type=cdd.LPObjType.MAX)
+        cdd.linprog_solve(lp)
+        status = _CDD_STATUS.get(lp.status)
+    except (RuntimeError, ValueError):
+        status = None
+    _tick("cdd")
+    if status == "optimal":
+        x = np.array(lp.primal_solution)
+        if x.shape == (n,) and _feasible(x, A_ub, b_ub, A_ub[:0], b_ub[:0]):
+            return float(lp.obj_value), x
+    elif status == "unbounded":
+        return np.inf, None
+    res = solve_lp(-a, A_ub, b_ub, backend="highs")
+    if res.optimal:
+        return -res.fun, res.x
+    return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
+
+
+def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | None = None) -> LPResult:
+    """Solve ``min c @ x  s.t.  A_ub @ x <= b_ub, A_eq @ x = b_eq`` (free ``x``).
+
+    Parameters
+    ----------
+    c : array_like, shape (n,)
+    A_ub, b_ub : array_like, shapes (m, n), (m,), optional
+    A_eq, b_eq : array_like, shapes (p, n), (p,), optional
+    backend : {"cdd", "highs"}, optional
+        Default ``"cdd"`` with automatic HiGHS fallback (see module docstring).
+
+    Returns
+    -------
+    LPResult
+    """
+    backend = backend or _DEFAULT_BACKEND
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown LP backend {backend!r}; choose one of {BACKENDS}")
+    c = np.asarray(c, dtype=float).ravel()
+    n = c.shape[0]
+    A_ub = np.zeros((0, n)) if A_ub is None else np.asarray(A_ub, dtype=float).reshape(-1, n)
+    b_ub = np.zeros(0) if b_ub is None else np.asarray(b_ub, dtype=float).ravel()
+    A_eq = np.zeros((0, n)) if A_eq is None else np.asarray(A_eq, dtype=float).reshape(-1, n)
+    b_eq = np.zeros(0) if b_eq is None else np.asarray(b_eq, dtype=float).ravel()
+    if A_ub.shape[0] == 0 and A_eq.shape[0] == 0:
+        _tick(backend)
+        if np.any(c != 0):
+            return LPResult("unbounded", None, -np.inf, backend)
+        return LPResult("optimal", np.zeros(n), 0.0, backend)
+    if backend == "cdd":
+        try:
+            res = _solve_cdd(c, A_ub, b_ub, A_eq, b_eq)
+        except (RuntimeError, ValueError):
+            res = None
+        _tick("cdd")
+        if res is not None:
+            if res.status == "optimal" and _feasible(res.x, A_ub, b_ub, A_eq, b_eq):
+                return res
+            if res.status == "unbounded":
+                return res
+        # cdd failed, returned an infeasible "optimum", or claims infeasibility:
+        # confirm with HiGHS (infeasibility claims are rare outside emptiness tests).
+    res = _solve_highs(c, A_ub, b_ub, A_eq, b_eq)
+    _tick("highs")
+    return res

@@ -1,0 +1,300 @@
+"""Minimal (irredundant) H-representations.
+
+:func:`minimal_hrep` turns ``{x : A x <= b, Ae x = be}`` into its canonical
+form: equalities as an orthonormal basis of the affine hull's normal space
+(implicit equalities among the inequalities are detected), inequalities
+restricted to the affine hull, scaled to unit norm and irredundant.
+
+Algorithm (for the inequalities, after the affine hull is factored out):
+
+1. *Pre-filter*: duplicate rows are merged and rows that are constant on the
+   affine hull are dropped (or prove the set empty).
+2. *Ray shooting* from the Chebyshev centre (one LP): for each of many
+   directions, the row hit first by the ray is a facet -- certified without
+   an LP.  All rays are evaluated in one vectorised numpy expression.
+3. *Clarkson's method* for the remaining candidates, on a small local subset
+   ``S`` of the known facets (those whose normals are closest to the
+   candidate's): an LP maximising the candidate row over ``S`` either bounds it
+   (the row is redundant) or returns a point beyond it; the ray from the centre
+   to that point leaves the set through a facet, which joins ``S`` (and, if it
+   is the candidate itself, proves it irredundant).  LPs stay small.
+
+Each LP goes through :mod:`invsets.geometry.lp` (cddlib's simplex with a
+HiGHS fallback).  References: K. L. Clarkson, "More output-sensitive geometric
+algorithms", FOCS 1994; K. Fukuda, "Frequently asked questions in polyhedral
+computation", 2004, sec. 2.21.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..tolerance import Tolerance
+from .cddwrap import implicit_equalities
+from .lp import max_linear, solve_lp
+
+__all__ = ["minimal_hrep", "MinimalHRep", "naive_redundant_rows", "affine_hull"]
+
+
+@dataclass(frozen=True)
+class MinimalHRep:
+    """Canonical H-representation; ``empty`` is True when the set is empty."""
+
+    A: np.ndarray
+    b: np.ndarray
+    Ae: np.ndarray
+    be: np.ndarray
+    empty: bool
+    center: np.ndarray | None  # a relative-interior point (Chebyshev centre in the affine hull)
+    radius: float  # Chebyshev radius in the affine hull (inf for sets with unbounded inradius)
+
+
+def affine_hull(Ae, be, n, tol: Tolerance):
+    """Orthonormal form of ``Ae x = be``.
+
+    Returns ``(E, e, x0, Z, consistent)``: rows of ``E`` are an orthonormal basis
+    of the row space of ``Ae``, ``e = E x0``, ``x0`` is the least-norm solution,
+    ``Z`` an orthonormal basis of the null space, and ``consistent`` whether
+    the system has a solution.
+    """
+    if Ae.shape[0] == 0:
+        return np.zeros((0, n)), np.zeros(0), np.zeros(n), np.eye(n), True
+    U, s, Vt = np.linalg.svd(Ae, full_matrices=True)
+    smax = s.max(initial=0.0)
+    r = int(np.sum(s > max(tol.atol, 1e-12) * max(1.0, smax)))
+    E = Vt[:r]
+    Z = Vt[r:].T
+    x0 = Vt[:r].T @ ((U[:, :r].T @ be) / s[:r]) if r else np.zeros(n)
+    resid = np.abs(Ae @ x0 - be)
+    norms = np.linalg.norm(Ae, axis=1)
+    consistent = bool(np.all(resid <= tol.bound(np.abs(be)) * np.maximum(norms, 1.0) * 10))
+    return E, E @ x0, x0, Z, consistent
+
+
+def _empty(n):
+    # canonical empty set: the single infeasible row 0 x <= -1
+    return MinimalHRep(np.zeros((1, n)), -np.ones(1), np.zeros((0, n)), np.zeros(0),
+                       True, None, -np.inf)
+
+
+def _chebyshev(Ar, br):
+    """Max-radius ball in ``{y : Ar y <= br}`` (rows unit norm); radius capped."""
+    m, d = Ar.shape
+    cap = 1e3 * (1.0 + np.abs(br).max(initial=0.0))
+    c = np.zeros(d + 1)
+    c[-1] = -1.0
+    A_ub = np.vstack([np.hstack([Ar, np.ones((m, 1))]), np.eye(1, d + 1, d), -np.eye(1, d + 1, d)])
+    b_ub = np.concatenate([br, [cap, 0.0]])
+    res = solve_lp(c, A_ub, b_ub)
+    if res.status != "optimal":
+        return None, -np.inf
+    r = res.x[-1]
+    return res.x[:d], (np.inf if r >= cap * (1 - 1e-9) else float(r))
+
+
+def _first_hits(Ar, slack, D):
+    """Index of the row hit first by each ray ``y0 + t d`` (-1 where undecided).
+
+    A ray that leaves the set through the relative interior of a facet proves
+    that facet's row irredundant.  Rays whose first hit is shared by several
+    rows (through a lower-dimensional face, or nearly so) are discarded.
+    """
+    AD = Ar @ D
+    with np.errstate(divide="ignore", invalid="ignore"):
+        T = np.where(AD > 1e-12, slack[:, None] / AD, np.inf)
+    idx = np.argmin(T, axis=0)
+    t1 = T[idx, np.arange(T.shape[1])]
+    ties = np.count_nonzero(T <= t1 * (1 + 1e-7) + 1e-12, axis=0)
+    ok = np.isfinite(t1) & (ties == 1)
+    return np.where(ok, idx, -1)
+
+
+def _irredundant(Ar, br, y0, tol: Tolerance, rng):
+    """Indices of the irredundant rows of a full-dimensional ``{y : Ar y <= br}``."""
+    m, d = Ar.shape
+    slack = br - Ar @ y0
+    known = np.zeros(m, dtype=bool)
+    alive = np.ones(m, dtype=bool)
+    # ray shooting along each normal and along random directions
+    D = np.hstack([Ar.T, rng.standard_normal((d, max(2 * m, 64)))])
+    hits = _first_hits(Ar, slack, D)
+    known[hits[hits >= 0]] = True
+    k_local = min(4 * d + 2, m)
+    for j in np.flatnonzero(~known):
+        if known[j]:  # found as a facet while deciding an earlier candidate
+            continue
+        aj, bj = Ar[j], br[j]
+        thr = tol.bound(bj)
+        K = np.flatnonzero(known)
+        # Clarkson's method on a growing *local* subset S of the known facets:
+        # start from those whose normals are closest to a_j.
+        S = list(K[np.argsort(-(Ar[K] @ aj))[:k_local]])
+        decided = False
+        for _ in range(m + 1):
+            Sj = S + [j]
+            b_ub = br[Sj]
+            b_ub[-1] += 1.0
+            value, x = max_linear(aj, Ar[Sj], b_ub)
+            if x is None:
+                break
+            if value <= bj + thr:  # redundant already for S, hence for the set
+                alive[j] = False
+                decided = True
+                break
+            # the optimum violates row j: the ray y0 -> x* leaves the set through a facet
+            dirn = x - y0
+            ad = Ar @ dirn
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(alive & (ad > 1e-12), slack / ad, np.inf)
+            h = int(np.argmin(t))
+            if not np.isfinite(t[h]) or np.count_nonzero(t <= t[h] * (1 + 1e-7) + 1e-12) > 1:
+                break
+            if h == j:
+                known[j] = True
+                decided = True
+                break
+            if h in S:
+                break  # rounding: the LP point is not inside S
+            known[h] = True
+            S.append(h)
+        if not decided:
+            # decide j with one LP on all live rows (robust fallback)
+            bb = br.copy()
+            bb[j] += 1.0
+            res = solve_lp(-aj, Ar[alive], bb[alive])
+            alive[j] = not (res.optimal and -res.fun <= bj + thr)
+            known[j] = alive[j]
+    return np.flatnonzero(alive & known)
+
+
+def _irredundant_by_vertices(Ar, br, tol: Tolerance):
+    """Facets of a full-dimensional set in dimension <= 3 from its generators (one cddlib call).
+
+    A row is a facet when the generators on its hyperplane span a face of
+    dimension ``d - 1``.  Returns ``None`` when cddlib fails (the LP route is
+    used then).
+    """
+    from ..errors import SolverError
+    from .cddwrap import h_to_v
+
+    d = Ar.shape[1]
+    try:
+        V, R, L = h_to_v(Ar, br, np.zeros((0, d)), np.zeros(0))
+    except SolverError:
+        return None
+    if V.shape[0] == 0:
+        return None
+    scale = 1.0 + np.abs(V).max()
+    eps = 10 * tol.bound(1.0) * scale  # as fine as the LP route's threshold
+    onV = np.abs(V @ Ar.T - br) <= eps  # (nv, m)
+    onR = np.abs(R @ Ar.T) <= eps if R.shape[0] else np.zeros((0, Ar.shape[0]), dtype=bool)
+    if R.shape[0] == 0 and L.shape[0] == 0:
+        # bounded, d <= 3: no three extreme points are collinear, so a row is a facet
+        # exactly when at least d vertices lie on it
+        facet = onV.sum(axis=0) >= d
+    else:
+        facet = np.zeros(Ar.shape[0], dtype=bool)
+        for j in range(Ar.shape[0]):
+            Vj = V[onV[:, j]]
+            if Vj.shape[0] == 0:
+                continue
+            M = np.vstack([Vj[1:] - Vj[0], R[onR[:, j]], L])
+            facet[j] = (np.linalg.matrix_rank(M, tol=eps) if M.shape[0] else 0) >= d - 1
+    # cddlib's floating-point enumeration can lose vertices next to nearly parallel rows;
+    # a row that looks redundant but passes within 1e-6 of a vertex is decided by an LP
+    near = ~facet & (np.min(br - V @ Ar.T, axis=0) <= 1e-6 * scale)
+    for j in np.flatnonzero(near):
+        bb = br.copy()
+        bb[j] += 1.0
+        value, _ = max_linear(Ar[j], Ar, bb)
+        facet[j] = value > br[j] + tol.bound(br[j])
+    # rows that support the same face within the tolerance are one facet: keep the first
+    keep, seen = [], set()
+    for j in np.flatnonzero(facet):
+        sig = onV[:, j].tobytes() + (onR[:, j].tobytes() if onR.shape[0] else b"")
+        if sig not in seen:
+            seen.add(sig)
+            keep.append(j)
+    return np.array(keep, dtype=int)
+
+
+def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
+    """Canonical irredundant H-representation of ``{x : A x <= b, Ae x = be}``.
+
+    See the module docstring for the algorithm.  The returned inequalities have
+    unit-norm normals orthogonal to the equality rows; the equalities are
+    orthonormal.  Emptiness is reported in ``.empty`` (not raised).
+    """
+    n = A.shape[1]
+    E, e, x0, Z, consistent = affine_hull(Ae, be, n, tol)
+    if not consistent:
+        return _empty(n)
+    d = Z.shape[1]
+    Ar = A @ Z
+    br = b - A @ x0
+    norms = np.linalg.norm(Ar, axis=1)
+    scale = max(1.0, float(np.abs(A).max(initial=0.0)))
+    const = norms <= 1e-12 * scale
+    if np.any(br[const] < -tol.bound(br[const]) * np.maximum(np.linalg.norm(A[const], axis=1), 1)):
+        return _empty(n)
+    Ar, br, rows = Ar[~const] / norms[~const, None], br[~const] / norms[~const], np.flatnonzero(~const)
+    # merge duplicate rows (same normal up to rounding): keep the tightest offset
+    if Ar.shape[0] > 1:
+        key = np.round(Ar, 10)
+        order = np.lexsort(np.vstack([br, key.T[::-1]]))
+        key = key[order]
+        first = np.ones(order.size, dtype=bool)
+        first[1:] = np.any(key[1:] != key[:-1], axis=1)
+        sel = order[first]
+        Ar, br, rows = Ar[sel], br[sel], rows[sel]
+    if d == 0:
+        center = x0
+        if np.any(br < -tol.bound(br)):
+            return _empty(n)
+        return MinimalHRep(np.zeros((0, n)), np.zeros(0), E, e, False, center, 0.0)
+    if Ar.shape[0] == 0:
+        return MinimalHRep(np.zeros((0, n)), np.zeros(0), E, e, False, x0, np.inf)
+    y0, radius = _chebyshev(Ar, br)
+    if y0 is None:
+        return _empty(n)
+    if radius <= tol.bound(np.abs(br).max()) * 10:
+        # flat set: find the implicit equalities and start again in a smaller space
+        imp = implicit_equalities(Ar, br)
+        if not imp or _depth > n:
+            if radius < -tol.bound(np.abs(br).max()) * 10:
+                return _empty(n)
+            imp = list(np.flatnonzero(br - Ar @ y0 <= tol.bound(br) * 10))
+        A_eq = np.vstack([Ae, A[rows[imp]]])
+        b_eq = np.concatenate([be, b[rows[imp]]])
+        return minimal_hrep(A, b, A_eq, b_eq, tol, _depth + 1)
+    if d <= 3:
+        keep = _irredundant_by_vertices(Ar, br, tol)
+    else:
+        keep = None
+    if keep is None:
+        rng = np.random.default_rng(12345)
+        keep = np.sort(_irredundant(Ar, br, y0, tol, rng))
+    Ak = Ar[keep] @ Z.T  # back to x coordinates, orthogonal to the equality normals
+    bk = br[keep] + Ak @ x0
+    return MinimalHRep(Ak, bk, E, e, False, x0 + Z @ y0, radius)
+
+
+def naive_redundant_rows(A, b, tol: Tolerance, backend="highs"):
+    """Baseline: one LP per row on the full system (used by the benchmarks and tests).
+
+    Row ``i`` is redundant when ``max a_i x`` subject to all other current rows
+    (and ``a_i x <= b_i + 1``) does not exceed ``b_i``; redundant rows are
+    removed as they are found.  Returns the indices of the irredundant rows.
+    """
+    norms = np.linalg.norm(A, axis=1)
+    A, b = A / norms[:, None], b / norms
+    alive = np.ones(A.shape[0], dtype=bool)
+    for i in range(A.shape[0]):
+        bb = b.copy()
+        bb[i] += 1.0
+        res = solve_lp(-A[i], A[alive], bb[alive], backend=backend)
+        if res.optimal and -res.fun <= b[i] + tol.bound(b[i]):
+            alive[i] = False
+    return np.flatnonzero(alive)
