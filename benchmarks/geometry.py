@@ -1,0 +1,418 @@
+"""Benchmark: redundancy removal and projection, toolkit vs naive baselines, in one run.
+
+Run from the repository root::
+
+    .venv/bin/python benchmarks/geometry.py
+
+and the Markdown table is written to ``benchmarks/results/geometry.md``
+(``--out`` to change it).  Everything is seeded; the seeds are printed.
+
+Part 1 -- redundancy removal
+    toolkit:  ``Polytope(A, b).minimal()`` on a fresh object per repetition
+              (i.e. :func:`invsets.geometry.redundancy.minimal_hrep` with
+              ``DEFAULT_TOL``);
+    baseline: :func:`invsets.geometry.redundancy.naive_redundant_rows` with
+              ``backend="highs"`` -- one scipy HiGHS LP per row on the whole
+              current system.
+    Families (unit normals drawn uniformly on the sphere):
+
+    * ``facet``: ``m`` rows tangent to the unit sphere (``b = 1``, every one a
+      facet) plus ``m/4`` rows with ``b`` uniform in ``[1.2, 2.2]``, shuffled;
+    * ``random-offset``: ``m`` rows with ``b`` uniform in ``[1, 2]``.
+
+    The two methods must keep exactly the same rows; the script raises
+    ``SystemExit`` otherwise.
+
+Part 2 -- projection onto two coordinates
+    toolkit:  ``Polytope(A, b).project([0, 1], method).n_facets`` for
+              ``method`` in ``"fourier"``, ``"vertex"``, ``"auto"`` (fresh
+              object per repetition, so nothing is cached);
+    baseline: the vertex route with scipy's qhull only -- a Chebyshev centre
+              by one HiGHS LP, ``scipy.spatial.HalfspaceIntersection`` for the
+              vertices, projection of the vertices, ``ConvexHull`` in 2-D.
+    Sets: bounded ``random-offset`` polytopes in ``R^n``, ``n = 3..6``.  Facet
+    counts of all methods must agree (``SystemExit`` otherwise).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from invsets import DEFAULT_TOL, Polytope
+from invsets.geometry.lp import count_lps
+from invsets.geometry.redundancy import naive_redundant_rows
+
+ROOT = Path(__file__).resolve().parent.parent
+
+DIMS = (2, 3, 4, 5, 6)
+FACETS = (20, 50, 100, 200, 400)
+TOOLKIT_REPS = 5
+BASELINE_REPS = 3
+
+PROJ_DIMS = (3, 4, 5, 6)
+PROJ_ROWS = (20, 50, 100)
+PROJ_REPS = 5
+# stop repeating a slow projection once this many seconds were spent on it (at least one run)
+PROJ_BUDGET_S = 3.0
+# Fourier-Motzkin cases not run at all: in development n=6, m=50 took ~90 s per run and
+# n=6, m=100 died with a 90 GiB allocation inside minimal_hrep (see the notes in the output).
+FOURIER_SKIP = {(6, 50), (6, 100)}
+
+
+# -- polytope families ---------------------------------------------------------------------
+def _unit_rows(rng, k, n):
+    X = rng.standard_normal((k, n))
+    return X / np.linalg.norm(X, axis=1)[:, None]
+
+
+def facet_family(m, n, seed):
+    rng = np.random.default_rng(seed)
+    k = m // 4
+    A = np.vstack([_unit_rows(rng, m, n), _unit_rows(rng, k, n)])
+    b = np.concatenate([np.ones(m), rng.uniform(1.2, 2.2, k)])
+    p = rng.permutation(m + k)
+    return A[p], b[p]
+
+
+def random_offset_family(m, n, seed):
+    rng = np.random.default_rng(seed)
+    return _unit_rows(rng, m, n), rng.uniform(1.0, 2.0, m)
+
+
+FAMILIES = {"facet": (facet_family, 1), "random-offset": (random_offset_family, 2)}
+
+
+def seed_of(family_id, n, m):
+    return 100_000 * family_id + 1000 * n + m
+
+
+# -- timing helpers ------------------------------------------------------------------------
+def timed(fn, reps, budget=None):
+    """Run ``fn`` ``reps`` times (stopping early once ``budget`` seconds were used);
+    return (median seconds, runs, last result, LPs of the last run, HiGHS LPs of the last run)."""
+    times, spent = [], 0.0
+    for _ in range(reps):
+        with count_lps() as c:
+            t0 = time.perf_counter()
+            out = fn()
+            dt = time.perf_counter() - t0
+        times.append(dt)
+        spent += dt
+        if budget is not None and spent > budget:
+            break
+    return statistics.median(times), len(times), out, c.total, c.by_backend["highs"]
+
+
+def _match_rows(A, b, Ak, bk):
+    """Indices of the rows of (A, b) (unit normals) equal to the rows of (Ak, bk)."""
+    H = np.hstack([A, b[:, None]])
+    Hk = np.hstack([Ak, bk[:, None]])
+    d = np.linalg.norm(H[None, :, :] - Hk[:, None, :], axis=2)
+    idx = np.argmin(d, axis=1)
+    if np.any(d[np.arange(idx.size), idx] > 1e-9):
+        raise SystemExit("FAIL: a row returned by minimal() is not a row of the input")
+    return np.sort(idx)
+
+
+# -- part 1 --------------------------------------------------------------------------------
+def bench_redundancy():
+    rows = []
+    for fam, (make, fid) in FAMILIES.items():
+        for n in DIMS:
+            for m in FACETS:
+                seed = seed_of(fid, n, m)
+                A, b = make(m, n, seed)
+                t_tk, r_tk, P, lp_tk, hi_tk = timed(lambda: Polytope(A, b).minimal(), TOOLKIT_REPS)
+                t_bl, r_bl, keep, lp_bl, _ = timed(
+                    lambda: naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs"), BASELINE_REPS
+                )
+                if P.is_empty or P.Ae.shape[0]:
+                    raise SystemExit(f"FAIL: {fam} n={n} m={m}: expected a full-dimensional set")
+                tk_rows = _match_rows(A, b, P.A, P.b)
+                if tk_rows.size != keep.size:
+                    raise SystemExit(
+                        f"FAIL: {fam} n={n} m={m} seed={seed}: minimal() keeps {tk_rows.size} rows, "
+                        f"the naive baseline {keep.size}"
+                    )
+                if not np.array_equal(tk_rows, keep):
+                    raise SystemExit(
+                        f"FAIL: {fam} n={n} m={m} seed={seed}: same count {keep.size} but different rows "
+                        f"(toolkit only {sorted(set(tk_rows) - set(keep))}, baseline only "
+                        f"{sorted(set(keep) - set(tk_rows))})"
+                    )
+                row = dict(family=fam, n=n, m=m, seed=seed, m_rows=A.shape[0], irr=keep.size,
+                           t_tk=t_tk, r_tk=r_tk, t_bl=t_bl, r_bl=r_bl, ratio=t_bl / t_tk,
+                           lp_tk=lp_tk, hi_tk=hi_tk, lp_bl=lp_bl)
+                rows.append(row)
+                print(f"redundancy {fam:13s} n={n} m={m:3d} seed={seed:6d} rows={A.shape[0]:3d} "
+                      f"irr={keep.size:3d} toolkit={t_tk * 1e3:8.2f} ms ({lp_tk:4d} LPs) "
+                      f"naive={t_bl * 1e3:8.1f} ms ({lp_bl:3d} LPs) ratio={t_bl / t_tk:6.1f}",
+                      flush=True)
+    return rows
+
+
+# -- part 2 --------------------------------------------------------------------------------
+def qhull_projection(A, b, dims):
+    """Baseline: vertices by scipy's qhull, projected, 2-D hull.  Returns the facet count."""
+    from scipy.optimize import linprog
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+    m, n = A.shape
+    c = np.zeros(n + 1)
+    c[-1] = -1.0
+    res = linprog(c, A_ub=np.hstack([A, np.linalg.norm(A, axis=1)[:, None]]), b_ub=b,
+                  bounds=[(None, None)] * n + [(0, None)], method="highs")
+    hs = HalfspaceIntersection(np.hstack([A, -b[:, None]]), res.x[:n])
+    hull = ConvexHull(hs.intersections[:, dims])
+    return len(hull.vertices)  # a polygon has as many edges as vertices
+
+
+def _bounded_case(m, n, seed):
+    """A bounded random-offset polytope; bumps the seed until the set is bounded."""
+    while True:
+        A, b = random_offset_family(m, n, seed)
+        if Polytope(A, b).is_bounded:
+            return A, b, seed
+        seed += 1
+
+
+def bench_projection():
+    rows = []
+    dims = [0, 1]
+    for n in PROJ_DIMS:
+        for m in PROJ_ROWS:
+            A, b, seed = _bounded_case(m, n, seed_of(3, n, m))
+            row = dict(n=n, m=m, seed=seed)
+            counts = {}
+            results = {}
+            for method in ("fourier", "vertex", "auto"):
+                resolved = method
+                if method == "auto":
+                    # the rule of invsets.geometry.projection.project for a fresh H-polytope
+                    resolved = "vertex" if n <= 4 else "fourier"
+                if resolved == "fourier" and (n, m) in FOURIER_SKIP:
+                    row[method] = None
+                    continue
+                t, runs, Q, lps, _ = timed(lambda: _proj(A, b, dims, method), PROJ_REPS, PROJ_BUDGET_S)
+                row[method] = dict(t=t, runs=runs, lps=lps, facets=Q.n_facets, resolved=resolved)
+                counts[method] = Q.n_facets
+                results[method] = Q
+            t_q, runs_q, k_q, _, _ = timed(lambda: qhull_projection(A, b, dims), PROJ_REPS, PROJ_BUDGET_S)
+            row["qhull"] = dict(t=t_q, runs=runs_q, facets=k_q)
+            counts["qhull"] = k_q
+            if len(set(counts.values())) != 1:
+                raise SystemExit(f"FAIL: projection n={n} m={m} seed={seed}: facet counts differ {counts}")
+            names = list(results)
+            for other in names[1:]:
+                if not results[names[0]].equals(results[other], tol=1e-7):
+                    raise SystemExit(f"FAIL: projection n={n} m={m} seed={seed}: "
+                                     f"{names[0]} and {other} give different sets")
+            row["facets"] = k_q
+            rows.append(row)
+            parts = []
+            for method in ("fourier", "vertex", "auto"):
+                r = row[method]
+                parts.append(f"{method}=" + ("skipped" if r is None else f"{r['t'] * 1e3:.1f} ms/{r['lps']} LPs"))
+            print(f"projection n={n} m={m:3d} seed={seed:6d} facets={k_q:3d} " + " ".join(parts)
+                  + f" qhull={t_q * 1e3:.1f} ms", flush=True)
+    return rows
+
+
+def _proj(A, b, dims, method):
+    Q = Polytope(A, b).project(dims, method=method)
+    Q.n_facets  # force the irredundant H-representation of the result
+    return Q
+
+
+# -- report --------------------------------------------------------------------------------
+def machine():
+    import cdd  # noqa: F401
+    import scipy
+    from importlib.metadata import version
+
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "nproc": os.cpu_count(),
+        "cpu": cpu,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "pycddlib": version("pycddlib"),
+        "platform": platform.platform(),
+    }
+
+
+def code_state():
+    """Which invsets was measured: its path, the git commit and uncommitted changes under invsets/."""
+    import subprocess
+
+    import invsets
+
+    pkg = Path(invsets.__file__).resolve().parent
+    root = pkg.parent
+    try:
+        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+                                capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", "invsets"],
+                               capture_output=True, text=True, check=True).stdout.split("\n")
+        dirty = [line[3:] for line in dirty if line.strip()]
+    except (OSError, subprocess.CalledProcessError):
+        return f"`{pkg}` (not a git checkout)"
+    state = "clean" if not dirty else "with uncommitted changes in " + ", ".join(f"`{d}`" for d in dirty)
+    return f"commit `{commit}` of the repository, `invsets/` {state}"
+
+
+def _ratio(x):
+    return f"{x:.1f}x" if x >= 1 else f"{x:.2g}x"
+
+
+def _ms(t):
+    return f"{t * 1e3:.2f}" if t < 0.1 else f"{t * 1e3:.1f}" if t < 10 else f"{t * 1e3:.0f}"
+
+
+def write_report(path, red, proj, info, total_s):
+    L = []
+    w = L.append
+    w("# Geometry benchmarks: toolkit vs naive baselines")
+    w("")
+    w(f"- date: {info['date']}")
+    w(f"- machine: {info['nproc']} CPUs (`nproc`), CPU model `{info['cpu']}`, {info['platform']}")
+    w(f"- versions: Python {info['python']}, numpy {info['numpy']}, scipy {info['scipy']}, "
+      f"pycddlib {info['pycddlib']}")
+    w(f"- code measured: {info['code']}")
+    w("- reproduce: `.venv/bin/python benchmarks/geometry.py` (from the repository root)")
+    w(f"- total runtime of this run: {total_s:.0f} s")
+    w("")
+    w("Timings are medians of several repetitions on a noisy 2-core virtual machine; treat "
+      "differences below ~20 % as noise.  Times in milliseconds.  Every random polytope is drawn "
+      "from the seed printed in its row (`numpy.random.default_rng(seed)`, see "
+      "`benchmarks/geometry.py`).")
+    w("")
+    w("## 1. Redundancy removal: `Polytope.minimal()` vs one HiGHS LP per row")
+    w("")
+    w("- toolkit: `Polytope(A, b).minimal()` on a fresh object per repetition "
+      f"(`minimal_hrep` with `DEFAULT_TOL`), {TOOLKIT_REPS} repetitions;")
+    w("- baseline: `naive_redundant_rows(A, b, DEFAULT_TOL, backend=\"highs\")`: one scipy HiGHS LP "
+      f"per row on the whole current system, {BASELINE_REPS} repetitions;")
+    w("- both must keep exactly the same rows (checked row by row, the script aborts otherwise): "
+      "the `irredundant` column is the common count;")
+    w("- LPs: LPs solved in one run, counted with `invsets.geometry.lp.count_lps` (toolkit: total, "
+      "in brackets the ones answered by the HiGHS fallback).  In dimension `n <= 3` the toolkit "
+      "decides facets from one cddlib vertex enumeration, which is not an LP and is not counted.")
+    w("")
+    w("Families (unit normals uniform on the sphere): **facet**: `m` rows tangent to the unit sphere "
+      "(`b = 1`, each a facet) plus `m/4` rows with `b` uniform in `[1.2, 2.2]` (redundant unless "
+      "the tangent rows leave the set wide open), shuffled, so `rows = 1.25 m`; "
+      "**random-offset**: `m` rows with `b` uniform in `[1, 2]` (many redundant).")
+    for fam in FAMILIES:
+        w("")
+        w(f"### Family `{fam}`")
+        w("")
+        w("| n | m | seed | rows | irredundant | toolkit ms | naive ms | ratio naive/toolkit "
+          "| toolkit LPs (HiGHS) | naive LPs |")
+        w("|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+        for r in red:
+            if r["family"] != fam:
+                continue
+            w(f"| {r['n']} | {r['m']} | {r['seed']} | {r['m_rows']} | {r['irr']} | {_ms(r['t_tk'])} | "
+              f"{_ms(r['t_bl'])} | {r['ratio']:.1f} | {r['lp_tk']} ({r['hi_tk']}) | {r['lp_bl']} |")
+    w("")
+    w("### Summary for m = 400")
+    w("")
+    w("The bar of the issue is a ratio of at least 30 on the 400-facet cases with the same "
+      "irredundant count.")
+    w("")
+    for fam in FAMILIES:
+        rr = [r for r in red if r["family"] == fam and r["m"] == 400]
+        ratios = [r["ratio"] for r in rr]
+        below = [f"n={r['n']} ({r['ratio']:.1f}x)" for r in rr if r["ratio"] < 30]
+        w(f"- `{fam}`, m = 400: ratio min {min(ratios):.1f}x, median {statistics.median(ratios):.1f}x, "
+          f"max {max(ratios):.1f}x over n = {', '.join(str(r['n']) for r in rr)}; "
+          + ("all cases at or above 30x." if not below else f"below 30x: {', '.join(below)}."))
+    w("")
+    w("## 2. Projection onto `[x0, x1]`: `project()` vs scipy qhull vertex route")
+    w("")
+    w("- toolkit: `Polytope(A, b).project([0, 1], method).n_facets` on a fresh object per "
+      f"repetition (up to {PROJ_REPS} repetitions, fewer once a case has used {PROJ_BUDGET_S:.0f} s); "
+      "`auto` resolves to `vertex` for n <= 4 and to `fourier` for n >= 5 on a fresh H-polytope;")
+    w("- baseline (qhull): Chebyshev centre by one HiGHS LP, vertices by "
+      "`scipy.spatial.HalfspaceIntersection`, the vertices projected, `scipy.spatial.ConvexHull` "
+      "in 2-D; it is the obvious way to project a bounded polytope with scipy alone.  "
+      "(Fourier-Motzkin without intermediate redundancy removal is not usable as a baseline here: "
+      "the row count squares at every eliminated variable.)")
+    w("- sets: `random-offset` polytopes (`m` unit normals, `b` uniform in `[1, 2]`) in `R^n`, "
+      "bounded (the seed is bumped until the set is bounded); all methods must give the same facet "
+      "count (and, for the toolkit methods, the same set), the script aborts otherwise;")
+    w("- each cell: median ms / LPs of one run / ratio qhull/toolkit; runs in brackets when fewer "
+      f"than {PROJ_REPS}.")
+    w("")
+    w("| n | m | seed | facets of projection | fourier | vertex | auto | qhull baseline ms |")
+    w("|--:|--:|--:|--:|--:|--:|--:|--:|")
+
+    def cell(r, base):
+        if r is None:
+            return "skipped"
+        runs = f" [{r['runs']} runs]" if r["runs"] < PROJ_REPS else ""
+        return f"{_ms(r['t'])} / {r['lps']} LPs / {_ratio(base / r['t'])}{runs}"
+
+    for r in proj:
+        q = r["qhull"]
+        qruns = f" [{q['runs']} runs]" if q["runs"] < PROJ_REPS else ""
+        w(f"| {r['n']} | {r['m']} | {r['seed']} | {r['facets']} | {cell(r['fourier'], q['t'])} | "
+          f"{cell(r['vertex'], q['t'])} | {cell(r['auto'], q['t'])} | {_ms(q['t'])}{qruns} |")
+    w("")
+    skipped = ", ".join(f"n={n}, m={m}" for n, m in sorted(FOURIER_SKIP))
+    w(f"`skipped`: Fourier-Motzkin (and `auto`, which resolves to it) is not run for {skipped}: "
+      "during development one run of n=6, m=50 took about 90 s, and n=6, m=100 aborted with a "
+      "90 GiB allocation inside `minimal_hrep` on an intermediate system of about 63 000 rows.")
+    w("")
+    vt = [r["qhull"]["t"] / r["vertex"]["t"] for r in proj]
+    ft = [r["qhull"]["t"] / r["fourier"]["t"] for r in proj if r["fourier"] is not None]
+    w(f"Summary: ratio qhull/toolkit for `vertex` between {_ratio(min(vt))} and {_ratio(max(vt))} "
+      f"(median {_ratio(statistics.median(vt))}), for `fourier` between {_ratio(min(ft))} and "
+      f"{_ratio(max(ft))}; a ratio below 1 means the toolkit is slower than the qhull baseline.")
+    w("")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(L), encoding="utf-8")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "geometry.md"))
+    args = ap.parse_args(argv)
+    info = machine()
+    info["code"] = code_state()
+    info["date"] = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
+    print(f"machine: {info}", flush=True)
+    t0 = time.perf_counter()
+    # warm-up: imports and first-call costs of both back ends
+    A, b = Polytope.box([-1, -1, -1], [1, 1, 1]).A, Polytope.box([-1, -1, -1], [1, 1, 1]).b
+    Polytope(A, b).minimal()
+    naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs")
+    qhull_projection(A, b, [0, 1])
+    red = bench_redundancy()
+    proj = bench_projection()
+    total = time.perf_counter() - t0
+    write_report(Path(args.out), red, proj, info, total)
+    print(f"total {total:.0f} s; wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
