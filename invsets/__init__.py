@@ -35,12 +35,40 @@ from .geometry import (
     support,
     volume,
 )
+from .invariance import (
+    ControlInvariantInfo,
+    FiniteDeterminationWarning,
+    InvarianceCertificate,
+    InvariantSetInfo,
+    Sandwich,
+    certify_invariance,
+    max_control_invariant,
+    max_positive_invariant,
+    mpi_sandwich,
+    n_step_controllable_set,
+    one_step_controllable_set,
+    pre_set,
+    steady_state_projector,
+)
 from .testing import assert_polytopes_equal
 from .tolerance import DEFAULT_TOL, Tolerance
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "ControlInvariantInfo",
+    "FiniteDeterminationWarning",
+    "InvarianceCertificate",
+    "InvariantSetInfo",
+    "Sandwich",
+    "certify_invariance",
+    "max_control_invariant",
+    "max_positive_invariant",
+    "mpi_sandwich",
+    "n_step_controllable_set",
+    "one_step_controllable_set",
+    "pre_set",
+    "steady_state_projector",
     "AssumptionError",
     "DEFAULT_TOL",
     "DimensionError",
@@ -69,4 +97,28 @@ __all__ = [
     "slice_set",
     "support",
     "volume",
+]
+
+from .sliding import (  # noqa: E402
+    SlidingDesign,
+    SteadyStateSets,
+    equivalent_constraint_set,
+    invariant_sliding_domain,
+    reduced_invariant_sliding_domain,
+    relative_degrees,
+    sliding_domain_projection,
+    steady_state_sets,
+    transmission_zeros,
+)
+
+__all__ += [
+    "SlidingDesign",
+    "SteadyStateSets",
+    "equivalent_constraint_set",
+    "invariant_sliding_domain",
+    "reduced_invariant_sliding_domain",
+    "relative_degrees",
+    "sliding_domain_projection",
+    "steady_state_sets",
+    "transmission_zeros",
 ]

@@ -146,6 +146,24 @@ class Polytope:
         return P
 
     @classmethod
+    def _from_exact(cls, G, g) -> Polytope:
+        """A set known exactly as ``{x : G x <= g}`` with rational (Fraction) entries.
+
+        The float H-representation is the nearest float of each entry; the exact
+        rows are kept for certification (:meth:`exact_hrep`).
+        """
+        A = np.array([[float(v) for v in row] for row in G], dtype=float).reshape(len(G), -1)
+        b = np.array([float(v) for v in g], dtype=float)
+        P = cls._from_h(A, b, minimal=False)
+        P.__dict__["_exact"] = (tuple(tuple(r) for r in G), tuple(g))
+        return P
+
+    def exact_hrep(self):
+        """Exact rational ``(G, g)`` (tuples of Fractions) when the set was computed in rational
+        arithmetic (e.g. ``max_positive_invariant(..., exact=True)``), else ``None``."""
+        return self.__dict__.get("_exact")
+
+    @classmethod
     def from_vertices(cls, V, n: int | None = None) -> Polytope:
         """The convex hull of the rows of ``V``.
 

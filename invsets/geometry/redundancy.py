@@ -169,6 +169,33 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
     return np.flatnonzero(alive & known)
 
 
+def _hull_on_rows(V, Ar, br, tol: Tolerance) -> bool:
+    """Whether every facet of ``conv(V)`` lies on the hyperplane of some row of ``Ar y <= br``.
+
+    ``V`` are points of the bounded set ``P = {y : Ar y <= br}``, so ``conv(V) ⊆ P``; when each
+    facet of ``conv(V)`` (from Qhull, an independent code) is supported by a row of ``P``, also
+    ``P ⊆ conv(V)``, i.e. ``V`` contains every vertex of ``P``.  cddlib's floating-point
+    enumeration can silently drop vertices between nearly parallel rows, which this detects.
+    """
+    d = V.shape[1]
+    eps = 10 * tol.bound(1.0) * (1.0 + np.abs(V).max())
+    if d == 1:
+        ends = V[[np.argmin(V[:, 0]), np.argmax(V[:, 0])]]
+        return bool(np.all(np.any(np.abs(ends @ Ar.T - br) <= eps, axis=1)))
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        simplices = ConvexHull(V).simplices
+    except (QhullError, ValueError):
+        return False
+    onV = np.abs(V @ Ar.T - br) <= eps  # (nv, m)
+    for k in range(0, simplices.shape[0], 256):  # chunks keep the (chunk, d, m) mask small
+        on = np.all(onV[simplices[k:k + 256]], axis=1)  # rows through all points of a simplex
+        if not np.all(np.any(on, axis=1)):
+            return False
+    return True
+
+
 def _irredundant_by_vertices(Ar, br, tol: Tolerance):
     """Facets of a full-dimensional set in dimension <= 3 from its generators (one cddlib call).
 
@@ -186,38 +213,46 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance):
         return None
     if V.shape[0] == 0:
         return None
+    if R.shape[0] == 0 and L.shape[0] == 0 and not _hull_on_rows(V, Ar, br, tol):
+        return None  # cddlib lost vertices (nearly parallel rows): conv(V) is too small
     scale = 1.0 + np.abs(V).max()
-    eps = 10 * tol.bound(1.0) * scale  # as fine as the LP route's threshold
+    eps = tol.bound(1.0) * scale  # the LP route's threshold
+    clear = 1e3 * eps  # a face narrower than this is decided by an LP
     onV = np.abs(V @ Ar.T - br) <= eps  # (nv, m)
     onR = np.abs(R @ Ar.T) <= eps if R.shape[0] else np.zeros((0, Ar.shape[0]), dtype=bool)
-    if R.shape[0] == 0 and L.shape[0] == 0:
-        # bounded, d <= 3: no three extreme points are collinear, so a row is a facet
-        # exactly when at least d vertices lie on it
-        facet = onV.sum(axis=0) >= d
-    else:
-        facet = np.zeros(Ar.shape[0], dtype=bool)
-        for j in range(Ar.shape[0]):
-            Vj = V[onV[:, j]]
-            if Vj.shape[0] == 0:
-                continue
-            M = np.vstack([Vj[1:] - Vj[0], R[onR[:, j]], L])
-            facet[j] = (np.linalg.matrix_rank(M, tol=eps) if M.shape[0] else 0) >= d - 1
+    m = Ar.shape[0]
+    facet = np.zeros(m, dtype=bool)
+    ambiguous = np.zeros(m, dtype=bool)
+    for j in range(m):
+        Vj = V[onV[:, j]]
+        if Vj.shape[0] == 0:
+            continue
+        M = np.vstack([Vj - Vj.mean(axis=0), R[onR[:, j]], L])
+        sv = np.linalg.svd(M, compute_uv=False) if M.shape[0] else np.zeros(0)
+        sv = np.concatenate([sv, np.zeros(max(0, d - sv.size))])
+        if sv[d - 2] > clear if d >= 2 else True:
+            facet[j] = True  # generators on the row span a wide (d-1)-face: a facet
+        elif sv[d - 2] > eps or Vj.shape[0] >= d:
+            ambiguous[j] = True  # a narrow face: tiny facet or weakly redundant row
     # cddlib's floating-point enumeration can lose vertices next to nearly parallel rows;
-    # a row that looks redundant but passes within 1e-6 of a vertex is decided by an LP
-    near = ~facet & (np.min(br - V @ Ar.T, axis=0) <= 1e-6 * scale)
-    for j in np.flatnonzero(near):
-        bb = br.copy()
-        bb[j] += 1.0
-        value, _ = max_linear(Ar[j], Ar, bb)
-        facet[j] = value > br[j] + tol.bound(br[j])
-    # rows that support the same face within the tolerance are one facet: keep the first
-    keep, seen = [], set()
+    # a row that looks redundant but passes within 1e-6 of a vertex is decided by an LP too
+    ambiguous |= ~facet & (np.min(br - V @ Ar.T, axis=0) <= 1e-6 * scale)
+    # rows that support the same wide face are one facet: keep the first
+    seen = set()
     for j in np.flatnonzero(facet):
         sig = onV[:, j].tobytes() + (onR[:, j].tobytes() if onR.shape[0] else b"")
-        if sig not in seen:
-            seen.add(sig)
-            keep.append(j)
-    return np.array(keep, dtype=int)
+        if sig in seen:
+            facet[j] = False
+        seen.add(sig)
+    # ambiguous rows: one LP each against all rows not yet found redundant
+    alive = facet | ambiguous
+    for j in np.flatnonzero(ambiguous):
+        bb = br.copy()
+        bb[j] += 1.0
+        value, _ = max_linear(Ar[j], Ar[alive], bb[alive])
+        if value <= br[j] + tol.bound(br[j]):
+            alive[j] = False
+    return np.flatnonzero(alive)
 
 
 def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:

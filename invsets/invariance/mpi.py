@@ -1,0 +1,473 @@
+"""Maximal positive invariant (MPI) sets of ``x+ = A x + c`` under ``x in X``.
+
+The MPI set (definition 2.1 of the thesis) is
+
+    ``O_inf = {x : A^k x + c_k in X for all k >= 0}``,  ``c_k = sum_{j<k} A^j c``.
+
+Algorithm (Gilbert & Tan, "Linear systems with state and control constraints:
+the theory and application of maximal output admissible sets", IEEE TAC 36(9),
+1991): start from ``O_0 = X = {F x <= f}`` and add, step ``k = 1, 2, ...``, the
+rows ``F A^k x <= f - F c_k``.  Each new row is checked for redundancy against
+the current set by one LP; a row is kept only if it cuts the set by more than
+``tol`` (rows are unit-normalised, so ``tol`` is a distance).  The iteration
+stops when a whole step adds no row.
+
+Finite determination.  When every eigenvalue of ``A`` is strictly inside the
+unit circle and the equilibrium lies in the interior of ``X``, the set is
+finitely determined and the stop is exact.  The closed loops of the thesis
+have eigenvalues equal to one (the artificial reference of (4.9) is a state;
+the sliding variable is conserved under (4.13)), and then the exact iteration
+in general never stops: the tolerance stop returns a set that is invariant
+only up to about ``tol``.  :func:`max_positive_invariant` records this in its
+diagnostics and warns.
+
+λ-contraction (``contraction=λ``, after Limon, Alvarado, Alamo & Camacho, "MPC
+for tracking piecewise constant references for constrained linear systems",
+Automatica 44(9), 2008): when the unit eigenvalue is semisimple (a conserved
+quantity), every trajectory converges to ``Π x`` with ``Π`` the spectral
+projector onto the eigenvalue one.  Adding the invariant constraint
+``Π x in λ X`` (the steady state must lie in the λ-scaled constraints) makes the
+set finitely determined for every ``λ < 1``; the result is exactly invariant
+and contained in the true MPI set.  With ``exact=True`` the whole iteration
+runs in rational arithmetic (cddlib's GMP LPs), so the result can be certified
+exactly by :func:`invsets.certify_invariance`.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import cdd
+import cdd.gmp
+import numpy as np
+
+from ..errors import AssumptionError, DimensionError, NonFiniteError
+from ..geometry.lp import count_lps, max_linear
+from ..geometry.polytope import Polytope
+from ..geometry.redundancy import minimal_hrep
+from ..tolerance import as_tolerance
+from . import rational as Q
+
+__all__ = [
+    "max_positive_invariant",
+    "InvariantSetInfo",
+    "FiniteDeterminationWarning",
+    "steady_state_projector",
+]
+
+
+class FiniteDeterminationWarning(UserWarning):
+    """The MPI iteration stopped on its tolerance, not on exact finite determination."""
+
+
+@dataclass(frozen=True)
+class InvariantSetInfo:
+    """Diagnostics of an invariant-set iteration.
+
+    Attributes
+    ----------
+    converged : bool
+        The stopping test was met (possibly only up to ``tol``).
+    reason : str
+        ``"finitely determined"`` (the last step's rows were all redundant
+        without tolerance), ``"tolerance"`` (some were redundant only up to
+        ``tol``), ``"empty"`` (the set became empty), or ``"max_iter"``.
+    iterations : int
+        Number of steps ``k`` taken (the determinedness index when finitely determined).
+    max_violation : float
+        Largest amount by which a candidate row of the last step cut the set
+        (``<= tol`` when converged; ``<= 0`` for an exact stop).
+    unit_eigenvalues : tuple of complex
+        Eigenvalues of ``A`` of modulus ``>= 1 - 1e-9``.
+    n_lps : int
+        LPs solved.
+    facets_per_iteration : tuple of int
+        Number of rows of the set after each step.
+    tol, contraction, exact : as passed.
+    """
+
+    converged: bool
+    reason: str
+    iterations: int
+    max_violation: float
+    unit_eigenvalues: tuple
+    n_lps: int
+    facets_per_iteration: tuple = field(repr=False)
+    tol: float = 0.0
+    contraction: float | None = None
+    exact: bool = False
+
+    @property
+    def exactly_invariant(self) -> bool:
+        """True when the iteration stopped without using the tolerance."""
+        return self.reason == "finitely determined"
+
+
+def _validate(A, X, c):
+    try:
+        A = np.atleast_2d(np.asarray(A, dtype=float))
+    except (TypeError, ValueError):
+        raise DimensionError("A must be a square numeric matrix") from None
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise DimensionError(f"A must be square, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise NonFiniteError("A contains NaN or inf")
+    if not isinstance(X, Polytope):
+        raise TypeError(f"X must be a Polytope, got {type(X).__name__}")
+    if X.n != A.shape[0]:
+        raise DimensionError(f"X lives in R^{X.n} but A is {A.shape[0]}x{A.shape[0]}")
+    n = A.shape[0]
+    if c is None:
+        c = np.zeros(n)
+    else:
+        c = np.asarray(c, dtype=float).ravel()
+        if c.shape != (n,):
+            raise DimensionError(f"c must have length {n}, got shape {c.shape}")
+        if not np.all(np.isfinite(c)):
+            raise NonFiniteError("c contains NaN or inf")
+    return A, c
+
+
+def steady_state_projector(A, atol: float = 1e-9):
+    """Spectral projector ``Π`` onto the eigenvalue one of ``A`` (float).
+
+    Every trajectory of ``x+ = A x`` converges to ``Π x`` when the eigenvalue one
+    is semisimple and all other eigenvalues lie strictly inside the unit circle.
+
+    Raises
+    ------
+    AssumptionError
+        If another eigenvalue has modulus ``>= 1`` or the eigenvalue one is not
+        semisimple (then no such limit exists).
+    """
+    from scipy.linalg import null_space
+
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    ev = np.linalg.eigvals(A)
+    near_one = np.abs(ev - 1.0) <= 1e-7
+    bad = ev[~near_one & (np.abs(ev) >= 1 - atol)]
+    if bad.size:
+        raise AssumptionError(
+            f"λ-contraction needs every eigenvalue other than 1 strictly inside the unit circle; "
+            f"A has {np.round(bad, 6).tolist()}"
+        )
+    V = null_space(A - np.eye(n), rcond=1e-9)
+    W = null_space((A - np.eye(n)).T, rcond=1e-9)
+    if V.shape[1] != int(near_one.sum()) or V.shape[1] != W.shape[1]:
+        raise AssumptionError("the eigenvalue 1 of A is not semisimple (Jordan block): no steady state exists")
+    if V.shape[1] == 0:
+        return np.zeros((n, n))
+    return V @ np.linalg.solve(W.T @ V, W.T)
+
+
+def _exact_projector(Aq):
+    n = len(Aq)
+    M = [[Aq[i][j] - (1 if i == j else 0) for j in range(n)] for i in range(n)]
+    V = Q.nullspace(M)  # list of column vectors
+    Mt = [list(r) for r in zip(*M)]
+    W = Q.nullspace(Mt)
+    if not V:
+        return [[Fraction(0)] * n for _ in range(n)]
+    if len(V) != len(W):
+        raise AssumptionError("the eigenvalue 1 of A is not semisimple: no steady state exists")
+    Vm = [list(r) for r in zip(*V)]  # n x p
+    WtV = [[sum(w[i] * v[i] for i in range(n)) for v in V] for w in W]  # p x p
+    inv = Q.inverse(WtV)
+    Wt = W  # p x n (rows)
+    return Q.matmul(Vm, Q.matmul(inv, Wt))
+
+
+def _constraint_rows(X: Polytope):
+    can = X._canonical
+    if can.empty:
+        return None, None
+    F = np.vstack([can.A, can.Ae, -can.Ae])
+    f = np.concatenate([can.b, can.be, -can.be])
+    return F, f
+
+
+def max_positive_invariant(
+    A,
+    X: Polytope,
+    c=None,
+    *,
+    tol: float = 1e-6,
+    max_iter: int = 500,
+    contraction: float | None = None,
+    exact: bool = False,
+    info: bool = False,
+    warn: bool = True,
+    constraints_exact=None,
+):
+    """Maximal positive invariant set of ``x+ = A x + c`` subject to ``x in X``.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    X : Polytope
+        Constraint set in ``R^n``.
+    c : array_like, shape (n,), optional
+        Affine term (e.g. the equivalent dynamics (3.60) of the thesis).
+    tol : float
+        A candidate row is added only if it cuts the current set by more than
+        ``tol`` (a distance: rows are unit-normalised).  Ignored when ``exact``.
+    max_iter : int
+        Bound on the number of steps; the loop never runs longer.
+    contraction : float in (0, 1), optional
+        λ of the λ-contractive variant (module docstring): adds
+        ``Π x in λ X``, which makes the set finitely determined and exactly
+        invariant, at the price of a slightly smaller set.
+    exact : bool
+        Run the iteration in rational arithmetic (cddlib GMP LPs, no
+        tolerance).  Only sensible when the set is finitely determined (stable
+        ``A``, or ``contraction`` given); the result carries its exact
+        H-representation for :func:`invsets.certify_invariance`.
+    info : bool
+        Also return an :class:`InvariantSetInfo`.
+    warn : bool
+        Emit :class:`FiniteDeterminationWarning` when the stop used the tolerance
+        or the iteration bound was reached.
+    constraints_exact : (F, f), optional
+        With ``exact``: the rows of ``X`` as rationals (lists of ``Fraction``),
+        when ``X``'s float rows are roundings of exact data.
+
+    With ``exact=True``, ``A`` (and ``c``) may hold :class:`fractions.Fraction`
+    entries: floats are read at their exact binary value, which turns an
+    eigenvalue one into ``1 ± 1e-16`` when ``A`` was computed in floating point;
+    the function then refuses rather than iterate for ever.
+
+    Returns
+    -------
+    Polytope, or (Polytope, InvariantSetInfo) with ``info=True``
+        The set in irredundant form.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invsets import Polytope, max_positive_invariant
+    >>> A = np.array([[0.5, 1.0], [0.0, 0.5]])
+    >>> O, inf = max_positive_invariant(A, Polytope.box([-1, -1], [1, 1]), info=True)
+    >>> inf.reason, O.n_facets
+    ('finitely determined', 6)
+    """
+    A_in, c_in = A, c
+    A, c = _validate(A, X, c)
+    n = A.shape[0]
+    if not (isinstance(max_iter, (int, np.integer)) and max_iter >= 1):
+        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+    if contraction is not None:
+        if not (0.0 < float(contraction) < 1.0):
+            raise ValueError(f"contraction must lie in (0, 1), got {contraction!r}")
+        if np.any(c != 0):
+            raise AssumptionError("contraction= is implemented for linear dynamics (c = 0); shift coordinates first")
+    ev = np.linalg.eigvals(A)
+    unit = tuple(complex(e) for e in ev[np.abs(ev) >= 1 - 1e-9])
+    if exact:
+        Aq = Q.to_fraction_matrix(np.asarray(A_in, dtype=object) if not isinstance(A_in, np.ndarray) else A_in)
+        cq = Q.to_fraction_vector(np.zeros(n) if c_in is None else np.asarray(c_in, dtype=object).ravel())
+        n_one = int(np.sum(np.abs(ev - 1.0) <= 1e-7))
+        if contraction is None and unit:
+            raise AssumptionError(
+                "exact=True needs a finitely determined set, but A has eigenvalue(s) of modulus 1 "
+                f"({', '.join(f'{e.real:.6g}' for e in unit[:4])}); pass contraction=λ<1"
+            )
+        if contraction is not None and len(_exact_nullspace_one(Aq)) != n_one:
+            raise AssumptionError(
+                f"A has {n_one} eigenvalue(s) within 1e-7 of 1 in floating point but "
+                f"{len(_exact_nullspace_one(Aq))} exactly equal to 1 as rationals: its entries are roundings. "
+                "Give A with exact fractions.Fraction entries (e.g. SlidingDesign.exact())"
+            )
+        O, inf = _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact)
+    else:
+        O, inf = _mpi_float(A, X, c, float(tol), int(max_iter), contraction, unit)
+    if warn and inf.reason in ("tolerance", "max_iter"):
+        if inf.reason == "max_iter":
+            msg = (
+                f"max_positive_invariant: no convergence after {inf.iterations} steps "
+                f"(last step still cut the set by {inf.max_violation:.3g} > tol={tol:g}); the result is an "
+                "outer approximation of the MPI set, not invariant. "
+            )
+        else:
+            msg = (
+                f"max_positive_invariant stopped on its tolerance after {inf.iterations} steps: the set is "
+                f"invariant only up to about {inf.max_violation:.2g} (tol={tol:g}). "
+            )
+        if unit:
+            msg += (
+                f"A has eigenvalue(s) of modulus 1 ({', '.join(f'{e.real:.6g}' for e in unit[:4])}), so the "
+                "exact MPI set is generally not finitely determined. Pass contraction=λ<1 for an exactly "
+                "invariant set."
+            )
+        warnings.warn(msg, FiniteDeterminationWarning, stacklevel=2)
+    return (O, inf) if info else O
+
+
+def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
+    n = A.shape[0]
+    F, f = _constraint_rows(X)
+    if F is None:
+        return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), tol, contraction)
+    nrm = np.linalg.norm(F, axis=1)
+    F, f = F / nrm[:, None], f / nrm
+    G, g = F.copy(), f.copy()
+    if contraction is not None:
+        Pi = steady_state_projector(A)
+        if np.any(Pi != 0):
+            T = F @ Pi
+            tn = np.linalg.norm(T, axis=1)
+            ok = tn > 1e-12
+            if np.any(contraction * f[~ok] < 0):
+                return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), tol, contraction)
+            G = np.vstack([G, T[ok] / tn[ok, None]])
+            g = np.concatenate([g, contraction * f[ok] / tn[ok]])
+    Mk = np.eye(n)
+    ck = np.zeros(n)
+    history = []
+    lp_tol = as_tolerance(None)
+    reason, k, maxviol = "max_iter", 0, np.inf
+    with count_lps() as counter:
+        for k in range(1, max_iter + 1):
+            ck = A @ ck + c
+            Mk = A @ Mk
+            cand = F @ Mk
+            off = f - F @ ck
+            cn = np.linalg.norm(cand, axis=1)
+            zero = cn <= 1e-14
+            if np.any(off[zero] < -tol):
+                reason = "empty"
+                break
+            cand, off = cand[~zero] / cn[~zero, None], off[~zero] / cn[~zero]
+            maxviol = -np.inf
+            added = 0
+            empty = False
+            for a, bi in zip(cand, off):
+                val, x = max_linear(a, G, g)
+                if val == -np.inf:
+                    empty = True
+                    break
+                viol = val - bi
+                maxviol = max(maxviol, viol)
+                if viol > tol:
+                    G = np.vstack([G, a])
+                    g = np.append(g, bi)
+                    added += 1
+            if empty:
+                reason = "empty"
+                break
+            if added:
+                red = minimal_hrep(G, g, np.zeros((0, n)), np.zeros(0), lp_tol)
+                if red.empty:
+                    reason = "empty"
+                    break
+                G, g = red.A, red.b
+                if red.Ae.shape[0]:
+                    G = np.vstack([G, red.Ae, -red.Ae])
+                    g = np.concatenate([g, red.be, -red.be])
+            history.append(G.shape[0])
+            if not added:
+                reason = "finitely determined" if maxviol <= 1e-10 else "tolerance"
+                break
+        n_lps = counter.total
+    if reason == "empty":
+        return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), tol, contraction)
+    O = Polytope._from_h(G, g).minimal()
+    inf = InvariantSetInfo(reason != "max_iter", reason, k, float(maxviol), unit, n_lps, tuple(history),
+                           tol, contraction)
+    return O, inf
+
+
+def _exact_max(a, G, g):
+    """max a.x s.t. G x <= g in exact rational arithmetic; returns (value or None if unbounded)."""
+    rows = [[gi] + [-v for v in Gi] for Gi, gi in zip(G, g)]
+    rows.append([Fraction(0)] + list(a))
+    lp = cdd.gmp.linprog_from_array(rows, obj_type=cdd.LPObjType.MAX)
+    cdd.gmp.linprog_solve(lp)
+    st = lp.status
+    if st == cdd.LPStatusType.OPTIMAL:
+        return lp.obj_value
+    if st in (cdd.LPStatusType.INCONSISTENT, cdd.LPStatusType.STRUC_INCONSISTENT):
+        return "infeasible"
+    return None  # unbounded
+
+
+def _exact_nullspace_one(Aq):
+    n = len(Aq)
+    return Q.nullspace([[Aq[i][j] - (1 if i == j else 0) for j in range(n)] for i in range(n)])
+
+
+def _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact=None):
+    n = len(Aq)
+    if constraints_exact is not None:
+        Fq = [list(r) for r in constraints_exact[0]]
+        fq = list(constraints_exact[1])
+    else:
+        F, f = _constraint_rows(X)
+        if F is None:
+            return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), 0.0, contraction, True)
+        Fq = Q.to_fraction_matrix(F)
+        fq = Q.to_fraction_vector(f)
+    G, g = [list(r) for r in Fq], list(fq)
+    if contraction is not None:
+        lam = Fraction(str(contraction))
+        Pi = _exact_projector(Aq)
+        T = Q.matmul(Fq, Pi)
+        for row, fi in zip(T, fq):
+            if any(v != 0 for v in row):
+                G.append(row)
+                g.append(lam * fi)
+            elif lam * fi < 0:
+                return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), 0.0, contraction, True)
+    Mk = Q.identity(n)
+    ck = [Fraction(0)] * n
+    history, n_lps = [], 0
+    reason, k, maxviol = "max_iter", 0, float("inf")
+    for k in range(1, max_iter + 1):
+        ck = [a + b for a, b in zip(Q.matvec(Aq, ck), cq)]
+        Mk = Q.matmul(Aq, Mk)
+        cand = Q.matmul(Fq, Mk)
+        off = [fi - v for fi, v in zip(fq, Q.matvec(Fq, ck))]
+        added = 0
+        maxviol = float("-inf")
+        for a, bi in zip(cand, off):
+            if all(v == 0 for v in a):
+                if bi < 0:
+                    reason = "empty"
+                    break
+                continue
+            val = _exact_max(a, G, g)
+            n_lps += 1
+            if val == "infeasible":
+                reason = "empty"
+                break
+            viol = None if val is None else val - bi
+            maxviol = max(maxviol, float("inf") if viol is None else float(viol))
+            if viol is None or viol > 0:
+                G.append(a)
+                g.append(bi)
+                added += 1
+        if reason == "empty":
+            break
+        if added:
+            G, g = _exact_reduce(G, g)
+        history.append(len(G))
+        if not added:
+            reason = "finitely determined"
+            break
+    if reason == "empty":
+        return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), 0.0,
+                                                   contraction, True)
+    O = Polytope._from_exact(G, g)
+    return O, InvariantSetInfo(reason != "max_iter", reason, k, maxviol, unit, n_lps, tuple(history), 0.0,
+                               contraction, True)
+
+
+def _exact_reduce(G, g):
+    """Irredundant subset of rational rows (cddlib GMP redundancy removal)."""
+    rows = [[gi] + [-v for v in Gi] for Gi, gi in zip(G, g)]
+    mat = cdd.gmp.matrix_from_array(rows, rep_type=cdd.RepType.INEQUALITY)
+    cdd.gmp.matrix_redundancy_remove(mat)
+    out = mat.array
+    return [[-v for v in r[1:]] for r in out], [r[0] for r in out]
