@@ -63,8 +63,9 @@ PROJ_ROWS = (20, 50, 100)
 PROJ_REPS = 5
 # stop repeating a slow projection once this many seconds were spent on it (at least one run)
 PROJ_BUDGET_S = 3.0
-# Fourier-Motzkin cases not run at all: in development n=6, m=50 took ~90 s per run and
-# n=6, m=100 died with a 90 GiB allocation inside minimal_hrep (see the notes in the output).
+# Fourier-Motzkin cases not run at all (measured separately at commit acf4ca2, see the note
+# written with the table): n=6, m=50 takes ~2 minutes and ~16 GB per run; n=6, m=100 aborts
+# with a MemoryError inside minimal_hrep.
 FOURIER_SKIP = {(6, 50), (6, 100)}
 
 
@@ -378,9 +379,12 @@ def write_report(path, red, proj, info, total_s):
           f"{cell(r['vertex'], q['t'])} | {cell(r['auto'], q['t'])} | {_ms(q['t'])}{qruns} |")
     w("")
     skipped = ", ".join(f"n={n}, m={m}" for n, m in sorted(FOURIER_SKIP))
-    w(f"`skipped`: Fourier-Motzkin (and `auto`, which resolves to it) is not run for {skipped}: "
-      "during development one run of n=6, m=50 took about 90 s, and n=6, m=100 aborted with a "
-      "90 GiB allocation inside `minimal_hrep` on an intermediate system of about 63 000 rows.")
+    w(f"`skipped`: Fourier-Motzkin (and `auto`, which resolves to it) is not run for {skipped}.  "
+      "Measured separately at commit `acf4ca2` on the same seeds (not part of this run): "
+      "n=6, m=50 took 114 s and 15.9 GB peak memory for one run, and returned a wrong projection "
+      "(33 facets instead of 34; it sticks out of the true projection by 0.57); n=6, m=100 aborts "
+      "with `MemoryError` (a 75.7 GiB array of shape (58212, 174636) in the ray-shooting step of "
+      "`minimal_hrep` on an intermediate Fourier-Motzkin system of 58 212 rows).")
     w("")
     vt = [r["qhull"]["t"] / r["vertex"]["t"] for r in proj]
     ft = [r["qhull"]["t"] / r["fourier"]["t"] for r in proj if r["fourier"] is not None]
