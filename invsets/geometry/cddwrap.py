@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import SolverError
 
-__all__ = ["h_to_v", "v_to_h", "exact_h_to_v", "implicit_equalities"]
+__all__ = ["h_to_v", "v_to_h", "exact_h_to_v", "implicit_equalities", "vertices_complete"]
 
 
 def _h_matrix(A, b, Ae, be, module=cdd):
@@ -45,15 +45,78 @@ def _split_generators(gen, n):
     return V, R, L
 
 
-def h_to_v(A, b, Ae, be):
-    """Generators ``(V, R, L)`` of ``{x : A x <= b, Ae x = be}`` in float arithmetic."""
+def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = 6) -> bool:
+    """Whether the points ``V`` of the polytope ``P = {x : A x <= b, Ae x = be}`` include all its vertices.
+
+    ``V`` lies in ``P``, so ``conv(V) ⊆ P``.  When every facet of ``conv(V)`` (computed by Qhull,
+    an independent code, within the affine hull given by ``Ae x = be``) lies on the hyperplane
+    of a row of ``A x <= b``, also ``P ⊆ conv(V)``: nothing is missing.  cddlib's floating-point
+    double description can silently drop vertices between nearly parallel rows (e.g. many
+    tangent lines of a circle); this detects it.  Sets of dimension above ``max_dim`` are not
+    checked (Qhull's triangulation grows too fast) and reported complete.
+    """
+    n = V.shape[1]
+    if V.shape[0] == 0:
+        return False
+    if Ae is not None and Ae.shape[0]:
+        from scipy.linalg import null_space
+
+        Z = null_space(Ae)
+        x0 = np.linalg.lstsq(Ae, be, rcond=None)[0]
+        V, A, b = (V - x0) @ Z, A @ Z, b - A @ x0
+        n = Z.shape[1]
+    if n == 0 or V.shape[0] == 1:
+        return V.shape[0] >= 1
+    if n > max_dim:
+        return True
+    norms = np.linalg.norm(A, axis=1)
+    live = norms > 1e-12
+    A, b = A[live] / norms[live, None], b[live] / norms[live]
+    eps = 1e-8 * (1.0 + np.abs(V).max())
+    onV = np.abs(V @ A.T - b) <= eps  # (nv, m): which rows pass through which points
+    if n == 1:
+        ends = [int(np.argmin(V[:, 0])), int(np.argmax(V[:, 0]))]
+        return bool(np.all(np.any(onV[ends], axis=1)))
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        simplices = ConvexHull(V).simplices
+    except (QhullError, ValueError):
+        return False
+    for k in range(0, simplices.shape[0], 256):  # chunks keep the (chunk, n, m) mask small
+        on = np.all(onV[simplices[k:k + 256]], axis=1)  # rows through all points of a facet simplex
+        if not np.all(np.any(on, axis=1)):
+            return False
+    return True
+
+
+def h_to_v(A, b, Ae, be, verify: bool = True):
+    """Generators ``(V, R, L)`` of ``{x : A x <= b, Ae x = be}`` in float arithmetic.
+
+    With ``verify`` (default), the vertex list of a bounded set is checked with
+    :func:`vertices_complete`, and recomputed in exact rational arithmetic when cddlib's
+    floating-point enumeration has lost vertices.
+    """
     n = A.shape[1]
+    if A.shape[0] == 0 and Ae.shape[0] == 0:  # the whole space: cddlib returns no generator at all
+        return np.zeros((1, n)), np.zeros((0, n)), np.eye(n)
     try:
         poly = cdd.polyhedron_from_matrix(_h_matrix(A, b, Ae, be))
         gen = cdd.copy_generators(poly)
     except RuntimeError as exc:  # cddlib numerical failure
         raise SolverError(f"cddlib failed to enumerate vertices ({exc}); try exact=True") from exc
-    return _split_generators(gen, n)
+    V, R, L = _split_generators(gen, n)
+    if V.shape[0] == 0 and (R.shape[0] or L.shape[0]) and not np.any(b) and not np.any(be):
+        # a homogeneous system is a cone: cddlib lists only its rays and lines and
+        # leaves the apex (the origin) implicit; P = conv(V) + ... needs it explicitly
+        V = np.zeros((1, n))
+    if verify and V.shape[0] and not R.shape[0] and not L.shape[0] and not vertices_complete(V, A, b, Ae, be):
+        Vx, Rx, Lx = exact_h_to_v(A, b, Ae, be)
+        z = np.zeros((0, n))
+        V = np.array(Vx, dtype=float).reshape(-1, n)
+        R = np.array(Rx, dtype=float).reshape(-1, n) if Rx else z
+        L = np.array(Lx, dtype=float).reshape(-1, n) if Lx else z
+    return V, R, L
 
 
 def v_to_h(V, R=None, L=None):

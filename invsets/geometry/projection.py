@@ -154,7 +154,8 @@ def _project_cdd(P: Polytope, dims) -> Polytope:
     )
     mat = cdd.matrix_from_array(arr, rep_type=cdd.RepType.INEQUALITY, lin_set=range(m, arr.shape[0]))
     out = cdd.block_elimination(mat, set(range(len(dims) + 1, n + 1)))
-    H = np.asarray(out.array, dtype=float).reshape(-1, n + 1)[:, : len(dims) + 1]
+    # cddlib drops the eliminated columns: the output rows are [b, -A_kept]
+    H = np.asarray(out.array, dtype=float).reshape(-1, len(dims) + 1)
     lin = np.zeros(H.shape[0], dtype=bool)
     lin[sorted(out.lin_set)] = True
     return Polytope._from_h(-H[~lin, 1:], H[~lin, 0], -H[lin, 1:], H[lin, 0]).minimal()

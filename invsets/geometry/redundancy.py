@@ -169,33 +169,6 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
     return np.flatnonzero(alive & known)
 
 
-def _hull_on_rows(V, Ar, br, tol: Tolerance) -> bool:
-    """Whether every facet of ``conv(V)`` lies on the hyperplane of some row of ``Ar y <= br``.
-
-    ``V`` are points of the bounded set ``P = {y : Ar y <= br}``, so ``conv(V) ⊆ P``; when each
-    facet of ``conv(V)`` (from Qhull, an independent code) is supported by a row of ``P``, also
-    ``P ⊆ conv(V)``, i.e. ``V`` contains every vertex of ``P``.  cddlib's floating-point
-    enumeration can silently drop vertices between nearly parallel rows, which this detects.
-    """
-    d = V.shape[1]
-    eps = 10 * tol.bound(1.0) * (1.0 + np.abs(V).max())
-    if d == 1:
-        ends = V[[np.argmin(V[:, 0]), np.argmax(V[:, 0])]]
-        return bool(np.all(np.any(np.abs(ends @ Ar.T - br) <= eps, axis=1)))
-    from scipy.spatial import ConvexHull, QhullError
-
-    try:
-        simplices = ConvexHull(V).simplices
-    except (QhullError, ValueError):
-        return False
-    onV = np.abs(V @ Ar.T - br) <= eps  # (nv, m)
-    for k in range(0, simplices.shape[0], 256):  # chunks keep the (chunk, d, m) mask small
-        on = np.all(onV[simplices[k:k + 256]], axis=1)  # rows through all points of a simplex
-        if not np.all(np.any(on, axis=1)):
-            return False
-    return True
-
-
 def _irredundant_by_vertices(Ar, br, tol: Tolerance):
     """Facets of a full-dimensional set in dimension <= 3 from its generators (one cddlib call).
 
@@ -204,16 +177,16 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance):
     used then).
     """
     from ..errors import SolverError
-    from .cddwrap import h_to_v
+    from .cddwrap import h_to_v, vertices_complete
 
     d = Ar.shape[1]
     try:
-        V, R, L = h_to_v(Ar, br, np.zeros((0, d)), np.zeros(0))
+        V, R, L = h_to_v(Ar, br, np.zeros((0, d)), np.zeros(0), verify=False)
     except SolverError:
         return None
     if V.shape[0] == 0:
         return None
-    if R.shape[0] == 0 and L.shape[0] == 0 and not _hull_on_rows(V, Ar, br, tol):
+    if R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, Ar, br):
         return None  # cddlib lost vertices (nearly parallel rows): conv(V) is too small
     scale = 1.0 + np.abs(V).max()
     eps = tol.bound(1.0) * scale  # the LP route's threshold
