@@ -298,7 +298,9 @@ def write_report(path, red, proj, info, total_s):
       f"pycddlib {info['pycddlib']}")
     w(f"- code measured: {info['code']}")
     w("- reproduce: `.venv/bin/python benchmarks/geometry.py` (from the repository root)")
-    w(f"- total runtime of this run: {total_s:.0f} s")
+    w(f"- total runtime of this run: {total_s:.0f} s; load average (1 min) {info['load_start']:.2f} "
+      f"at the start and {os.getloadavg()[0]:.2f} at the end (other jobs share the machine when it "
+      "exceeds ~0.5)")
     w("")
     w("Timings are medians of several repetitions on a noisy 2-core virtual machine; treat "
       "differences below ~20 % as noise.  Times in milliseconds.  Every random polytope is drawn "
@@ -402,6 +404,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     info = machine()
     info["code"] = code_state()
+    info["load_start"] = os.getloadavg()[0]
     info["date"] = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     print(f"machine: {info}", flush=True)
     t0 = time.perf_counter()
