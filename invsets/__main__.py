@@ -1,8 +1,16 @@
-"""Command line: ``python -m invsets demo``.
+"""Command line of the toolkit.
 
-``demo``
-    Builds a few polytopes, prints their facet and vertex counts and writes
-    ``figures/demo.png``.
+``python -m invsets thesis [--figdir DIR]``
+    The main job: computes every set and closed loop of the thesis' examples
+    (sections 3.5, 4.4.1, 4.4.2), prints the table "quantity · thesis · computed
+    · ✓/✗" and writes the figures (default ``figures/``).  Exit status 1 if a
+    row fails.
+``python -m invsets compute SYSTEM.toml [--out DIR]``
+    Computes 𝒯, 𝒮 = proj_x 𝒯, 𝒮̄ and 𝒳ˢˢ for your own linear system described
+    in a TOML or JSON file (see ``docs/cli.md``), saves them with
+    ``Polytope.save`` and draws a figure.
+``python -m invsets demo``
+    Builds a few polytopes, prints their counts and writes ``figures/demo.png``.
 """
 
 from __future__ import annotations
@@ -71,10 +79,50 @@ def _rotation():
     return Rz @ Rx
 
 
+def _thesis(args) -> int:
+    import importlib
+    import time
+
+    from invsets.report import format_table
+
+    t0 = time.perf_counter()
+    rows = []
+    for mod in ("invsets.thesis", "rhsc_linear.thesis", "rhsc_nonlinear.thesis"):
+        try:
+            m = importlib.import_module(mod)
+        except ModuleNotFoundError as exc:
+            if exc.name and mod.startswith(exc.name):
+                print(f"(skipping {mod}: not installed)")
+                continue
+            raise
+        t = time.perf_counter()
+        rows += m.thesis_rows(args.figdir)
+        print(f"{mod}: {time.perf_counter() - t:.1f} s", flush=True)
+    print()
+    print(format_table(rows))
+    bad = [r for r in rows if not r.ok]
+    print(f"\n{len(rows) - len(bad)} of {len(rows)} rows agree; figures in {args.figdir}/; "
+          f"{time.perf_counter() - t0:.0f} s in all")
+    return 1 if bad else 0
+
+
+def _compute(args) -> int:
+    from invsets.cli import compute_from_file
+
+    return compute_from_file(args.system, args.out)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m invsets", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("thesis", help="compute the thesis' examples, print the comparison table, write figures")
+    p.add_argument("--figdir", default="figures")
+    p.set_defaults(func=_thesis)
+    p = sub.add_parser("compute", help="sets for your own system given in a TOML/JSON file")
+    p.add_argument("system", help="path to a .toml or .json system description")
+    p.add_argument("--out", default="invsets_out", help="output directory (default: invsets_out)")
+    p.set_defaults(func=_compute)
     p = sub.add_parser("demo", help="build a few polytopes, print counts, write a figure")
     p.add_argument("--out", default="figures/demo.png")
     p.set_defaults(func=_demo)

@@ -1,0 +1,57 @@
+"""Thesis figure 3.5: the sets of the nonlinear oscillator (section 3.5).
+
+The feasible set 𝒳 (light gray), the states where the equivalent control is
+feasible (red), 𝒳ᵉᵠ = 𝒳 ∩ {0 <= u_eq <= 5} (magenta; drawn from its exact
+indicator, with the polyhedral inner approximation used for the computations as
+a dashed outline), the invariant set 𝒮 (cyan), the invariant part of the
+sliding surface 𝒮̄ (black, solid) and the equilibrium point (black, dot).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+import _style  # noqa: E402
+from _style import plt  # noqa: E402
+
+from invsets.examples import oscillator, oscillator_sets  # noqa: E402
+
+
+def make(outdir=Path(__file__).parent) -> Path:
+    osc = oscillator()
+    sets = oscillator_sets()
+    fig, ax = plt.subplots(figsize=(7.4, 5.2))
+    lo, hi = -1.5, 1.5
+    g = np.linspace(lo, hi, 601)
+    X1, X2 = np.meshgrid(g, g)
+    ueq = np.vectorize(lambda a, b: osc.u_eq([a, b]))(X1, X2)
+    feas = (ueq >= 0) & (ueq <= 5)
+    inX = (np.abs(X1) <= 1) & (np.abs(X2) <= 1)
+    ax.contourf(X1, X2, feas.astype(float), levels=[0.5, 1.5], colors=[_style.RED], alpha=0.55)
+    sets["X"].plot(ax, facecolor=_style.LIGHT_GRAY, alpha=0.9, edgecolor="black", linewidth=0.8)
+    ax.contourf(X1, X2, (feas & inX).astype(float), levels=[0.5, 1.5], colors=[_style.MAGENTA])
+    sets["Xeq_inner"].plot(ax, facecolor="none", edgecolor="black", linewidth=0.8, linestyle="--")
+    sets["S"].plot(ax, facecolor=_style.CYAN, edgecolor="black", linewidth=0.8)
+    sets["Sbar"].plot(ax, color="black", linewidth=2.0)
+    ax.plot(*osc.equilibrium, "o", color="black", markersize=5)
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_aspect("equal")
+    ax.set_xlabel("$x_1$ (position)")
+    ax.set_ylabel("$x_2$ (velocity)")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in
+               (_style.LIGHT_GRAY, _style.RED, _style.MAGENTA, _style.CYAN)]
+    handles += [plt.Line2D([], [], color="black", linestyle="--"), plt.Line2D([], [], color="black", lw=2)]
+    ax.legend(handles, [r"$\mathcal{X}$", r"$u^{eq}\in\mathcal{U}$", r"$\mathcal{X}^{eq}$", r"$\mathcal{S}$",
+                        r"inner polytope of $\mathcal{X}^{eq}$", r"$\bar{\mathcal{S}}$"],
+              loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    ax.set_title(r"Figure 3.5: $\mathcal{X}\supset\mathcal{X}^{eq}\supset\mathcal{S}\supset\bar{\mathcal{S}}$")
+    return _style.save(fig, outdir, "fig_3_5.png")
+
+
+if __name__ == "__main__":
+    print(make())

@@ -1,0 +1,45 @@
+"""Thesis figure 4.1: the invariant sliding domain 𝒯 ⊂ R^3 of the SISO example (section 4.4.1).
+
+𝒯 (light cyan), its slices at r~ = 0 and ±0.5 (dark cyan), the sliding surfaces
+s = 0 within the slices (black, solid) and the equilibrium points (black, dot).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+import _style  # noqa: E402
+from _style import plt  # noqa: E402
+
+from invsets import Polytope, invariant_sliding_domain  # noqa: E402
+from invsets.examples import siso  # noqa: E402
+
+
+def make(outdir=Path(__file__).parent) -> Path:
+    ex = siso()
+    d = ex.design
+    T = invariant_sliding_domain(d, ex.X, ex.U, warn=False)
+    fig = plt.figure(figsize=(6.4, 5.4))
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)  # draw in call order
+    T.plot(ax, facecolor=_style.LIGHT_CYAN, alpha=0.35, edgecolor="#6aa9b3", linewidth=0.5)
+    for r in ex.references:
+        plane = Polytope(np.zeros((0, 3)), np.zeros(0), [[0, 0, 1.0]], [r])
+        (T & plane).plot(ax, facecolor=_style.DARK_CYAN, alpha=0.85, edgecolor="black", linewidth=0.6)
+        surface = T & plane & Polytope(np.zeros((0, 3)), np.zeros(0), np.hstack([d.G, -d.H]), [0.0])
+        surface.plot(ax, color="black", linewidth=1.6)
+        xe = d.N @ [r]
+        ax.scatter([xe[0]], [xe[1]], [r], color="black", s=22, depthshade=False, zorder=10)
+    ax.set_xlabel("$x_1$")
+    ax.set_ylabel("$x_2$")
+    ax.set_zlabel(r"$\tilde r$")
+    ax.view_init(elev=22, azim=-58)
+    ax.set_title(r"Figure 4.1: $\mathcal{T}\subset\mathbb{R}^3$ with slices at $\tilde r = 0, \pm 0.5$")
+    return _style.save(fig, outdir, "fig_4_1.png")
+
+
+if __name__ == "__main__":
+    print(make())
