@@ -1,0 +1,36 @@
+"""rhsc_linear: receding horizon sliding tracking control of linear systems (thesis chapter 4).
+
+* :class:`TrackingRHSC` -- the controllers (4.23) (terminal set 𝒮̄, default)
+  and (4.22) (terminal set 𝒯 with the artificial reference as a variable);
+* :class:`TrackingMPC` -- the tracking MPC with artificial reference (2.27)
+  (Limon et al.) they are compared with;
+* :func:`simulate` -- the closed loop of algorithm 4.
+
+Each controller assembles its QP once and solves one QP per step with
+Clarabel (directly, updating only the parameter-dependent vectors; or through
+cvxpy's DPP path, see :class:`SolverSettings`), and falls back to the shifted
+previous plan completed by the terminal control law when the solver does not
+return an optimal solution.
+"""
+
+from .errors import ConfigurationError
+from .mpc import TrackingMPC, dlqr, steady_state_parametrisation
+from .result import QPSize, StepResult
+from .settings import BACKENDS, SolverSettings
+from .simulate import ClosedLoopResult, simulate
+from .tracking import TrackingRHSC, offset_weight_matrix
+
+__all__ = [
+    "BACKENDS",
+    "ClosedLoopResult",
+    "ConfigurationError",
+    "QPSize",
+    "SolverSettings",
+    "StepResult",
+    "TrackingMPC",
+    "TrackingRHSC",
+    "dlqr",
+    "offset_weight_matrix",
+    "simulate",
+    "steady_state_parametrisation",
+]

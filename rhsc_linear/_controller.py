@@ -1,0 +1,231 @@
+"""What the three controllers share: one QP built once, one solve per step, the certified fallback.
+
+A subclass provides the problem through a handful of hooks:
+
+* ``_assemble()`` -> :class:`~rhsc_linear.qp.ParametricQP` (blocks ``"x"``
+  (x_{k+1..k+N}), ``"u"`` (u_{k..k+N-1}), ``"aux"`` (r~ or θ~, may be empty),
+  plus auxiliary variables of the norms);
+* ``_param(x, r)`` -> the parameter vector ``p`` of the QP;
+* ``_cvxpy_model(x0, r)`` -> :class:`CvxpyModel` (``x0``, ``r`` are cvxpy
+  Parameters or numpy constants);
+* ``_cost(xs, us, aux, r)``: the thesis' cost function at a plan;
+* ``_terminal_input(x, aux)``: the terminal control law;
+* ``_terminal_point(x, aux)``: the point that must lie in the terminal set;
+* ``_initial_aux(x, r)``: the artificial reference used when there is no plan
+  to shift.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from invsets.errors import DimensionError
+
+from . import _validate as V
+from .qp import ClarabelQP
+from .result import QPSize, StepResult
+from .settings import SolverSettings
+
+__all__ = ["CvxpyModel"]
+
+
+@dataclass(frozen=True)
+class CvxpyModel:
+    """A controller's QP written in cvxpy.
+
+    Attributes
+    ----------
+    problem : cvxpy.Problem
+    x0, r : cvxpy.Parameter (or numpy arrays when built with constants)
+        The measured state and the reference (``r`` holds ``θ`` for (2.27)).
+    X : cvxpy.Variable, shape (n, N + 1)
+        Predicted states as columns (column 0 is constrained to ``x0``).
+    U : cvxpy.Variable, shape (m, N)
+    aux : cvxpy.Variable or None
+        ``r~`` of (4.22), ``θ~`` of (2.27), ``None`` for (4.23).
+    """
+
+    problem: object
+    x0: object
+    r: object
+    X: object
+    U: object
+    aux: object
+
+
+class RecedingHorizonController:
+    """Base class of :class:`~rhsc_linear.TrackingRHSC` and :class:`~rhsc_linear.TrackingMPC`."""
+
+    _frozen = False
+
+    def __setattr__(self, name, value):
+        if self._frozen:
+            raise AttributeError(f"{type(self).__name__} is immutable; build a new one (see with_settings)")
+        object.__setattr__(self, name, value)
+
+    def _finish_init(self, settings):
+        if settings is None:
+            settings = SolverSettings()
+        if not isinstance(settings, SolverSettings):
+            raise TypeError(f"settings must be a SolverSettings, got {type(settings).__name__}")
+        self.settings = settings
+        self._Xrows = V.Rows(self.X)
+        self._Urows = V.Rows(self.U)
+        self._Trows = V.Rows(self.terminal_set)
+        self._qp = self._assemble()
+        self._clarabel = ClarabelQP(self._qp, settings) if settings.backend == "clarabel" else None
+        self._frozen = True
+
+    # -- public ---------------------------------------------------------------------------------
+    @property
+    def qp_size(self) -> QPSize:
+        """Variables and constraints of the QP solved each step (see :class:`~rhsc_linear.QPSize`)."""
+        return self._qp.size
+
+    @cached_property
+    def cvxpy_problem(self) -> CvxpyModel:
+        """The QP written in cvxpy with ``Parameter`` objects (DPP), built on first access.
+
+        The ``"cvxpy"`` backend solves it every step; with the default backend
+        it serves as an independent formulation of the same problem
+        (``cvxpy_problem.problem.is_dpp()`` is true).
+        """
+        import cvxpy as cp
+
+        x0 = cp.Parameter(self.n, name="x0")
+        r = cp.Parameter(self._qp.Qp.shape[1] - self.n, name="r")
+        return self._cvxpy_model(x0, r)
+
+    def step(self, x, r, previous: StepResult | None = None) -> StepResult:
+        """One step of algorithm 4: solve the QP for the measured state ``x`` and reference ``r``.
+
+        Parameters
+        ----------
+        x : array_like, shape (n,)
+            Measured state ``x(k)``.
+        r : array_like, shape (p,) (a scalar for one output)
+            Desired output ``r_k`` (``p = m`` for the square systems of chapter 4).
+        previous : StepResult, optional
+            The result of the previous step.  When the solver does not return
+            an optimal solution, the controller falls back to this plan shifted
+            by one step and completed by the terminal control law (the
+            candidate of the proofs of theorems 4.1, 4.2); without it the
+            fallback is the terminal control law from ``x``.
+            :func:`rhsc_linear.simulate` passes it.
+
+        Returns
+        -------
+        StepResult
+            Never raises for solver trouble: a failed or inaccurate solve is
+            reported by ``status``, ``optimal=False`` and ``fallback=True``.
+        """
+        x = V.vector("x", x, self.n)
+        r = V.vector("r", r, self.p)
+        if previous is not None:
+            if not isinstance(previous, StepResult):
+                raise TypeError(f"previous must be a StepResult, got {type(previous).__name__}")
+            if previous.x_pred.shape != (self.N + 1, self.n) or previous.u_pred.shape != (self.N, self.m):
+                raise DimensionError(
+                    f"previous has a plan of shape {previous.x_pred.shape}/{previous.u_pred.shape}, "
+                    f"this controller plans {(self.N + 1, self.n)}/{(self.N, self.m)}"
+                )
+        plan, status, iters, solver_time, wall = self._solve(x, r)
+        viol = self._violation(*plan) if plan is not None else float("nan")
+        optimal = plan is not None and viol <= self.settings.check_tol
+        if optimal:
+            xs, us, aux = plan
+        else:
+            xs, us, aux = self._fallback_plan(x, r, previous)
+        cost = self._cost(xs, us, aux, r)
+        admissible = optimal or self._violation(xs, us, aux) <= self.settings.check_tol
+        return StepResult(
+            u=us[0], x_pred=xs, u_pred=us, r_tilde=self._r_tilde(xs, aux), theta_tilde=self._theta(aux),
+            reference=r, cost=float(cost), status=status, optimal=bool(optimal), fallback=not optimal,
+            admissible=bool(admissible), solve_time=wall, solver_time=solver_time, iterations=iters,
+            max_violation=viol,
+        )
+
+    # -- solving ---------------------------------------------------------------------------------
+    def _solve(self, x, r):
+        backend = self.settings.backend
+        if backend == "clarabel":
+            p = self._param(x, r)
+            z, status, iters, stime, wall = self._clarabel.solve(p)
+            if z is None:
+                return None, status, iters, stime, wall
+            return self._unpack(z, x), status, iters, stime, wall
+        return self._solve_cvxpy(x, r, rebuild=backend == "cvxpy-rebuild")
+
+    def _solve_cvxpy(self, x, r, rebuild):
+        import cvxpy as cp
+
+        t0 = time.perf_counter()
+        p = self._param(x, r)
+        if rebuild:
+            model = self._cvxpy_model(p[: self.n].copy(), p[self.n:].copy())
+        else:
+            model = self.cvxpy_problem
+            model.x0.value = p[: self.n]
+            model.r.value = p[self.n:]
+        try:
+            model.problem.solve(solver=cp.CLARABEL, **self.settings.cvxpy_options())
+            status = str(model.problem.status)
+            stats = model.problem.solver_stats
+        except cp.error.SolverError as exc:
+            status, stats = f"SolverError: {exc}", None
+        stime = float(stats.solve_time) if stats is not None and stats.solve_time is not None else float("nan")
+        iters = int(stats.num_iters) if stats is not None and stats.num_iters is not None else -1
+        if status != cp.OPTIMAL or model.X.value is None:
+            return None, status, iters, stime, time.perf_counter() - t0
+        xs = np.asarray(model.X.value, dtype=float).T.copy()
+        us = np.asarray(model.U.value, dtype=float).T.reshape(self.N, self.m)
+        aux = np.asarray(model.aux.value, dtype=float).ravel() if model.aux is not None else np.zeros(0)
+        xs[0] = x
+        return (xs, us, aux), status, iters, stime, time.perf_counter() - t0
+
+    def _unpack(self, z, x):
+        b = self._qp.blocks
+        xs = np.vstack([x, z[b["x"]].reshape(self.N, self.n)])
+        us = z[b["u"]].reshape(self.N, self.m)
+        aux = z[b["aux"]].copy()
+        return xs, us, aux
+
+    # -- plans -------------------------------------------------------------------------------------
+    def _violation(self, xs, us, aux) -> float:
+        """Largest violation of the problem's constraints by a plan (dynamics, 𝒰, 𝒳, terminal set)."""
+        dyn = xs[1:] - xs[:-1] @ self.A.T - us @ self.B.T
+        v = float(np.max(np.abs(dyn))) if dyn.size else 0.0
+        v = max(v, self._Urows.violation(us))
+        if self.N > 1:
+            v = max(v, self._Xrows.violation(xs[1:-1]))
+        v = max(v, self._Trows.violation(self._terminal_point(xs[-1], aux)))
+        return v
+
+    def _fallback_plan(self, x, r, previous):
+        """Shifted previous plan + terminal law (proof of theorems 4.1/4.2), rolled out from ``x``."""
+        if previous is not None:
+            aux = self._aux_of(previous)
+            u_head = np.asarray(previous.u_pred[1:], dtype=float)
+        else:
+            aux = self._initial_aux(x, r)
+            u_head = np.zeros((0, self.m))
+        xs = [x]
+        us = []
+        for i in range(self.N):
+            u = u_head[i] if i < len(u_head) else self._terminal_input(xs[-1], aux)
+            us.append(u)
+            xs.append(self.A @ xs[-1] + self.B @ u)
+        return np.array(xs), np.array(us).reshape(self.N, self.m), aux
+
+    # -- per-controller hooks (overridden) ---------------------------------------------------------
+    def _r_tilde(self, xs, aux):
+        raise NotImplementedError
+
+    def _theta(self, aux):
+        return None
+
+    def _aux_of(self, previous: StepResult) -> np.ndarray:
+        raise NotImplementedError

@@ -1,0 +1,20 @@
+"""The one error class :mod:`rhsc_linear` adds to the hierarchy of :mod:`invsets.errors`.
+
+Everything else this package raises on purpose comes from :mod:`invsets.errors`
+(``DimensionError``, ``NonFiniteError``, ``AssumptionError``, ``EmptySetError``,
+``UnboundedSetError``); all of them derive from :class:`invsets.InvsetsError`.
+"""
+
+from __future__ import annotations
+
+from invsets.errors import InvsetsError
+
+__all__ = ["ConfigurationError"]
+
+
+class ConfigurationError(InvsetsError, ValueError):
+    """A keyword argument or setting has a value outside its documented range.
+
+    Examples: ``N=0``, ``formulation="big"``, ``SolverSettings(max_iter=0)``.
+    (:mod:`invsets.errors` has no class for a bad option value, so it lives here.)
+    """

@@ -1,0 +1,314 @@
+"""Tracking MPC with artificial reference (thesis section 2.3, eq. 2.18-2.27; Limon et al.).
+
+The baseline that chapter 4 compares with: the steady states are parametrised
+by ``θ`` (2.18)-(2.21), the LQR of (2.22) ``u = K (x - N_θ θ) + M_θ θ =
+K x + L θ`` is the terminal law, the invariant set for tracking 𝒯 (2.26) is
+the maximal positive invariant set of the augmented system (2.23) in 𝒲
+(2.25), and each step solves::
+
+    min_{X_k, U_k, θ~}  ||x_{k+N} - N_θ θ~||²_P + Σ_{i=k}^{k+N-1} ||x_i - N_θ θ~||²_Q + ||u_i - M_θ θ~||²_R
+                        + ||T (θ~ - θ)||_∞                                                  (2.27)
+    s.t.  x_{i+1} = A x_i + B u_i,  x_i ∈ 𝒳,  u_i ∈ 𝒰,  [x_{k+N}; θ~] ∈ 𝒯,  x_k = x(k)
+
+with ``r = G_θ θ``.  The ∞-norm is written with one auxiliary variable ``t``:
+``-t 1 <= T (θ~ - θ) <= t 1``, cost ``t``.  As in :mod:`rhsc_linear.tracking`,
+``x_k ∈ 𝒳`` (a condition on data only) is not imposed.
+
+Sign convention: gains act as ``u = K x`` (the thesis' convention).
+python-control's ``dlqr`` returns ``K`` for ``u = -K x``; :func:`dlqr` here
+returns the thesis' ``K``, i.e. minus python-control's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+from invsets import Polytope, max_positive_invariant
+from invsets.errors import AssumptionError, DimensionError, EmptySetError
+
+from . import _validate as V
+from ._controller import CvxpyModel, RecedingHorizonController
+from .qp import QPAssembler
+from .settings import SolverSettings
+
+__all__ = ["TrackingMPC", "dlqr", "steady_state_parametrisation"]
+
+
+def _pd(name, M, k):
+    M = V.matrix(name, M, (k, k))
+    if not np.allclose(M, M.T, rtol=1e-10, atol=1e-12):
+        raise AssumptionError(f"{name} must be symmetric, got {M.tolist()}")
+    if np.min(np.linalg.eigvalsh(0.5 * (M + M.T))) <= 0:
+        raise AssumptionError(f"{name} must be positive definite (section 2.3), its eigenvalues are "
+                              f"{np.round(np.linalg.eigvalsh(M), 6).tolist()}")
+    return 0.5 * (M + M.T)
+
+
+def dlqr(A, B, Q, R):
+    """Discrete-time LQR in the thesis' sign convention ``u = K x`` (2.22).
+
+    Returns ``(K, P)`` with ``P`` the stabilising solution of the Riccati
+    equation (2.22) (``scipy.linalg.solve_discrete_are``) and
+    ``K = -(R + Bᵀ P B)^-1 Bᵀ P A``.  python-control's ``dlqr`` returns
+    ``-K`` (its convention is ``u = -K x``).
+
+    Raises
+    ------
+    AssumptionError
+        If ``Q`` or ``R`` is not symmetric positive definite or no stabilising
+        solution exists (``(A, B)`` not stabilisable).
+
+    >>> import numpy as np
+    >>> K, P = dlqr([[1.0]], [[1.0]], [[1.0]], [[1.0]])
+    >>> float(K[0, 0].round(6)), float(P[0, 0].round(6))      # P = (1 + sqrt 5)/2
+    (-0.618034, 1.618034)
+    """
+    A = V.matrix("A", A)
+    n = A.shape[0]
+    if A.shape != (n, n):
+        raise DimensionError(f"A must be square, got shape {A.shape}")
+    B = V.matrix("B", B)
+    if B.shape[0] != n:
+        raise DimensionError(f"B must have {n} rows, got shape {B.shape}")
+    m = B.shape[1]
+    Q, R = _pd("Q", Q, n), _pd("R", R, m)
+    try:
+        P = sla.solve_discrete_are(A, B, Q, R)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise AssumptionError(f"the Riccati equation (2.22) has no stabilising solution: (A, B) must be "
+                              f"stabilisable ({exc})") from None
+    K = -np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+    if np.max(np.abs(np.linalg.eigvals(A + B @ K))) >= 1.0:
+        raise AssumptionError("the LQR closed loop A + B K is not stable: (A, B) must be stabilisable")
+    return K, P
+
+
+def steady_state_parametrisation(A, B, C):
+    """``(N_θ, M_θ, G_θ)`` of (2.19)-(2.21): steady states ``x~ = N_θ θ``, ``u~ = M_θ θ``, ``r = G_θ θ``.
+
+    ``θ`` spans the null space of the matrix of (2.18) (``D = 0``).  When that
+    null space is parametrised by the output (``G_θ`` square and invertible,
+    as for the square systems of chapter 4), ``θ = r`` is used: ``G_θ = I``,
+    ``N_θ = N``, ``M_θ = M`` of (4.18).  Otherwise ``θ`` has an orthonormal basis.
+
+    >>> from invsets import examples
+    >>> ex = examples.siso()
+    >>> Nt, Mt, Gt = steady_state_parametrisation(ex.A, ex.B, ex.C)
+    >>> Nt.round(6).tolist(), Mt.round(6).tolist(), Gt.tolist()
+    ([[1.0], [0.6]], [[0.628571]], [[1.0]])
+    """
+    A, B, C = V.matrix("A", A), V.matrix("B", B), V.matrix("C", C)
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    Mss = np.block([[A - np.eye(n), B, np.zeros((n, p))], [C, np.zeros((p, m)), -np.eye(p)]])
+    Z = sla.null_space(Mss)
+    if Z.shape[1] == 0:
+        raise AssumptionError("(2.18) has only the trivial solution: no steady state other than the origin")
+    Nz, Mz, Gz = Z[:n], Z[n:n + m], Z[n + m:]
+    if Gz.shape[0] == Gz.shape[1] and np.linalg.cond(Gz) < 1e10:
+        Gi = np.linalg.inv(Gz)
+        Nz, Mz, Gz = Nz @ Gi, Mz @ Gi, np.eye(p)
+    for M in (Nz, Mz, Gz):
+        M[np.abs(M) < 1e-13] = 0.0
+    return Nz, Mz, Gz
+
+
+class TrackingMPC(RecedingHorizonController):
+    """Tracking MPC with artificial reference (2.27) and the invariant set for tracking (2.26).
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        ``x+ = A x + B u``, ``y = C x`` (``D = 0``), shapes ``(n, n)``,
+        ``(n, m)``, ``(p, n)``; ``(A, B)`` stabilisable.
+    X, U : invsets.Polytope
+        State and input constraints (2.16), (2.17).
+    N : int
+        Prediction horizon (>= 1).
+    Q, R : array_like
+        Positive definite stage weights; ``P`` and the terminal gain come from
+        the Riccati equation (2.22) (:func:`dlqr`).
+    T : float or (l, l) array
+        Non-singular weight of the offset cost ``||T (θ~ - θ)||_∞``; a
+        number means ``T · I``.
+    terminal_set : invsets.Polytope, optional
+        A precomputed 𝒯 in ``R^(n+l)`` (``w = [x; θ]``).  By default the
+        maximal positive invariant set of (2.23) in 𝒲 (2.25) from
+        :func:`invsets.max_positive_invariant` (tolerance stop ``1e-6``; the
+        eigenvalue one of ``θ`` makes it invariant up to about ``1e-6``).
+    contraction : float in (0, 1), optional
+        Passed to :func:`invsets.max_positive_invariant` for the λ-contractive
+        (exactly invariant) variant of Limon et al.
+    settings : SolverSettings, optional
+
+    Attributes
+    ----------
+    K, P : LQR gain (``u = K x``) and Riccati solution of (2.22)
+    N_theta, M_theta, G_theta : the parametrisation (2.19)-(2.21)
+    L : ``-K N_θ + M_θ``
+    A_aug : the augmented closed loop (2.23)
+    terminal_set : 𝒯 (2.26)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invsets import examples
+    >>> from rhsc_linear import TrackingMPC
+    >>> ex = examples.siso()
+    >>> mpc = TrackingMPC(ex.A, ex.B, ex.C, ex.X, ex.U, 5, np.eye(2), np.eye(1), 100.0)
+    >>> res = mpc.step([0.0, 0.0], 0.5)
+    >>> res.status, res.theta_tilde.round(6).tolist(), str(mpc.qp_size)
+    ('Solved', [0.5], '17 variables, 57 constraints (10 eq + 47 ineq)')
+    """
+
+    def __init__(self, A, B, C, X, U, N, Q, R, T, *, terminal_set: Polytope | None = None,
+                 contraction: float | None = None, settings: SolverSettings | None = None):
+        A = V.matrix("A", A)
+        n = A.shape[0]
+        if A.shape != (n, n):
+            raise DimensionError(f"A must be square, got shape {A.shape}")
+        B = V.matrix("B", B)
+        if B.shape[0] != n:
+            raise DimensionError(f"B must have {n} rows (one per state), got shape {B.shape}")
+        C = V.matrix("C", C)
+        if C.shape[1] != n:
+            raise DimensionError(f"C must have {n} columns (one per state), got shape {C.shape}")
+        m, p = B.shape[1], C.shape[0]
+        self.A, self.B, self.C = A, B, C
+        self.n, self.m, self.p = n, m, p
+        self.X = V.polytope("X", X, n)
+        self.U = V.polytope("U", U, m)
+        self.N = V.horizon(N)
+        self.K, self.P = dlqr(A, B, Q, R)
+        self.Q, self.R = _pd("Q", Q, n), _pd("R", R, m)
+        self.N_theta, self.M_theta, self.G_theta = steady_state_parametrisation(A, B, C)
+        l = self.N_theta.shape[1]
+        self.l = l
+        T = V.matrix("T", T)
+        T = float(T[0, 0]) * np.eye(l) if T.shape == (1, 1) else V.matrix("T", T, (l, l))
+        if abs(np.linalg.det(T)) <= 1e-12 * max(1.0, np.abs(T).max()) ** l:
+            raise AssumptionError(f"T must be non-singular (section 2.3), got {T.tolist()}")
+        self.T = T
+        self.L = -self.K @ self.N_theta + self.M_theta
+        self.A_aug = np.block([[A + B @ self.K, B @ self.L], [np.zeros((l, n)), np.eye(l)]])
+        self._theta_of_r = np.linalg.pinv(self.G_theta)
+        if terminal_set is None:
+            W = (self.X.preimage(np.hstack([np.eye(n), np.zeros((n, l))]))
+                 & self.U.preimage(np.hstack([self.K, self.L])))
+            terminal_set = max_positive_invariant(self.A_aug, W, tol=1e-6, contraction=contraction, warn=False)
+            if terminal_set.is_empty:
+                raise EmptySetError("the invariant set for tracking (2.26) is empty for these constraints")
+        else:
+            if not isinstance(terminal_set, Polytope):
+                raise TypeError(f"terminal_set must be an invsets.Polytope, got {type(terminal_set).__name__}")
+            if terminal_set.n != n + l:
+                raise DimensionError(f"terminal_set must be 𝒯 in R^(n+l) = R^{n + l} (w = [x; θ]), "
+                                     f"got R^{terminal_set.n}")
+            V.polytope("terminal_set", terminal_set, n + l)
+        self.terminal_set = terminal_set.minimal()
+        self._LQ = np.linalg.cholesky(self.Q).T   # ||v||_Q^2 = ||LQ v||^2
+        self._LR = np.linalg.cholesky(self.R).T
+        self._LP = np.linalg.cholesky(0.5 * (self.P + self.P.T)).T
+        self._finish_init(settings)
+
+    def __repr__(self) -> str:
+        return (f"TrackingMPC((2.27), n={self.n}, m={self.m}, N={self.N}, "
+                f"terminal set {self.terminal_set.n_facets} facets, backend={self.settings.backend!r})")
+
+    def with_settings(self, settings: SolverSettings | None = None, **changes) -> TrackingMPC:
+        """The same controller (same terminal set) with other solver settings."""
+        s = (settings or self.settings).replace(**changes)
+        return TrackingMPC(self.A, self.B, self.C, self.X, self.U, self.N, self.Q, self.R, self.T,
+                           terminal_set=self.terminal_set, settings=s)
+
+    def theta(self, r) -> np.ndarray:
+        """``θ`` with ``r = G_θ θ`` (least squares when ``G_θ`` is not invertible)."""
+        return self._theta_of_r @ V.vector("r", r, self.p)
+
+    # -- the QP ------------------------------------------------------------------------------------
+    def _param(self, x, r):
+        return np.concatenate([x, self._theta_of_r @ r])
+
+    def _assemble(self):
+        n, m, l, N = self.n, self.m, self.l, self.N
+        qa = QPAssembler([("x", n * N), ("u", m * N), ("aux", l), ("t", 1)], n + l)
+        ox, ou = qa.blocks["x"].start, qa.blocks["u"].start
+
+        def xs(i):
+            return slice(ox + n * (i - 1), ox + n * i)
+
+        def us(i):
+            return slice(ou + m * i, ou + m * (i + 1))
+
+        In = np.eye(n)
+        qa.add_rows("eq", [(xs(1), In), (us(0), -self.B)], E=np.hstack([self.A, np.zeros((n, l))]))
+        for i in range(1, N):
+            qa.add_rows("eq", [(xs(i + 1), In), (xs(i), -self.A), (us(i), -self.B)])
+        LQ, LR, LP, Nt, Mt = self._LQ, self._LR, self._LP, self.N_theta, self.M_theta
+        # ||x_k - N θ~||_Q^2 with x_k = x(k) data:  || -LQ N θ~ - (-LQ x0) ||^2
+        qa.add_squares([("aux", -LQ @ Nt)], E=np.hstack([-LQ, np.zeros((n, l))]))
+        for i in range(1, N):
+            qa.add_squares([(xs(i), LQ), ("aux", -LQ @ Nt)])
+        qa.add_squares([(xs(N), LP), ("aux", -LP @ Nt)])
+        for i in range(N):
+            qa.add_squares([(us(i), LR), ("aux", -LR @ Mt)])
+        # ||T (θ~ - θ)||_inf:  ±T θ~ - t 1 <= ±T θ
+        Eth = np.hstack([np.zeros((l, n)), self.T])
+        qa.add_rows("ineq", [("aux", self.T), ("t", -np.ones((l, 1)))], E=Eth)
+        qa.add_rows("ineq", [("aux", -self.T), ("t", -np.ones((l, 1)))], E=-Eth)
+        qa.add_linear("t", np.ones(1))
+        Ur, Xr, Tr = self._Urows, self._Xrows, self._Trows
+        for i in range(N):
+            qa.add_polytope([(us(i), np.eye(m))], Ur.F, Ur.f, Ur.Fe, Ur.fe)
+        for i in range(1, N):
+            qa.add_polytope([(xs(i), In)], Xr.F, Xr.f, Xr.Fe, Xr.fe)
+        qa.add_polytope([(xs(N), np.vstack([In, np.zeros((l, n))])),
+                         ("aux", np.vstack([np.zeros((n, l)), np.eye(l)]))], Tr.F, Tr.f, Tr.Fe, Tr.fe)
+        return qa.build()
+
+    def _cvxpy_model(self, x0, theta) -> CvxpyModel:
+        import cvxpy as cp
+
+        n, m, l, N = self.n, self.m, self.l, self.N
+        X = cp.Variable((n, N + 1), name="X")
+        U = cp.Variable((m, N), name="U")
+        th = cp.Variable(l, name="theta_tilde")
+        cons = [X[:, 0] == x0, X[:, 1:] == self.A @ X[:, :-1] + self.B @ U]
+        from .tracking import _polytope_constraints
+
+        cons += _polytope_constraints(self._Urows, U)
+        if N > 1:
+            cons += _polytope_constraints(self._Xrows, X[:, 1:N])
+        cons += _polytope_constraints(self._Trows, cp.reshape(cp.hstack([X[:, N], th]), (n + l, 1), order="F"))
+        xt = cp.reshape(self.N_theta @ th, (n, 1), order="F") @ np.ones((1, N))
+        ut = cp.reshape(self.M_theta @ th, (m, 1), order="F") @ np.ones((1, N))
+        cost = (cp.sum_squares(self._LQ @ (X[:, :N] - xt)) + cp.sum_squares(self._LR @ (U - ut))
+                + cp.sum_squares(self._LP @ (X[:, N] - self.N_theta @ th)) + cp.norm_inf(self.T @ (th - theta)))
+        return CvxpyModel(cp.Problem(cp.Minimize(cost), cons), x0, theta, X, U, th)
+
+    # -- plans -------------------------------------------------------------------------------------
+    def _cost(self, xs, us, aux, r):
+        xt, ut = self.N_theta @ aux, self.M_theta @ aux
+        dx, du = xs[:-1] - xt, us - ut
+        stage = np.sum((dx @ self._LQ.T) ** 2) + np.sum((du @ self._LR.T) ** 2)
+        term = np.sum((self._LP @ (xs[-1] - xt)) ** 2)
+        return float(stage + term + np.max(np.abs(self.T @ (aux - self._theta_of_r @ r))))
+
+    def _terminal_input(self, x, aux):
+        return self.K @ x + self.L @ aux
+
+    def _terminal_point(self, x, aux):
+        return np.concatenate([x, aux])
+
+    def _initial_aux(self, x, r):
+        return self._theta_of_r @ r
+
+    def _aux_of(self, previous):
+        if previous.theta_tilde is None:
+            raise DimensionError("previous has no θ~; it was not produced by a TrackingMPC")
+        return np.asarray(previous.theta_tilde, dtype=float)
+
+    def _r_tilde(self, xs, aux):
+        return self.G_theta @ aux
+
+    def _theta(self, aux):
+        return aux

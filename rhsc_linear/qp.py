@@ -1,0 +1,168 @@
+"""Parametric QP data in Clarabel's form and the solver back ends.
+
+A controller's QP at time ``k`` depends on the measured state and the
+reference only through a parameter vector ``p`` (``p = [x(k); r_k]`` for
+(4.22)/(4.23), ``p = [x(k); θ]`` for (2.27)), and only affinely through the
+vectors of the problem::
+
+    minimise    ½ zᵀ P z + q(p)ᵀ z
+    subject to  A z + s = b(p),   s ∈ {0}^e × R_+^i,
+    q(p) = q0 + Q_p p,   b(p) = b0 + B_p p.
+
+:class:`QPAssembler` builds ``P, A`` (sparse, fixed) and ``q0, Q_p, b0, B_p``
+once from block terms; :class:`ClarabelQP` keeps one persistent
+``clarabel.DefaultSolver`` and per step only updates ``q`` and ``b``
+(``DefaultSolver.update``, which requires presolve to be off) before solving.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .result import QPSize
+
+__all__ = ["QPAssembler", "ParametricQP", "ClarabelQP"]
+
+
+@dataclass(frozen=True)
+class ParametricQP:
+    """The data of a parametric QP (see the module docstring); equality rows come first."""
+
+    P: sp.csc_matrix
+    q0: np.ndarray
+    Qp: np.ndarray
+    A: sp.csc_matrix
+    b0: np.ndarray
+    Bp: np.ndarray
+    n_eq: int
+    n_ineq: int
+    blocks: dict
+
+    @property
+    def size(self) -> QPSize:
+        return QPSize(self.P.shape[0], self.n_eq, self.n_ineq, int(self.P.nnz), int(self.A.nnz))
+
+    @property
+    def q_depends_on_p(self) -> bool:
+        return bool(np.any(self.Qp))
+
+    def q(self, p) -> np.ndarray:
+        return self.q0 + self.Qp @ p
+
+    def b(self, p) -> np.ndarray:
+        return self.b0 + self.Bp @ p
+
+
+class QPAssembler:
+    """Collects cost terms and constraint rows over named variable blocks.
+
+    Parameters
+    ----------
+    blocks : list of (name, size)
+        The decision vector ``z`` is the concatenation of the blocks.
+    n_param : int
+        Length of the parameter vector ``p``.
+    """
+
+    def __init__(self, blocks, n_param: int):
+        self.blocks = {}
+        off = 0
+        for name, size in blocks:
+            self.blocks[name] = slice(off, off + int(size))
+            off += int(size)
+        self.nz, self.npar = off, int(n_param)
+        self._P = np.zeros((off, off))
+        self._q0 = np.zeros(off)
+        self._Qp = np.zeros((off, self.npar))
+        self._rows = {"eq": [], "ineq": []}
+
+    def _row_block(self, terms, k):
+        F = np.zeros((k, self.nz))
+        for where, M in terms:
+            sl = self.blocks[where] if isinstance(where, str) else where
+            F[:, sl] += np.asarray(M, dtype=float).reshape(k, sl.stop - sl.start)
+        return F
+
+    def _rhs(self, k, E, e):
+        E = np.zeros((k, self.npar)) if E is None else np.asarray(E, dtype=float).reshape(k, self.npar)
+        e = np.zeros(k) if e is None else np.asarray(e, dtype=float).reshape(k)
+        return E, e
+
+    def add_squares(self, terms, E=None, e=None) -> None:
+        """Add ``||Σ F_j z_j - (E p + e)||²`` to the cost (``terms`` = [(block or slice, F_j)])."""
+        k = np.asarray(terms[0][1]).reshape(-1, np.asarray(terms[0][1]).shape[-1]).shape[0]
+        F = self._row_block(terms, k)
+        E, e = self._rhs(k, E, e)
+        self._P += 2.0 * F.T @ F
+        self._q0 += -2.0 * F.T @ e
+        self._Qp += -2.0 * F.T @ E
+
+    def add_linear(self, where, c) -> None:
+        """Add ``cᵀ z_block`` to the cost."""
+        sl = self.blocks[where] if isinstance(where, str) else where
+        self._q0[sl] += np.asarray(c, dtype=float)
+
+    def add_rows(self, kind: str, terms, E=None, e=None) -> None:
+        """Add rows ``Σ F_j z_j <= E p + e`` (``kind="ineq"``) or ``== E p + e`` (``kind="eq"``)."""
+        k = np.asarray(terms[0][1]).shape[0]
+        if k == 0:
+            return
+        F = self._row_block(terms, k)
+        E, e = self._rhs(k, E, e)
+        self._rows[kind].append((F, E, e))
+
+    def add_polytope(self, terms, A, b, Ae, be) -> None:
+        """Constrain ``w = Σ F_j z_j`` to ``{A w <= b, Ae w = be}`` (``terms`` give the ``F_j``)."""
+        self.add_rows("ineq", [(s, np.asarray(A) @ np.asarray(F)) for s, F in terms], e=b)
+        if len(be):
+            self.add_rows("eq", [(s, np.asarray(Ae) @ np.asarray(F)) for s, F in terms], e=be)
+
+    def build(self) -> ParametricQP:
+        parts = self._rows["eq"] + self._rows["ineq"]
+        n_eq = sum(F.shape[0] for F, _, _ in self._rows["eq"])
+        n_ineq = sum(F.shape[0] for F, _, _ in self._rows["ineq"])
+        A = np.vstack([F for F, _, _ in parts]) if parts else np.zeros((0, self.nz))
+        Bp = np.vstack([E for _, E, _ in parts]) if parts else np.zeros((0, self.npar))
+        b0 = np.concatenate([e for _, _, e in parts]) if parts else np.zeros(0)
+        A[np.abs(A) < 1e-15] = 0.0
+        P = 0.5 * (self._P + self._P.T)
+        P[np.abs(P) < 1e-15] = 0.0
+        return ParametricQP(sp.triu(sp.csc_matrix(P)).tocsc(), self._q0.copy(), self._Qp.copy(),
+                            sp.csc_matrix(A), b0, Bp, n_eq, n_ineq, dict(self.blocks))
+
+
+class ClarabelQP:
+    """One persistent Clarabel solver for a :class:`ParametricQP`; :meth:`solve` updates ``q``, ``b`` only.
+
+    Not thread-safe (the solver object is reused); results do not depend on
+    earlier solves (an interior-point method starts from scratch each time).
+    """
+
+    def __init__(self, qp: ParametricQP, settings):
+        import clarabel
+
+        self.qp = qp
+        cones = []
+        if qp.n_eq:
+            cones.append(clarabel.ZeroConeT(qp.n_eq))
+        if qp.n_ineq:
+            cones.append(clarabel.NonnegativeConeT(qp.n_ineq))
+        p0 = np.zeros(qp.Qp.shape[1])
+        self._solver = clarabel.DefaultSolver(qp.P, qp.q(p0), qp.A, qp.b(p0), cones, settings.clarabel())
+        self._update_q = qp.q_depends_on_p
+
+    def solve(self, p):
+        """Solve for parameter ``p``; return ``(z or None, status, iterations, solver_time, wall_time)``."""
+        t0 = time.perf_counter()
+        if self._update_q:
+            self._solver.update(q=self.qp.q(p), b=self.qp.b(p))
+        else:
+            self._solver.update(b=self.qp.b(p))
+        sol = self._solver.solve()
+        status = str(sol.status)
+        z = np.array(sol.x) if status == "Solved" else None
+        return z, status, int(sol.iterations), float(sol.solve_time), time.perf_counter() - t0

@@ -1,0 +1,103 @@
+"""Solver settings of the controllers: one frozen dataclass, passed explicitly."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from invsets.errors import NonFiniteError
+
+from .errors import ConfigurationError
+
+__all__ = ["SolverSettings", "BACKENDS"]
+
+#: The three ways a controller can solve its QP (see :class:`SolverSettings`).
+BACKENDS = ("clarabel", "cvxpy", "cvxpy-rebuild")
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """How a controller solves its QP.
+
+    Parameters
+    ----------
+    backend : {"clarabel", "cvxpy", "cvxpy-rebuild"}
+        ``"clarabel"`` (default): the QP is assembled once as sparse Clarabel
+        data ``(P, q, A, b, cones)``; each step only the parameter-dependent
+        vectors ``q`` and ``b`` are updated in the persistent solver
+        (``DefaultSolver.update``) and solved.  ``"cvxpy"``: the same problem
+        written in cvxpy with ``Parameter`` objects, built once and re-solved
+        through cvxpy's DPP fast path with Clarabel.  ``"cvxpy-rebuild"``: the
+        naive baseline of the benchmark, which builds a fresh cvxpy problem
+        with the measured state and reference as constants every step.
+        All three solve the same optimisation problem.
+    max_iter : int
+        Clarabel's iteration limit (default 200).  ``max_iter=1`` makes every
+        solve stop unsolved, which exercises the fallback.
+    tol_gap_abs, tol_gap_rel, tol_feas : float
+        Clarabel's stopping tolerances (defaults 1e-8).
+    time_limit : float
+        Clarabel's time limit per solve in seconds (default: none).
+    check_tol : float
+        A solution reported as solved is accepted only if it violates no QP
+        constraint by more than ``check_tol`` (default 1e-6); the same
+        threshold decides whether a fallback plan is ``admissible``.
+
+    Examples
+    --------
+    >>> from rhsc_linear import SolverSettings
+    >>> SolverSettings().backend, SolverSettings(max_iter=1).max_iter
+    ('clarabel', 1)
+    >>> SolverSettings().replace(backend="cvxpy").backend
+    'cvxpy'
+    """
+
+    backend: str = "clarabel"
+    max_iter: int = 200
+    tol_gap_abs: float = 1e-8
+    tol_gap_rel: float = 1e-8
+    tol_feas: float = 1e-8
+    time_limit: float = math.inf
+    check_tol: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise ConfigurationError(f"SolverSettings.backend must be one of {BACKENDS}, got {self.backend!r}")
+        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or self.max_iter < 1:
+            raise ConfigurationError(f"SolverSettings.max_iter must be an integer >= 1, got {self.max_iter!r}")
+        for name in ("tol_gap_abs", "tol_gap_rel", "tol_feas", "check_tol"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or isinstance(v, bool):
+                raise ConfigurationError(f"SolverSettings.{name} must be a number, got {v!r}")
+            if not math.isfinite(v):
+                raise NonFiniteError(f"SolverSettings.{name} must be finite, got {v!r}")
+            if v <= 0:
+                raise ConfigurationError(f"SolverSettings.{name} must be > 0, got {v!r}")
+        if not isinstance(self.time_limit, (int, float)) or not self.time_limit > 0:
+            raise ConfigurationError(f"SolverSettings.time_limit must be > 0 (math.inf for none), got {self.time_limit!r}")
+
+    def replace(self, **changes) -> SolverSettings:
+        """A copy with some fields changed (``dataclasses.replace``)."""
+        return replace(self, **changes)
+
+    def clarabel(self):
+        """The corresponding ``clarabel.DefaultSettings`` (quiet; presolve off so data can be updated)."""
+        import clarabel
+
+        s = clarabel.DefaultSettings()
+        s.verbose = False
+        s.presolve_enable = False
+        s.max_iter = self.max_iter
+        s.tol_gap_abs = self.tol_gap_abs
+        s.tol_gap_rel = self.tol_gap_rel
+        s.tol_feas = self.tol_feas
+        s.time_limit = self.time_limit
+        return s
+
+    def cvxpy_options(self) -> dict:
+        """Keyword arguments for ``Problem.solve(solver="CLARABEL", **options)``."""
+        opts = dict(max_iter=self.max_iter, tol_gap_abs=self.tol_gap_abs, tol_gap_rel=self.tol_gap_rel,
+                    tol_feas=self.tol_feas)
+        if math.isfinite(self.time_limit):
+            opts["time_limit"] = self.time_limit
+        return opts

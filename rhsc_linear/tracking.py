@@ -1,0 +1,294 @@
+"""Receding horizon sliding tracking control for linear systems (thesis section 4.3, algorithm 4).
+
+Two problems, both solved as one QP per step:
+
+(4.22), ``formulation="augmented"``::
+
+    min_{X_k, U_k, r~}  Σ_{i=k+1}^{k+N} ||G x_i - H r~||²  +  ||T (r~ - r_k)||_1
+    s.t.  x_{i+1} = A x_i + B u_i,  x_i ∈ 𝒳,  u_i ∈ 𝒰,  [x_{k+N}; r~] ∈ 𝒯,  x_k = x(k)
+
+(4.23), ``formulation="reduced"`` (the artificial reference eliminated with
+``r~ = H^-1 G x_{k+N}``, eq. 4.12)::
+
+    min_{X_k, U_k}  Σ_{i=k+1}^{k+N} ||G (x_i - x_{k+N})||²  +  ||T (H^-1 G x_{k+N} - r_k)||_1
+    s.t.  x_{i+1} = A x_i + B u_i,  x_i ∈ 𝒳,  u_i ∈ 𝒰,  x_{k+N} ∈ 𝒮̄,  x_k = x(k)
+
+(the last term of the sum is zero in (4.23): ``s_{k+N} = G (x_{k+N} - x_{k+N})``).
+The 1-norm is written with ``m`` auxiliary variables ``t``:
+``-t <= T (·) <= t``, cost ``Σ t``.  The state constraint ``x_k ∈ 𝒳`` involves
+only the measured state, which no decision can change, and is not imposed;
+``x_{k+N} ∈ 𝒳`` is implied by the terminal set.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from invsets import (
+    Polytope,
+    SlidingDesign,
+    invariant_sliding_domain,
+    reduced_invariant_sliding_domain,
+)
+from invsets.errors import AssumptionError, DimensionError, EmptySetError
+
+from . import _validate as V
+from ._controller import CvxpyModel, RecedingHorizonController
+from .errors import ConfigurationError
+from .qp import QPAssembler
+from .settings import SolverSettings
+
+__all__ = ["TrackingRHSC", "offset_weight_matrix"]
+
+FORMULATIONS = ("reduced", "augmented")
+
+
+def offset_weight_matrix(offset_weight, design: SlidingDesign) -> np.ndarray:
+    """The offset weight ``T`` of (4.22)/(4.23) from ``"H"``, ``"I"``, a scalar or a matrix (remark 4.2).
+
+    ``"H"`` makes the offset cost of (4.23) ``||G x_{k+N} - H r_k||_1``: the
+    distance of the terminal state from the intersection of the sliding
+    hyperplanes of the actual reference; ``"I"`` is the other choice of the
+    remark.  ``T`` must be non-singular.
+
+    >>> from invsets import examples
+    >>> offset_weight_matrix("H", examples.mimo().design).tolist()
+    [[0.7, 0.0], [0.0, 1.0]]
+    """
+    m = design.m
+    if isinstance(offset_weight, str):
+        if offset_weight == "H":
+            return np.array(design.H, dtype=float)
+        if offset_weight == "I":
+            return np.eye(m)
+        raise ConfigurationError(f'offset_weight must be "H", "I", a number or an {m}x{m} matrix, got {offset_weight!r}')
+    T = np.asarray(offset_weight, dtype=float)
+    if T.ndim == 0:
+        T = float(T) * np.eye(m)
+    T = V.matrix("offset_weight", T, (m, m))
+    if abs(np.linalg.det(T)) <= 1e-12 * max(1.0, np.abs(T).max()) ** m:
+        raise AssumptionError(f"the offset weight T must be non-singular (section 2.3, remark 4.2), got {T.tolist()}")
+    return T
+
+
+class TrackingRHSC(RecedingHorizonController):
+    """Receding horizon sliding tracking controller: (4.23) with terminal set 𝒮̄, or (4.22) with 𝒯.
+
+    Parameters
+    ----------
+    design : invsets.SlidingDesign
+        Sliding surface of the square system ``x+ = A x + B u``, ``y = C x``
+        (gives ``G, H, K, L, K̄`` of (4.7), (4.8), (4.13)).
+    X, U : invsets.Polytope
+        State and input constraints (4.3), (4.4); the origin must be interior.
+    N : int
+        Prediction horizon (>= 1).
+    formulation : {"reduced", "augmented"}
+        ``"reduced"`` (default): (4.23), terminal set 𝒮̄ (4.16), no artificial
+        reference variable.  ``"augmented"``: (4.22), terminal set 𝒯 (4.11)
+        on ``[x_{k+N}; r~]`` with ``r~`` a decision variable.
+    offset_weight : "H", "I", float or (m, m) array
+        ``T`` of the offset cost ``||T (r~ - r)||_1`` (remark 4.2); default ``"H"``.
+    terminal_set : invsets.Polytope, optional
+        A precomputed 𝒮̄ (in ``R^n``) or 𝒯 (in ``R^(n+m)``), e.g. to share it
+        between controllers or to use a λ-contractive (exactly invariant)
+        set.  By default it is computed with
+        :func:`invsets.reduced_invariant_sliding_domain` /
+        :func:`invsets.invariant_sliding_domain` (tolerance stop ``1e-6``,
+        warning silenced: the set is invariant up to about ``1e-6``).
+    settings : SolverSettings, optional
+        Backend and solver options.
+
+    Raises
+    ------
+    TypeError, DimensionError, EmptySetError, UnboundedSetError
+        For arguments of the wrong type, shape or kind.
+    AssumptionError
+        Origin not interior to ``X`` or ``U`` (section 4.2.1), singular ``T``.
+    ConfigurationError
+        ``N < 1`` or an unknown ``formulation``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invsets import examples
+    >>> from rhsc_linear import TrackingRHSC
+    >>> ex = examples.siso()
+    >>> ctrl = TrackingRHSC(ex.design, ex.X, ex.U, N=5)
+    >>> res = ctrl.step([0.0, 0.0], 0.5)
+    >>> res.status, res.u.round(4).tolist(), res.r_tilde.round(6).tolist()
+    ('Solved', [0.5714], [0.5])
+    >>> str(ctrl.qp_size)
+    '16 variables, 44 constraints (10 eq + 34 ineq)'
+    """
+
+    def __init__(self, design, X, U, N, formulation: str = "reduced", *, offset_weight="H",
+                 terminal_set: Polytope | None = None, settings: SolverSettings | None = None):
+        if not isinstance(design, SlidingDesign):
+            raise TypeError(f"design must be an invsets.SlidingDesign, got {type(design).__name__}")
+        n, m = design.n, design.m
+        self.design = design
+        self.A, self.B, self.C = (np.array(M, dtype=float) for M in (design.A, design.B, design.C))
+        self.n, self.m, self.p = n, m, m
+        self.X = V.polytope("X", X, n)
+        self.U = V.polytope("U", U, m)
+        self.N = V.horizon(N)
+        if formulation not in FORMULATIONS:
+            raise ConfigurationError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
+        self.formulation = formulation
+        self.T = offset_weight_matrix(offset_weight, design)
+        self.W = np.linalg.solve(design.H, design.G)  # r~ = W x on the surface, (4.12)
+        dim = n if formulation == "reduced" else n + m
+        if terminal_set is None:
+            if formulation == "reduced":
+                terminal_set = reduced_invariant_sliding_domain(design, self.X, self.U, warn=False)
+            else:
+                terminal_set = invariant_sliding_domain(design, self.X, self.U, warn=False)
+            if terminal_set.is_empty:
+                raise EmptySetError(f"the terminal set of {self._eq} is empty for these constraints")
+        else:
+            if not isinstance(terminal_set, Polytope):
+                raise TypeError(f"terminal_set must be an invsets.Polytope, got {type(terminal_set).__name__}")
+            if terminal_set.n != dim:
+                what = "𝒮̄ in R^n (x)" if formulation == "reduced" else "𝒯 in R^(n+m) (w = [x; r~])"
+                raise DimensionError(
+                    f"terminal_set for formulation={formulation!r} must be {what}, i.e. R^{dim}; got R^{terminal_set.n}"
+                )
+            V.polytope("terminal_set", terminal_set, dim)
+            V.origin_interior("X", self.X)
+            V.origin_interior("U", self.U)
+        self.terminal_set = terminal_set.minimal()
+        self._finish_init(settings)
+
+    @property
+    def _eq(self) -> str:
+        return "(4.23)" if self.formulation == "reduced" else "(4.22)"
+
+    def __repr__(self) -> str:
+        return (f"TrackingRHSC({self._eq}, n={self.n}, m={self.m}, N={self.N}, "
+                f"terminal set {self.terminal_set.n_facets} facets, backend={self.settings.backend!r})")
+
+    def with_settings(self, settings: SolverSettings | None = None, **changes) -> TrackingRHSC:
+        """The same controller (same terminal set) with other solver settings.
+
+        >>> from invsets import examples
+        >>> ex = examples.siso()
+        >>> c = TrackingRHSC(ex.design, ex.X, ex.U, 5)
+        >>> c.with_settings(max_iter=1).step([0, 0], 0.5).fallback
+        True
+        """
+        s = (settings or self.settings).replace(**changes)
+        return TrackingRHSC(self.design, self.X, self.U, self.N, self.formulation, offset_weight=self.T,
+                            terminal_set=self.terminal_set, settings=s)
+
+    # -- the QP ------------------------------------------------------------------------------------
+    def _param(self, x, r):
+        return np.concatenate([x, r])
+
+    def _assemble(self):
+        n, m, N = self.n, self.m, self.N
+        G, H, T = np.asarray(self.design.G), np.asarray(self.design.H), self.T
+        reduced = self.formulation == "reduced"
+        qa = QPAssembler([("x", n * N), ("u", m * N), ("aux", 0 if reduced else m), ("t", m)], n + m)
+        ox, ou = qa.blocks["x"].start, qa.blocks["u"].start
+
+        def xs(i):  # x_{k+i}, i = 1..N
+            return slice(ox + n * (i - 1), ox + n * i)
+
+        def us(i):  # u_{k+i}, i = 0..N-1
+            return slice(ou + m * i, ou + m * (i + 1))
+
+        In = np.eye(n)
+        # dynamics x_{i+1} = A x_i + B u_i, x_k = x(k) enters through the parameter
+        qa.add_rows("eq", [(xs(1), In), (us(0), -self.B)], E=np.hstack([self.A, np.zeros((n, m))]))
+        for i in range(1, N):
+            qa.add_rows("eq", [(xs(i + 1), In), (xs(i), -self.A), (us(i), -self.B)])
+        # ||S_{k+1}||_F^2
+        if reduced:
+            for i in range(1, N):
+                qa.add_squares([(xs(i), G), (xs(N), -G)])
+        else:
+            for i in range(1, N + 1):
+                qa.add_squares([(xs(i), G), ("aux", -H)])
+        # ||T (v - r)||_1 with v = H^-1 G x_N (4.23) or v = r~ (4.22):  ±T v - t <= ±T r
+        Er = np.hstack([np.zeros((m, n)), T])
+        vterm = (xs(N), T @ self.W) if reduced else ("aux", T)
+        qa.add_rows("ineq", [vterm, ("t", -np.eye(m))], E=Er)
+        qa.add_rows("ineq", [(vterm[0], -vterm[1]), ("t", -np.eye(m))], E=-Er)
+        qa.add_linear("t", np.ones(m))
+        # constraints
+        Ur, Xr, Tr = self._Urows, self._Xrows, self._Trows
+        for i in range(N):
+            qa.add_polytope([(us(i), np.eye(m))], Ur.F, Ur.f, Ur.Fe, Ur.fe)
+        for i in range(1, N):
+            qa.add_polytope([(xs(i), In)], Xr.F, Xr.f, Xr.Fe, Xr.fe)
+        if reduced:
+            qa.add_polytope([(xs(N), In)], Tr.F, Tr.f, Tr.Fe, Tr.fe)
+        else:
+            qa.add_polytope([(xs(N), np.vstack([In, np.zeros((m, n))])),
+                             ("aux", np.vstack([np.zeros((n, m)), np.eye(m)]))], Tr.F, Tr.f, Tr.Fe, Tr.fe)
+        return qa.build()
+
+    def _cvxpy_model(self, x0, r) -> CvxpyModel:
+        import cvxpy as cp
+
+        n, m, N = self.n, self.m, self.N
+        G, H, T = np.asarray(self.design.G), np.asarray(self.design.H), self.T
+        X = cp.Variable((n, N + 1), name="X")
+        U = cp.Variable((m, N), name="U")
+        cons = [X[:, 0] == x0, X[:, 1:] == self.A @ X[:, :-1] + self.B @ U]
+        cons += _polytope_constraints(self._Urows, U)
+        if N > 1:
+            cons += _polytope_constraints(self._Xrows, X[:, 1:N])
+        ones = lambda k: np.ones((1, k))  # noqa: E731
+        if self.formulation == "reduced":
+            aux = None
+            xN = X[:, N]
+            S = G @ X[:, 1:N] - cp.reshape(G @ xN, (m, 1), order="F") @ ones(N - 1) if N > 1 else None
+            offset = cp.norm1(T @ (self.W @ xN - r))
+            cons += _polytope_constraints(self._Trows, cp.reshape(xN, (n, 1), order="F"))
+        else:
+            aux = cp.Variable(m, name="r_tilde")
+            S = G @ X[:, 1:] - cp.reshape(H @ aux, (m, 1), order="F") @ ones(N)
+            offset = cp.norm1(T @ (aux - r))
+            cons += _polytope_constraints(self._Trows, cp.reshape(cp.hstack([X[:, N], aux]), (n + m, 1), order="F"))
+        cost = offset if S is None else cp.sum_squares(S) + offset
+        return CvxpyModel(cp.Problem(cp.Minimize(cost), cons), x0, r, X, U, aux)
+
+    # -- plans -------------------------------------------------------------------------------------
+    def _cost(self, xs, us, aux, r):
+        G, H, T = np.asarray(self.design.G), np.asarray(self.design.H), self.T
+        if self.formulation == "reduced":
+            S = (xs[1:] - xs[-1]) @ G.T
+            return float(np.sum(S**2) + np.sum(np.abs(T @ (self.W @ xs[-1] - r))))
+        S = xs[1:] @ G.T - H @ aux
+        return float(np.sum(S**2) + np.sum(np.abs(T @ (aux - r))))
+
+    def _terminal_input(self, x, aux):
+        if self.formulation == "reduced":
+            return np.asarray(self.design.Kbar) @ x  # (4.13) = K x + L H^-1 G x
+        return np.asarray(self.design.K) @ x + np.asarray(self.design.L) @ aux  # (4.8)
+
+    def _terminal_point(self, x, aux):
+        return x if self.formulation == "reduced" else np.concatenate([x, aux])
+
+    def _initial_aux(self, x, r):
+        return np.zeros(0) if self.formulation == "reduced" else self.W @ x
+
+    def _aux_of(self, previous):
+        if self.formulation == "reduced":
+            return np.zeros(0)
+        if previous.r_tilde is None:
+            raise DimensionError("previous has no artificial reference; it was not produced by a (4.22) controller")
+        return np.asarray(previous.r_tilde, dtype=float)
+
+    def _r_tilde(self, xs, aux):
+        return self.W @ xs[-1] if self.formulation == "reduced" else aux
+
+
+def _polytope_constraints(rows, W):
+    """cvxpy constraints ``F w <= f`` (and ``Fe w == fe``) for every column ``w`` of ``W``."""
+    k = W.shape[1]
+    cons = [rows.F @ W <= np.outer(rows.f, np.ones(k))]
+    if rows.Fe.shape[0]:
+        cons.append(rows.Fe @ W == np.outer(rows.fe, np.ones(k)))
+    return cons
