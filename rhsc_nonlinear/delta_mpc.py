@@ -1,0 +1,138 @@
+"""Delta-input nonlinear MPC (thesis section 2.4, eq. 2.33), the baseline of chapters 3 and 6.
+
+    ``min ||y_{k+N} - r||_Q^2 + sum_{i=0}^{N-1} ||y_{k+i} - r||_Q^2 + ||u_{k+i} - u_{k+i-1}||_R^2``
+
+subject to the model, ``x_i ∈ 𝒳``, ``u_i ∈ 𝒰``, ``x_{k+N} ∈ 𝒳_f`` and
+``u_{k-1} = u(k-1)``.  It uses the same transcription and solver as
+:class:`~rhsc_nonlinear.RHSC` (:class:`~rhsc_nonlinear.nlp.HorizonNLP`), so the
+two can be timed side by side.  Its warm start is the previous plan shifted by
+one with the last input held; unlike (3.33) this carries no feasibility
+guarantee, so a fallback to it is verified like any other plan.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from invsets import Polytope
+from invsets.errors import DimensionError, EmptySetError, NonFiniteError
+
+from .controller import NLPSettings, StepResult, _HorizonController, _ro
+from .model import NonlinearModel
+from .nlp import HorizonNLP
+
+__all__ = ["DeltaInputMPC"]
+
+
+def _weight(name: str, W, k: int) -> np.ndarray:
+    Wm = np.eye(k) if W is None else np.asarray(W, dtype=float)
+    if Wm.ndim <= 1:
+        Wm = np.diag(np.broadcast_to(Wm.reshape(-1), (k,))) if Wm.size in (1, k) else Wm
+    if Wm.shape != (k, k):
+        raise DimensionError(f"{name} must be ({k}, {k}) or {k} diagonal entries, got shape {np.shape(W)}")
+    if not np.all(np.isfinite(Wm)):
+        raise NonFiniteError(f"{name} contains NaN or inf")
+    if np.min(np.linalg.eigvalsh(0.5 * (Wm + Wm.T))) < 0:
+        raise DimensionError(f"{name} must be positive semidefinite")
+    return Wm
+
+
+class DeltaInputMPC(_HorizonController):
+    """Delta-input MPC (2.33) for ``x+ = f(x, u)``, ``y = h(x)``.
+
+    Parameters
+    ----------
+    model : NonlinearModel
+    X, U : Polytope
+        State and input constraints (2.31)-(2.32).
+    N : int
+        Horizon.
+    Q, R : array_like, optional
+        Output and input-change weights (``(p, p)``/``(m, m)`` or diagonals);
+        identity by default.
+    terminal_set : Polytope, optional
+        𝒳_f of (2.33); 𝒳 when omitted.
+    du_max : array_like, optional
+        Rate bounds (6.25).
+    reference : array_like, optional
+        Default constant reference.
+    settings : NLPSettings
+
+    Notes
+    -----
+    Without ``u(k-1)`` (first step, no ``u_prev``) the term ``||u_k - u_{k-1}||_R^2``
+    is left out.
+    """
+
+    def __init__(self, model: NonlinearModel, X: Polytope, U: Polytope, N: int, *, Q=None, R=None,
+                 terminal_set: Polytope | None = None, du_max=None, reference=None,
+                 settings: NLPSettings = NLPSettings()) -> None:
+        if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or N < 1:
+            raise DimensionError(f"N must be a positive integer, got {N!r}")
+        self._setup_common(model, X, U, du_max, reference, settings, terminal_set)
+        d = self.__dict__
+        d["_init_args"] = dict(model=model, X=X, U=U, N=int(N), Q=Q, R=R, terminal_set=terminal_set,
+                               du_max=du_max, reference=reference)
+        d.update(N=int(N), horizon=int(N), l=0, Q=_ro(_weight("Q", Q, model.p)),
+                 R=_ro(_weight("R", R, model.m)))
+        term = X if terminal_set is None else (terminal_set & X).minimal()
+        if term.is_empty:
+            raise EmptySetError("terminal_set ∩ X is empty")
+        sets = [X] * (self.N - 1) + [term]
+        d["nlp"] = HorizonNLP(model, self.N, sets, U, self.du_max, settings.transcription, settings.solver,
+                              settings.tol, settings.max_iterations)
+
+    def _rebuild(self, **changes) -> DeltaInputMPC:
+        args = dict(self._init_args)
+        settings = changes.pop("settings", self.settings)
+        args.update(changes)
+        return DeltaInputMPC(settings=settings, **args)
+
+    def _cost(self, Rref, u_prev):
+        mdl, N, Qw, Rw = self.model, self.N, np.asarray(self.Q), np.asarray(self.R)
+        up = None if u_prev is None else np.asarray(u_prev, dtype=float).reshape(mdl.m)
+
+        def cost(X, U, grad):
+            E = np.array([mdl.output(X[i]) for i in range(N + 1)]) - Rref[: N + 1]
+            D = np.diff(U, axis=0) if up is None else np.diff(np.vstack([up, U]), axis=0)
+            J = float(np.einsum("ij,jk,ik->", E, Qw, E) + np.einsum("ij,jk,ik->", D, Rw, D))
+            if not grad:
+                return J
+            gX = np.zeros_like(X)
+            for i in range(1, N + 1):
+                gX[i] = 2.0 * mdl.output_jacobian(X[i]).T @ (Qw @ E[i])
+            RD = 2.0 * D @ Rw.T  # dJ/dD rows (R symmetric in practice; use 0.5 (R + R^T))
+            gU = np.zeros_like(U)
+            off = 0 if up is not None else 1  # D[t] = u_{t+off} - u_{t+off-1}
+            for t in range(D.shape[0]):
+                gU[t + off] += RD[t]
+                if t + off - 1 >= 0:
+                    gU[t + off - 1] -= RD[t]
+            return J, gX, gU
+        return cost
+
+    def cost_of(self, x, U, r=None, u_prev=None) -> float:
+        """The objective of (2.33) for an input sequence ``U`` (``N`` rows)."""
+        x = self._x(x)
+        U = np.asarray(U, dtype=float).reshape(self.N, self.model.m)
+        Rref = self._window(r, self.N + 1)
+        return float(self._cost(Rref, u_prev)(self.model.rollout(x, U), U, False))
+
+    def _cold(self, x, Rref, u_prev=None):
+        u0 = self._u_center if u_prev is None else np.asarray(u_prev, dtype=float)
+        if not self.U.contains(u0):
+            u0 = self._u_center
+        U = np.tile(u0, (self.N, 1))
+        return self.model.rollout(x, U), U
+
+    def _shifted(self, x, Rref, Uprev):
+        U = np.vstack([Uprev[1:], Uprev[-1:]])
+        return (self.model.rollout(x, U), U), False
+
+    def step(self, x, r=None, *, u_prev=None, previous: StepResult | None = None) -> StepResult:
+        """Solve (2.33) at ``x(k)``; arguments as :meth:`rhsc_nonlinear.RHSC.step`."""
+        x = self._x(x)
+        Rref = self._window(r, self.N + 1)
+        up = self._u_prev(u_prev, previous)
+        p = self.model.p
+        return self._run(x, Rref, up, previous, self._cost(Rref, up), lambda X, R: np.zeros((0, p)))

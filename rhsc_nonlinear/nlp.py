@@ -1,0 +1,372 @@
+"""Horizon NLPs with linear stage constraints, solved by scipy (SLSQP or trust-constr).
+
+The problems of this package -- RHSC (3.22)/(3.25), (3.42)/(3.45), (6.23) and
+the delta-input MPC (2.33) -- share one structure: a horizon of ``M`` inputs
+``u_0 .. u_{M-1}`` and states ``x_1 .. x_M`` linked by ``x_{i+1} = f(x_i, u_i)``
+from the measured ``x_0``, polyhedral constraints on each ``x_i`` (𝒳, the
+terminal set) and on each ``u_i`` (𝒰, rate bounds ``|u_i - u_{i-1}| <= du``),
+and a smooth cost of ``(X, U)``.
+
+Two transcriptions:
+
+* ``"simultaneous"`` -- the thesis' ``min over X_k, U_k`` with the model as
+  equality constraints (multiple shooting).  All other constraints are linear.
+* ``"sequential"`` -- single shooting: only ``U`` is a variable, states come
+  from rolling the model out; state constraints become nonlinear in ``U`` with
+  Jacobians from the forward sensitivities ``∂x_{i+1}/∂U = A_i ∂x_i/∂U + B_i ∂u_i/∂U``.
+
+Both give the same optimum (up to the solver tolerance); the benchmark
+``benchmarks/rhsc_nonlinear.py`` measures which is faster.  Axis-aligned rows
+of a polytope become variable bounds, the others general linear constraints.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import BFGS, Bounds, LinearConstraint, NonlinearConstraint, minimize
+
+from invsets import Polytope
+
+from .model import NonlinearModel
+
+__all__ = ["HorizonNLP", "NLPOutcome", "TRANSCRIPTIONS", "SOLVERS"]
+
+TRANSCRIPTIONS = ("simultaneous", "sequential")
+SOLVERS = ("slsqp", "trust-constr")
+
+
+def _rows(P: Polytope | None, n: int):
+    """Normalised ``(A, b, Ae, be)`` of ``P`` (empty arrays for ``None``)."""
+    if P is None:
+        return np.zeros((0, n)), np.zeros(0), np.zeros((0, n)), np.zeros(0)
+    A, b, Ae, be = (np.array(P.A, dtype=float), np.array(P.b, dtype=float),
+                    np.array(P.Ae, dtype=float), np.array(P.be, dtype=float))
+    na = np.linalg.norm(A, axis=1)
+    keep = na > 0
+    A, b, na = A[keep], b[keep], na[keep]
+    ne = np.linalg.norm(Ae, axis=1) if Ae.size else np.zeros(0)
+    return A / na[:, None], b / na, (Ae / ne[:, None]) if Ae.size else Ae, (be / ne) if Ae.size else be
+
+
+def _split_box(A, b):
+    """Axis-aligned rows -> ``(lo, hi)``; the remaining general rows."""
+    n = A.shape[1]
+    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    general = []
+    for a, bi in zip(A, b):
+        nz = np.flatnonzero(np.abs(a) > 1e-14)
+        if nz.size == 1:
+            j = nz[0]
+            if a[j] > 0:
+                hi[j] = min(hi[j], bi / a[j])
+            else:
+                lo[j] = max(lo[j], bi / a[j])
+        else:
+            general.append((a, bi))
+    if general:
+        G = np.array([g[0] for g in general])
+        g = np.array([g[1] for g in general])
+    else:
+        G, g = np.zeros((0, n)), np.zeros(0)
+    return lo, hi, G, g
+
+
+@dataclass(frozen=True)
+class NLPOutcome:
+    """What the solver returned: inputs (and its own states), status and effort."""
+
+    U: np.ndarray
+    X: np.ndarray
+    success: bool
+    status: int
+    message: str
+    iterations: int
+    evaluations: int
+    solve_time: float
+
+
+class HorizonNLP:
+    """One horizon NLP structure, built once and solved for each measured state.
+
+    Parameters
+    ----------
+    model : NonlinearModel
+    M : int
+        Number of inputs in the horizon (``N`` or ``N̄ = N + l``).
+    state_sets : sequence of Polytope or None, length M
+        ``state_sets[i - 1]`` constrains ``x_i``, ``i = 1 .. M``.
+    U : Polytope
+        Input set 𝒰 for every ``u_i``.
+    du_max : array_like or None
+        Rate bound ``|u_i - u_{i-1}| <= du_max`` (6.16), with ``u_{-1}`` the
+        previously applied input when known.
+    transcription : {"simultaneous", "sequential"}
+    solver : {"slsqp", "trust-constr"}
+    tol : float
+        SLSQP ``ftol``; trust-constr ``gtol`` and ``xtol``.
+    max_iterations : int
+    """
+
+    def __init__(self, model: NonlinearModel, M: int, state_sets, U: Polytope, du_max,
+                 transcription: str, solver: str, tol: float, max_iterations: int) -> None:
+        self.model, self.M = model, int(M)
+        self.transcription, self.solver = transcription, solver
+        self.tol, self.max_iterations = float(tol), int(max_iterations)
+        n, m = model.n, model.m
+        self._stage = [_rows(P, n) for P in state_sets]
+        Au, bu, Aue, bue = _rows(U, m)
+        self._urows = (Au, bu, Aue, bue)
+        self.du_max = None if du_max is None else np.asarray(du_max, dtype=float).reshape(m)
+        ulo, uhi, Gu, gu = _split_box(Au, bu)
+        self._ubox = (ulo, uhi)
+        self._ugen = (Gu, gu)
+        nu = self.M * m
+        self.nz = nu + (self.M * n if transcription == "simultaneous" else 0)
+        lo = [np.tile(ulo, self.M)]
+        hi = [np.tile(uhi, self.M)]
+        # general linear constraints in z (rows G z <= g), equality rows Ge z = ge
+        Grows, grows, Erows, erows = [], [], [], []
+        for i in range(self.M):
+            for a, bi in zip(Gu, gu):
+                r = np.zeros(self.nz)
+                r[i * m:(i + 1) * m] = a
+                Grows.append(r)
+                grows.append(bi)
+            for a, bi in zip(Aue, bue):
+                r = np.zeros(self.nz)
+                r[i * m:(i + 1) * m] = a
+                Erows.append(r)
+                erows.append(bi)
+        if transcription == "simultaneous":
+            for i, (A, b, Ae, be) in enumerate(self._stage):
+                slo, shi, Gs, gs = _split_box(A, b)
+                lo.append(slo)
+                hi.append(shi)
+                off = nu + i * n
+                for a, bi in zip(Gs, gs):
+                    r = np.zeros(self.nz)
+                    r[off:off + n] = a
+                    Grows.append(r)
+                    grows.append(bi)
+                for a, bi in zip(Ae, be):
+                    r = np.zeros(self.nz)
+                    r[off:off + n] = a
+                    Erows.append(r)
+                    erows.append(bi)
+        self._lo, self._hi = np.concatenate(lo), np.concatenate(hi)
+        self._G = np.array(Grows).reshape(-1, self.nz)
+        self._g = np.array(grows, dtype=float)
+        self._Ge = np.array(Erows).reshape(-1, self.nz)
+        self._ge = np.array(erows, dtype=float)
+        # rate rows: u_i - u_{i-1} <= du and -(u_i - u_{i-1}) <= du, i = 1..M-1 (i = 0 per solve)
+        if self.du_max is not None:
+            R = []
+            for i in range(1, self.M):
+                for j in range(m):
+                    r = np.zeros(self.nz)
+                    r[i * m + j], r[(i - 1) * m + j] = 1.0, -1.0
+                    R.append(r)
+                    R.append(-r)
+            self._R = np.array(R).reshape(-1, self.nz)
+            self._r = np.tile(np.repeat(self.du_max, 2), self.M - 1) if self.M > 1 else np.zeros(0)
+        else:
+            self._R, self._r = np.zeros((0, self.nz)), np.zeros(0)
+        # stacked state rows (sequential): rows per stage with their stage index
+        self._srows = [(i, A, b) for i, (A, b, _, _) in enumerate(self._stage) if A.shape[0]]
+        self._serows = [(i, Ae, be) for i, (_, _, Ae, be) in enumerate(self._stage) if Ae.shape[0]]
+
+    # -- helpers ------------------------------------------------------------------------------------
+    def split(self, z, x0) -> tuple[np.ndarray, np.ndarray]:
+        """``(X, U)`` from the variable vector (``X`` rows ``x_0 .. x_M``; rolled out if sequential)."""
+        n, m = self.model.n, self.model.m
+        U = z[: self.M * m].reshape(self.M, m)
+        if self.transcription == "simultaneous":
+            X = np.vstack([x0, z[self.M * m:].reshape(self.M, n)])
+        else:
+            X = self.model.rollout(x0, U)
+        return X, U
+
+    def pack(self, X, U) -> np.ndarray:
+        """Variable vector from states (rows ``x_0 .. x_M``) and inputs."""
+        z = [np.asarray(U, dtype=float).ravel()]
+        if self.transcription == "simultaneous":
+            z.append(np.asarray(X, dtype=float)[1:].ravel())
+        return np.concatenate(z)
+
+    def violation(self, X, U, u_prev=None) -> float:
+        """Largest constraint violation of ``(X, U)`` (normalised rows; 0 when feasible)."""
+        worst = 0.0
+        for i, (A, b, Ae, be) in enumerate(self._stage):
+            x = X[i + 1]
+            if A.shape[0]:
+                worst = max(worst, float(np.max(A @ x - b)))
+            if Ae.shape[0]:
+                worst = max(worst, float(np.max(np.abs(Ae @ x - be))))
+        Au, bu, Aue, bue = self._urows
+        for u in U:
+            if Au.shape[0]:
+                worst = max(worst, float(np.max(Au @ u - bu)))
+            if Aue.shape[0]:
+                worst = max(worst, float(np.max(np.abs(Aue @ u - bue))))
+        if self.du_max is not None:
+            prev = U[:-1] if u_prev is None else np.vstack([np.reshape(u_prev, (1, -1)), U[:-1]])
+            cur = U[1:] if u_prev is None else U
+            if cur.shape[0]:
+                worst = max(worst, float(np.max(np.abs(cur - prev) - self.du_max)))
+        return max(worst, 0.0)
+
+    # -- solve --------------------------------------------------------------------------------------
+    def solve(self, x0, cost: Callable, X_guess, U_guess, u_prev=None) -> NLPOutcome:
+        """Minimise ``cost(X, U, grad)`` from the initial guess.
+
+        ``cost(X, U, grad) -> J`` when ``grad`` is False, ``(J, dJ/dX, dJ/dU)``
+        when True (``dJ/dX`` has the rows of ``X``; row 0 is ignored).
+        """
+        mdl = self.model
+        n, m, M = mdl.n, mdl.m, self.M
+        nu = M * m
+        x0 = np.asarray(x0, dtype=float).reshape(n)
+        sim = self.transcription == "simultaneous"
+        cache: dict = {}
+
+        def values(z):
+            key = z.tobytes()
+            if cache.get("vkey") != key:
+                U = z[:nu].reshape(M, m)
+                if sim:
+                    X = np.vstack([x0, z[nu:].reshape(M, n)])
+                    F = np.array([mdl.step(X[i], U[i]) for i in range(M)])
+                else:
+                    X = mdl.rollout(x0, U)
+                    F = None
+                cache.update(vkey=key, X=X, U=U, F=F, J=None)
+            return cache
+
+        def derivs(z):
+            c = values(z)
+            key = z.tobytes()
+            if cache.get("dkey") != key:
+                X, U = c["X"], c["U"]
+                AB = [mdl.jacobians(X[i], U[i]) for i in range(M)]
+                J, gX, gU = cost(X, U, True)
+                c.update(dkey=key, AB=AB, J=J, gX=gX, gU=gU)
+                if not sim:
+                    Sx = np.zeros((M + 1, n, nu))
+                    for i in range(M):
+                        A, B = AB[i]
+                        Sx[i + 1] = A @ Sx[i]
+                        Sx[i + 1][:, i * m:(i + 1) * m] += B
+                    c["Sx"] = Sx
+            return cache
+
+        def fun(z):
+            c = values(z)
+            if c["J"] is None:
+                c["J"] = float(cost(c["X"], c["U"], False))
+            return c["J"]
+
+        def grad(z):
+            c = derivs(z)
+            if sim:
+                return np.concatenate([c["gU"].ravel(), c["gX"][1:].ravel()])
+            g = c["gU"].ravel().copy()
+            for i in range(1, M + 1):
+                g += c["gX"][i] @ c["Sx"][i]
+            return g
+
+        # linear inequality rows (input general rows, state general rows if simultaneous, rates)
+        G, g = self._G, self._g
+        if self._R.shape[0]:
+            G, g = np.vstack([G, self._R]), np.concatenate([g, self._r])
+        if self.du_max is not None and u_prev is not None:
+            up = np.asarray(u_prev, dtype=float).reshape(m)
+            R0 = np.zeros((2 * m, self.nz))
+            r0 = np.empty(2 * m)
+            for j in range(m):
+                R0[2 * j, j], R0[2 * j + 1, j] = 1.0, -1.0
+                r0[2 * j], r0[2 * j + 1] = self.du_max[j] + up[j], self.du_max[j] - up[j]
+            G, g = np.vstack([G, R0]), np.concatenate([g, r0])
+
+        nl_ineq = nl_ineq_jac = nl_eq = nl_eq_jac = None
+        if sim:
+            def nl_eq(z):
+                c = values(z)
+                return (c["X"][1:] - c["F"]).ravel()
+
+            def nl_eq_jac(z):
+                c = derivs(z)
+                Jc = np.zeros((M * n, self.nz))
+                for i in range(M):
+                    A, B = c["AB"][i]
+                    rows = slice(i * n, (i + 1) * n)
+                    Jc[rows, nu + i * n: nu + (i + 1) * n] = np.eye(n)
+                    Jc[rows, i * m:(i + 1) * m] = -B
+                    if i > 0:
+                        Jc[rows, nu + (i - 1) * n: nu + i * n] = -A
+                return Jc
+        else:
+            if self._srows:
+                def nl_ineq(z):  # >= 0
+                    c = values(z)
+                    return np.concatenate([b - A @ c["X"][i + 1] for i, A, b in self._srows])
+
+                def nl_ineq_jac(z):
+                    c = derivs(z)
+                    return np.vstack([-A @ c["Sx"][i + 1] for i, A, _ in self._srows])
+            if self._serows:
+                def nl_eq(z):
+                    c = values(z)
+                    return np.concatenate([Ae @ c["X"][i + 1] - be for i, Ae, be in self._serows])
+
+                def nl_eq_jac(z):
+                    c = derivs(z)
+                    return np.vstack([Ae @ c["Sx"][i + 1] for i, Ae, _ in self._serows])
+
+        z0 = np.clip(self.pack(X_guess, U_guess), self._lo, self._hi)
+        bounds = Bounds(self._lo, self._hi)
+        t0 = time.perf_counter()
+        if self.solver == "slsqp":
+            cons = []
+            if G.shape[0]:
+                cons.append({"type": "ineq", "fun": lambda z: g - G @ z, "jac": lambda z: -G})
+            if self._Ge.shape[0]:
+                cons.append({"type": "eq", "fun": lambda z: self._Ge @ z - self._ge, "jac": lambda z: self._Ge})
+            if nl_eq is not None:
+                cons.append({"type": "eq", "fun": nl_eq, "jac": nl_eq_jac})
+            if nl_ineq is not None:
+                cons.append({"type": "ineq", "fun": nl_ineq, "jac": nl_ineq_jac})
+            res = minimize(fun, z0, jac=grad, method="SLSQP", bounds=bounds, constraints=cons,
+                           options={"ftol": self.tol, "maxiter": self.max_iterations})
+            iterations = int(res.nit)
+        else:
+            cons = []
+            if G.shape[0]:
+                cons.append(LinearConstraint(G, -np.inf, g))
+            if self._Ge.shape[0]:
+                cons.append(LinearConstraint(self._Ge, self._ge, self._ge))
+            if nl_eq is not None:
+                k = M * n if sim else sum(Ae.shape[0] for _, Ae, _ in self._serows)
+                cons.append(NonlinearConstraint(nl_eq, np.zeros(k), np.zeros(k), jac=nl_eq_jac, hess=BFGS()))
+            if nl_ineq is not None:
+                k = sum(A.shape[0] for _, A, _ in self._srows)
+                cons.append(NonlinearConstraint(nl_ineq, np.zeros(k), np.full(k, np.inf), jac=nl_ineq_jac,
+                                                hess=BFGS()))
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                res = minimize(fun, z0, jac=grad, hess=BFGS(), method="trust-constr", bounds=bounds,
+                               constraints=cons,
+                               options={"gtol": self.tol, "xtol": self.tol, "maxiter": self.max_iterations})
+            iterations = int(res.nit)
+        elapsed = time.perf_counter() - t0
+        z = np.asarray(res.x, dtype=float)
+        U = z[:nu].reshape(M, m).copy()
+        Xs = np.vstack([x0, z[nu:].reshape(M, n)]) if sim else None
+        return NLPOutcome(U=U, X=Xs, success=bool(res.success), status=int(res.status),
+                          message=str(res.message), iterations=iterations,
+                          evaluations=int(getattr(res, "nfev", 0)), solve_time=elapsed)
