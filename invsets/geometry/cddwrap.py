@@ -21,6 +21,8 @@ from ..errors import SolverError
 
 __all__ = ["h_to_v", "v_to_h", "exact_h_to_v", "implicit_equalities", "vertices_complete"]
 
+QHULL_MAX_DIM = 6  # Qhull cross-checks and replaces cddlib's float results up to this dimension
+
 
 def _h_matrix(A, b, Ae, be, module=cdd):
     m = A.shape[0]
@@ -45,14 +47,14 @@ def _split_generators(gen, n):
     return V, R, L
 
 
-def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = 6) -> bool:
-    """Whether the points ``V`` of the polytope ``P = {x : A x <= b, Ae x = be}`` include all its vertices.
+def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM) -> bool:
+    """Whether ``conv(V)`` is the polytope ``P = {x : A x <= b, Ae x = be}``.
 
-    ``V`` lies in ``P``, so ``conv(V) ⊆ P``.  When every facet of ``conv(V)`` (computed by Qhull,
+    Checks first that ``V`` lies in ``P``, so ``conv(V) ⊆ P``.  When every facet of ``conv(V)`` (computed by Qhull,
     an independent code, within the affine hull given by ``Ae x = be``) lies on the hyperplane
     of a row of ``A x <= b``, also ``P ⊆ conv(V)``: nothing is missing.  cddlib's floating-point
     double description can silently drop vertices between nearly parallel rows (e.g. many
-    tangent lines of a circle); this detects it.  Sets of dimension above ``max_dim`` are not
+    tangent lines of a circle), and its V-to-H conversion can drop facets; this detects both.  Sets of dimension above ``max_dim`` are not
     checked (Qhull's triangulation grows too fast) and reported complete.
     """
     n = V.shape[1]
@@ -73,6 +75,8 @@ def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = 6) -> bool:
     live = norms > 1e-12
     A, b = A[live] / norms[live, None], b[live] / norms[live]
     eps = 1e-8 * (1.0 + np.abs(V).max())
+    if A.shape[0] and np.max(V @ A.T - b) > eps:
+        return False  # a point outside the set
     onV = np.abs(V @ A.T - b) <= eps  # (nv, m): which rows pass through which points
     if n == 1:
         ends = [int(np.argmin(V[:, 0])), int(np.argmax(V[:, 0]))]
@@ -103,8 +107,14 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
     try:
         poly = cdd.polyhedron_from_matrix(_h_matrix(A, b, Ae, be))
         gen = cdd.copy_generators(poly)
-    except RuntimeError as exc:  # cddlib numerical failure
-        raise SolverError(f"cddlib failed to enumerate vertices ({exc}); try exact=True") from exc
+    except RuntimeError as exc:  # cddlib's floating-point run failed: redo it in exact arithmetic
+        try:
+            Vx, Rx, Lx = exact_h_to_v(A, b, Ae if Ae.shape[0] else None, be if Ae.shape[0] else None)
+        except RuntimeError as exc2:
+            raise SolverError(f"cddlib failed to enumerate vertices ({exc}; exact: {exc2})") from exc2
+        z = np.zeros((0, n))
+        return (np.array(Vx, dtype=float).reshape(-1, n), np.array(Rx, dtype=float).reshape(-1, n) if Rx else z,
+                np.array(Lx, dtype=float).reshape(-1, n) if Lx else z)
     V, R, L = _split_generators(gen, n)
     if V.shape[0] == 0 and (R.shape[0] or L.shape[0]) and not np.any(b) and not np.any(be):
         # a homogeneous system is a cone: cddlib lists only its rays and lines and
@@ -148,13 +158,70 @@ def v_to_h(V, R=None, L=None):
     H, lin = H[keep], lin[keep]
     A, b = -H[~lin, 1:], H[~lin, 0]
     Ae, be = -H[lin, 1:], H[lin, 0]
+    if R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, A, b, Ae, be):
+        # cddlib's floating-point conversion lost facets (or misplaced some): use Qhull
+        return _qhull_hrep(V)
     return A, b, Ae, be
 
 
+def _affine_frame(V):
+    """``(x0, Z, N)``: a point of the affine hull of the rows of ``V``, an orthonormal basis ``Z``
+    (columns) of its directions and an orthonormal basis ``N`` (rows) of its normal space.
+
+    The rank threshold is the one of :attr:`Polytope.dim` (``1e-9 * max(1, max|V|)``).
+    """
+    x0 = V.mean(axis=0)
+    _, s, Vt = np.linalg.svd(V - x0, full_matrices=True)
+    k = int(np.sum(s > 1e-9 * max(1.0, float(np.abs(V).max()))))
+    return x0, Vt[:k].T, Vt[k:]
+
+
+def _qhull_hrep(V):
+    """H-representation ``(A, b, Ae, be)`` of ``conv(V)`` from Qhull (within the affine hull)."""
+    from scipy.spatial import ConvexHull
+
+    n = V.shape[1]
+    x0, Z, N = _affine_frame(V)
+    k = Z.shape[1]
+    Y = (V - x0) @ Z
+    if k == 0:
+        G, g = np.zeros((0, 0)), np.zeros(0)
+    elif k == 1:
+        G, g = np.array([[1.0], [-1.0]]), np.array([Y.max(), -Y.min()])
+    else:
+        try:
+            eq = np.unique(ConvexHull(Y).equations, axis=0)  # rows n @ y + c <= 0, |n| = 1
+        except Exception as exc:  # QhullError
+            raise SolverError(f"cddlib and Qhull both failed to compute the facets ({exc})") from exc
+        G, g = eq[:, :k], -eq[:, k]
+    A = G @ Z.T
+    return A, g + A @ x0, N, N @ x0
+
+
 def extreme_points(V):
-    """Rows of ``V`` that are extreme points of ``conv(V)`` (duplicates removed)."""
+    """Rows of ``V`` that are extreme points of ``conv(V)`` (duplicates removed).
+
+    Qhull (in the affine hull of ``V``) decides up to dimension :data:`QHULL_MAX_DIM`: cddlib's
+    floating-point redundancy removal works with its own, coarser tolerance (about 1e-7) and
+    drops genuine extreme points, e.g. of points on a circle.  cddlib is used above that
+    dimension and when Qhull fails.
+    """
     if V.shape[0] <= 1:
         return V.copy()
+    x0, Z, _ = _affine_frame(V)
+    k = Z.shape[1]
+    Y = (V - x0) @ Z
+    if k == 0:
+        return V[:1].copy()
+    if k == 1:
+        return V[[int(np.argmin(Y[:, 0])), int(np.argmax(Y[:, 0]))]]
+    if k <= QHULL_MAX_DIM:
+        from scipy.spatial import ConvexHull
+
+        try:
+            return V[np.sort(ConvexHull(Y).vertices)]
+        except Exception:  # QhullError: fall back to cddlib
+            pass
     arr = np.hstack([np.ones((V.shape[0], 1)), V])
     mat = cdd.matrix_from_array(arr, rep_type=cdd.RepType.GENERATOR)
     try:

@@ -100,15 +100,21 @@ def _first_hits(Ar, slack, D):
     A ray that leaves the set through the relative interior of a facet proves
     that facet's row irredundant.  Rays whose first hit is shared by several
     rows (through a lower-dimensional face, or nearly so) are discarded.
+    Directions are processed in chunks so that the (rows x directions) work
+    array stays below about 2**22 entries, whatever the number of rows.
     """
-    AD = Ar @ D
-    with np.errstate(divide="ignore", invalid="ignore"):
-        T = np.where(AD > 1e-12, slack[:, None] / AD, np.inf)
-    idx = np.argmin(T, axis=0)
-    t1 = T[idx, np.arange(T.shape[1])]
-    ties = np.count_nonzero(T <= t1 * (1 + 1e-7) + 1e-12, axis=0)
-    ok = np.isfinite(t1) & (ties == 1)
-    return np.where(ok, idx, -1)
+    out = np.empty(D.shape[1], dtype=int)
+    step = max(1, (1 << 22) // max(1, Ar.shape[0]))
+    for k in range(0, D.shape[1], step):
+        AD = Ar @ D[:, k:k + step]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            T = np.where(AD > 1e-12, slack[:, None] / AD, np.inf)
+        idx = np.argmin(T, axis=0)
+        t1 = T[idx, np.arange(T.shape[1])]
+        ties = np.count_nonzero(T <= t1 * (1 + 1e-7) + 1e-12, axis=0)
+        ok = np.isfinite(t1) & (ties == 1)
+        out[k:k + step] = np.where(ok, idx, -1)
+    return out
 
 
 def _irredundant(Ar, br, y0, tol: Tolerance, rng):
