@@ -265,6 +265,8 @@ class _HorizonController:
         return R[:rows]
 
     def _u_prev(self, u_prev, previous):
+        if previous is not None and not isinstance(previous, StepResult):
+            raise DimensionError(f"previous must be a StepResult, got {type(previous).__name__}")
         if u_prev is not None:
             u = np.asarray(u_prev, dtype=float).reshape(self.model.m)
             if not np.all(np.isfinite(u)):
@@ -286,8 +288,6 @@ class _HorizonController:
         cand = None
         cand_cert = False
         if previous is not None and st.warm_start:
-            if not isinstance(previous, StepResult):
-                raise DimensionError(f"previous must be a StepResult, got {type(previous).__name__}")
             if previous.U.shape != (M, mdl.m):
                 raise DimensionError(f"previous.U has shape {previous.U.shape}, this controller plans "
                                      f"({M}, {mdl.m}): pass a result of the same controller")
