@@ -18,6 +18,7 @@ A subclass provides the problem through a handful of hooks:
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -25,7 +26,7 @@ import numpy as np
 from invsets.errors import DimensionError
 
 from . import _validate as V
-from .qp import ClarabelQP
+from .qp import ClarabelQP, QPAssembler
 from .result import QPSize, StepResult
 from .settings import SolverSettings
 
@@ -171,7 +172,9 @@ class RecedingHorizonController:
             model.x0.value = p[: self.n]
             model.r.value = p[self.n:]
         try:
-            model.problem.solve(solver=cp.CLARABEL, **self.settings.cvxpy_options())
+            with warnings.catch_warnings():  # an inaccurate solve is reported through the status
+                warnings.simplefilter("ignore")
+                model.problem.solve(solver=cp.CLARABEL, **self.settings.cvxpy_options())
             status = str(model.problem.status)
             stats = model.problem.solver_stats
         except cp.error.SolverError as exc:
@@ -216,9 +219,26 @@ class RecedingHorizonController:
         us = []
         for i in range(self.N):
             u = u_head[i] if i < len(u_head) else self._terminal_input(xs[-1], aux)
+            if self._Urows.violation(u) > self.settings.check_tol:
+                u = self._project_on_U(u)  # only off-nominal: never hand out an input outside 𝒰
             us.append(u)
             xs.append(self.A @ xs[-1] + self.B @ u)
         return np.array(xs), np.array(us).reshape(self.N, self.m), aux
+
+    @cached_property
+    def _U_projector(self):
+        qa = QPAssembler([("v", self.m)], self.m)
+        qa.add_squares([("v", np.eye(self.m))], E=np.eye(self.m))  # ||v - u||^2, u the parameter
+        r = self._Urows
+        qa.add_polytope([("v", np.eye(self.m))], r.F, r.f, r.Fe, r.fe)
+        return ClarabelQP(qa.build(), SolverSettings())
+
+    def _project_on_U(self, u):
+        """Euclidean projection of ``u`` on 𝒰 (a small QP); the Chebyshev centre of 𝒰 if that fails."""
+        z, *_ = self._U_projector.solve(u)
+        if z is None:
+            return np.asarray(self.U.chebyshev_center()[0], dtype=float)
+        return z
 
     # -- per-controller hooks (overridden) ---------------------------------------------------------
     def _r_tilde(self, xs, aux):

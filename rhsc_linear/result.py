@@ -24,7 +24,10 @@ class StepResult:
     Attributes
     ----------
     u : ndarray, shape (m,)
-        The input to apply, ``u(k)`` (line 4 of algorithm 4).
+        The input to apply, ``u(k)`` (line 4 of algorithm 4).  It always lies
+        in 𝒰: if a fallback plan (off-nominal: no previous plan, or a state
+        the previous plan did not predict) asks for an input outside 𝒰, that
+        input is replaced by its Euclidean projection on 𝒰.
     x_pred : ndarray, shape (N + 1, n)
         Predicted states ``x_k ... x_{k+N}`` (row 0 is the measured state).
     u_pred : ndarray, shape (N, m)
@@ -57,7 +60,9 @@ class StepResult:
         The plan satisfies every constraint of the problem (inputs in 𝒰,
         states in 𝒳, terminal state in the terminal set) within ``check_tol``.
         Always true for optimal plans; for a fallback after a nominal step it
-        is guaranteed by invariance of the terminal set.
+        is guaranteed by invariance of the terminal set (up to the tolerance
+        the set was computed with).  ``False`` means no admissible plan was
+        found: the measured state is outside the feasible set of the problem.
     solve_time : float
         Wall-clock seconds of the whole solve (data update, solver, unpacking).
     solver_time : float
