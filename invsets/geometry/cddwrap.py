@@ -67,8 +67,12 @@ def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM) -
         x0 = np.linalg.lstsq(Ae, be, rcond=None)[0]
         V, A, b = (V - x0) @ Z, A @ Z, b - A @ x0
         n = Z.shape[1]
-    if n == 0 or V.shape[0] == 1:
+    if n == 0:
         return V.shape[0] >= 1
+    if V.shape[0] < n + 1:
+        # fewer than n + 1 points cannot span a full-dimensional set; for a set that really
+        # is flat this only costs a recomputation in exact arithmetic
+        return False
     if n > max_dim:
         return True
     norms = np.linalg.norm(A, axis=1)

@@ -7,8 +7,8 @@ dominated by per-call overhead, so the back end matters:
 * ``"cdd"`` (default): cddlib's dual simplex through pycddlib, about 10-100 us
   for these sizes.  Its answer is checked (primal feasibility of the returned
   point) and any failure -- an exception such as "LP cycling", an undecided
-  status, an infeasible "optimum" or an infeasibility claim -- is re-solved
-  with HiGHS, so a fast answer is never a wrong one.
+  status, an infeasible "optimum", an infeasibility or unboundedness claim --
+  is re-solved with HiGHS, so a fast answer is never a wrong one.
 * ``"highs"``: scipy's HiGHS, about 2-5 ms per call on this machine class.
 
 All problems are ``minimize c @ x`` subject to ``A_ub @ x <= b_ub`` and
@@ -193,8 +193,8 @@ def max_linear(a, A_ub, b_ub):
         x = np.array(lp.primal_solution)
         if x.shape == (n,) and _feasible(x, A_ub, b_ub, A_ub[:0], b_ub[:0]):
             return float(lp.obj_value), x
-    elif status == "unbounded":
-        return np.inf, None
+    # cddlib's float simplex occasionally misreports "unbounded" (seen on well-scaled
+    # 4-variable LPs); that claim, like every failure, is settled by HiGHS
     res = solve_lp(-a, A_ub, b_ub, backend="highs")
     if res.optimal:
         return -res.fun, res.x
@@ -239,10 +239,8 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
         if res is not None:
             if res.status == "optimal" and _feasible(res.x, A_ub, b_ub, A_eq, b_eq):
                 return res
-            if res.status == "unbounded":
-                return res
-        # cdd failed, returned an infeasible "optimum", or claims infeasibility:
-        # confirm with HiGHS (infeasibility claims are rare outside emptiness tests).
+        # cdd failed, returned an infeasible "optimum", or claims infeasibility or
+        # unboundedness (both occasionally wrong in floating point): HiGHS decides.
     res = _solve_highs(c, A_ub, b_ub, A_eq, b_eq)
     _tick("highs")
     return res

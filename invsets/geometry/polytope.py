@@ -152,8 +152,13 @@ class Polytope:
         The float H-representation is the nearest float of each entry; the exact
         rows are kept for certification (:meth:`exact_hrep`).
         """
-        A = np.array([[float(v) for v in row] for row in G], dtype=float).reshape(len(G), -1)
-        b = np.array([float(v) for v in g], dtype=float)
+        # scale each exact row by its largest entry so that the float copy is well conditioned
+        scaled = []
+        for row, gi in zip(G, g):
+            s = max(abs(v) for v in row) or 1
+            scaled.append(([v / s for v in row], gi / s))
+        A = np.array([[float(v) for v in row] for row, _ in scaled], dtype=float).reshape(len(G), -1)
+        b = np.array([float(gi) for _, gi in scaled], dtype=float)
         P = cls._from_h(A, b, minimal=False)
         P.__dict__["_exact"] = (tuple(tuple(r) for r in G), tuple(g))
         return P
@@ -182,7 +187,10 @@ class Polytope:
         >>> P.n_vertices, P.n_facets
         (3, 3)
         """
-        V = np.asarray(V, dtype=float)
+        try:
+            V = np.asarray(V, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise DimensionError(f"V must be a numeric 2-D array, one point per row ({exc})") from None
         if V.size == 0:
             if n is None and V.ndim == 2:
                 n = V.shape[1]
@@ -435,7 +443,10 @@ class Polytope:
         return contains(self, x, tol)
 
     def __contains__(self, x) -> bool:
-        return bool(self.contains(np.asarray(x, dtype=float).reshape(self._n)))
+        x = np.asarray(x, dtype=float)
+        if x.size != self._n:
+            raise DimensionError(f"`x in P` needs one point of length {self._n}, got shape {x.shape}")
+        return bool(self.contains(x.reshape(self._n)))
 
     def chebyshev_center(self, tol: Tolerance | float | None = None):
         """``(center, radius)`` of the largest ball inside the set, within its affine hull.

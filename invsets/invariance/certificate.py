@@ -160,8 +160,8 @@ def hausdorff_distance(inner: Polytope, outer: Polytope) -> float:
         if inner.contains(vert, tol=1e-12):
             continue
         v.value = vert
-        prob.solve(solver=cp.CLARABEL)
-        best = max(best, float(np.sqrt(max(prob.value, 0.0))))
+        prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+        best = max(best, float(np.linalg.norm(vert - x.value)))
     return best
 
 

@@ -372,11 +372,28 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
                 break
         n_lps = counter.total
     if reason == "empty":
+        _check_not_spuriously_empty(A, c, F, f, G, g, k)
         return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), tol, contraction)
     O = Polytope._from_h(G, g).minimal()
     inf = InvariantSetInfo(reason != "max_iter", reason, k, float(maxviol), unit, n_lps, tuple(history),
                            tol, contraction)
     return O, inf
+
+
+def _check_not_spuriously_empty(A, c, F, f, G, g, k):
+    """An equilibrium inside all constraints proves the MPI set non-empty: then an LP lied."""
+    from ..errors import SolverError
+
+    try:
+        xe = np.linalg.solve(np.eye(A.shape[0]) - A, c)
+    except np.linalg.LinAlgError:
+        xe = np.zeros(A.shape[0]) if not np.any(c) else None
+    if xe is not None and np.all(F @ xe <= f + 1e-9) and np.all(G @ xe <= g + 1e-9):
+        raise SolverError(
+            f"max_positive_invariant: the LPs reported an empty set at step {k}, but the equilibrium "
+            f"{np.round(xe, 6).tolist()} satisfies every constraint; this is a numerical failure, not an "
+            "empty set. Rescale the problem or try exact=True with contraction="
+        )
 
 
 def _exact_max(a, G, g):
