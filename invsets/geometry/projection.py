@@ -17,9 +17,10 @@ Three algorithms, chosen automatically or by ``method=``:
     comparison; in floating point it has been observed to return wrong
     projections on lifted sets, so it is never chosen automatically.
 
-``"auto"`` uses ``"vertex"`` when the set is bounded and its vertices are
-already known or it lives in at most 4 dimensions, and ``"fourier"``
-otherwise.
+``"auto"`` uses ``"vertex"`` for bounded sets and ``"fourier"`` for unbounded
+ones.  Measured on random polytopes (``benchmarks/results/geometry.md``): even in
+6-D the vertex route is one to two orders of magnitude faster than Fourier-Motzkin,
+whose intermediate systems grow quadratically per eliminated variable.
 """
 
 from __future__ import annotations
@@ -65,8 +66,7 @@ def project(P: Polytope, dims, method: str = "auto") -> Polytope:
     if P.is_empty:
         return Polytope.empty(len(dims))
     if method == "auto":
-        known = "_gens" in P.__dict__ or P._H is None
-        method = "vertex" if P.is_bounded and (known or P.n <= 4) else "fourier"
+        method = "vertex" if P.is_bounded else "fourier"
     if method == "vertex":
         return Polytope.from_vertices(P.vertices[:, dims])
     if method == "cdd":
