@@ -54,15 +54,23 @@ def from_dict(data: dict) -> Polytope:
         n = int(data["n"])
         rep = data["representation"]
         if rep == "H":
-            A = np.array(data["A"], dtype=float).reshape(-1, n)
-            Ae = np.array(data["Ae"], dtype=float).reshape(-1, n)
+            A, Ae = _rows(data["A"], n, "A"), _rows(data["Ae"], n, "Ae")
             return Polytope(A, np.array(data["b"], dtype=float), Ae, np.array(data["be"], dtype=float))
         if rep == "V":
-            V = np.array(data["vertices"], dtype=float).reshape(-1, n)
-            return Polytope.from_vertices(V, n=n)
+            return Polytope.from_vertices(_rows(data["vertices"], n, "vertices"), n=n)
     except (KeyError, TypeError, ValueError) as exc:
         raise FormatError(f"malformed {FORMAT} document: {exc}") from exc
     raise FormatError(f"unknown representation {rep!r}; expected 'H' or 'V'")
+
+
+def _rows(value, n: int, name: str) -> np.ndarray:
+    """A list of rows of length ``n`` (``[]`` for none); anything else is a malformed document."""
+    M = np.array(value, dtype=float)
+    if M.size == 0 and n >= 1:
+        return M.reshape(0, n)
+    if M.ndim != 2 or M.shape[1] != n:
+        raise ValueError(f"{name!r} must be a list of rows of length n = {n}, got shape {M.shape}")
+    return M
 
 
 def save(P: Polytope, path) -> None:
@@ -74,6 +82,6 @@ def load(path) -> Polytope:
     """Read a :class:`Polytope` written by :func:`save`."""
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise FormatError(f"{path}: not valid JSON ({exc})") from exc
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise FormatError(f"{path}: not valid UTF-8 JSON ({exc})") from exc
     return from_dict(data)

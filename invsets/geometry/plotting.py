@@ -123,6 +123,9 @@ def plot(P: Polytope, ax=None, clip: Polytope | None = None, **style):
                             alpha=st["alpha"], linewidth=st["linewidth"], **extra)
     ax.add_collection3d(coll)
     lo, hi = V.min(axis=0), V.max(axis=0)
+    # a flat set has a zero-width range along some axis: widen it (matplotlib rejects lo == hi)
+    thin = hi - lo <= 1e-9 * (1.0 + np.abs(V).max())
+    lo, hi = np.where(thin, lo - 0.5, lo), np.where(thin, hi + 0.5, hi)
     for setter, axis in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), range(3)):
         cur = (ax.get_xlim, ax.get_ylim, ax.get_zlim)[axis]()
         if getattr(ax, "_invsets_limits", False):

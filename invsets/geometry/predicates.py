@@ -96,6 +96,8 @@ def support(P: Polytope, d) -> float:
     d = np.asarray(d, dtype=float).ravel()
     if d.shape[0] != P.n:
         raise DimensionError(f"support: direction must have length {P.n}, got {d.shape[0]}")
+    if not np.all(np.isfinite(d)):
+        raise NonFiniteError("support: the direction contains NaN or inf")
     if P.is_empty:
         return -np.inf
     gens = P.__dict__.get("_gens")
