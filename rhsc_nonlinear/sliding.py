@@ -64,13 +64,14 @@ class DifferenceOperator:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from rhsc_nonlinear import DifferenceOperator
     >>> D = DifferenceOperator.first_order(0.8)            # thesis (3.54): s = 0.8 e_k - e_{k+1}
     >>> D.coefficients, D.order, D.relative_degree
     ((0.8, -1.0), 1, 2)
     >>> DifferenceOperator.first_order(0.8, convention="monic").coefficients   # chapter 4 (4.6)
     (-0.8, 1.0)
-    >>> D.apply([1.0, 0.5, 0.25]).tolist()                 # s_0, s_1 from e_0, e_1, e_2
+    >>> np.round(D.apply([1.0, 0.5, 0.25]), 12).tolist()   # s_0, s_1 from e_0, e_1, e_2
     [0.3, 0.15]
     """
 
