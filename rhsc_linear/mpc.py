@@ -157,7 +157,7 @@ class TrackingMPC(RecedingHorizonController):
     >>> mpc = TrackingMPC(ex.A, ex.B, ex.C, ex.X, ex.U, 5, np.eye(2), np.eye(1), 100.0)
     >>> res = mpc.step([0.0, 0.0], 0.5)
     >>> res.status, res.theta_tilde.round(6).tolist(), str(mpc.qp_size)
-    ('Solved', [0.5], '17 variables, 57 constraints (10 eq + 47 ineq)')
+    ('Solved', [0.5], '17 variables, 66 constraints (10 eq + 56 ineq)')
     """
 
     def __init__(self, A, B, C, X, U, N, Q, R, T, *, terminal_set: Polytope | None = None,
