@@ -156,15 +156,15 @@ def _solve_highs(c, A_ub, b_ub, A_eq, b_eq):
 
 
 def _feasible(x, A_ub, b_ub, A_eq, b_eq) -> bool:
-    """Primal feasibility of an LP answer, to 1e-7 relative to the data's scale."""
+    """Primal feasibility of an LP answer, to 1e-9 relative to the data's scale."""
     xs = 1.0 + float(np.abs(x).max(initial=0.0))
     if A_ub.shape[0]:
         r = A_ub @ x - b_ub
-        if r.max() > 1e-7 * xs * (1.0 + float(np.abs(b_ub).max())):
+        if r.max() > 1e-9 * xs * (1.0 + float(np.abs(b_ub).max())):
             return False
     if A_eq.shape[0]:
         r = np.abs(A_eq @ x - b_eq)
-        if r.max() > 1e-7 * xs * (1.0 + float(np.abs(b_eq).max())):
+        if r.max() > 1e-9 * xs * (1.0 + float(np.abs(b_eq).max())):
             return False
     return True
 

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import SolverError
 from ..tolerance import Tolerance
 from .cddwrap import implicit_equalities
 from .lp import max_linear, solve_lp
@@ -175,7 +176,36 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
     return np.flatnonzero(alive & known)
 
 
-def _irredundant_by_vertices(Ar, br, tol: Tolerance):
+def _qhull_vertices(Ar, br, y0):
+    """Vertices of the bounded set ``{y : Ar y <= br}`` by Qhull's halfspace intersection from the
+    interior point ``y0`` (much faster than cddlib's double description in 2-D and 3-D); ``None`` when
+    Qhull fails or the set may be unbounded (then cddlib's route, which also finds rays, is used)."""
+    from scipy.spatial import HalfspaceIntersection, QhullError
+
+    try:
+        hs = HalfspaceIntersection(np.hstack([Ar, -br[:, None]]), y0)
+    except (QhullError, ValueError):
+        return None
+    P = hs.intersections
+    if not np.all(np.isfinite(P)) or np.abs(P).max() > 1e8 * (1 + np.abs(y0).max()):
+        return None  # a vertex "at infinity": the set is unbounded
+    return _unique_points(P, 1e-10 * (1 + np.abs(P).max()))
+
+
+def _unique_points(P, eps):
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(P).query_pairs(eps, output_type="ndarray")
+    if pairs.size == 0:
+        return P
+    drop = np.zeros(P.shape[0], dtype=bool)
+    for i, j in pairs:
+        if not drop[i]:
+            drop[j] = True
+    return P[~drop]
+
+
+def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None):
     """Facets of a full-dimensional set in dimension <= 3 from its generators (one cddlib call).
 
     A row is a facet when the generators on its hyperplane span a face of
@@ -186,13 +216,18 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance):
     from .cddwrap import h_to_v, vertices_complete
 
     d = Ar.shape[1]
-    try:
-        V, R, L = h_to_v(Ar, br, np.zeros((0, d)), np.zeros(0), verify=False)
-    except SolverError:
-        return None
+    V = _qhull_vertices(Ar, br, y0) if d >= 2 else None
+    from_qhull = V is not None
+    if from_qhull:
+        R = L = np.zeros((0, d))
+    else:
+        try:
+            V, R, L = h_to_v(Ar, br, np.zeros((0, d)), np.zeros(0), verify=False)
+        except SolverError:
+            return None
     if V.shape[0] == 0:
         return None
-    if R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, Ar, br):
+    if not from_qhull and R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, Ar, br):
         return None  # cddlib lost vertices (nearly parallel rows): conv(V) is too small
     scale = 1.0 + np.abs(V).max()
     eps = tol.bound(1.0) * scale  # the LP route's threshold
@@ -202,27 +237,44 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance):
     m = Ar.shape[0]
     facet = np.zeros(m, dtype=bool)
     ambiguous = np.zeros(m, dtype=bool)
-    for j in range(m):
-        Vj = V[onV[:, j]]
-        if Vj.shape[0] == 0:
-            continue
-        M = np.vstack([Vj - Vj.mean(axis=0), R[onR[:, j]], L])
-        sv = np.linalg.svd(M, compute_uv=False) if M.shape[0] else np.zeros(0)
-        sv = np.concatenate([sv, np.zeros(max(0, d - sv.size))])
-        if sv[d - 2] > clear if d >= 2 else True:
-            facet[j] = True  # generators on the row span a wide (d-1)-face: a facet
-        elif sv[d - 2] > eps or Vj.shape[0] >= d:
-            ambiguous[j] = True  # a narrow face: tiny facet or weakly redundant row
+    cnt = onV.sum(axis=0)
+    if R.shape[0] == 0 and L.shape[0] == 0:
+        # bounded: the width of the face on row j is the (d-1)-th singular value of its centred
+        # vertices, from the scatter matrix of the vertices on the row (all rows at once)
+        W = onV.astype(float)
+        safe = np.maximum(cnt, 1)
+        mean = (W.T @ V) / safe[:, None]  # (m, d)
+        VV = (V[:, :, None] * V[:, None, :]).reshape(V.shape[0], d * d)
+        M2 = (W.T @ VV).reshape(m, d, d)
+        scatter = M2 - safe[:, None, None] * (mean[:, :, None] * mean[:, None, :])
+        ev = np.sort(np.clip(np.linalg.eigvalsh(scatter), 0.0, None), axis=1)[:, ::-1]
+        width = np.sqrt(ev[:, d - 2]) if d >= 2 else np.where(cnt > 0, np.inf, 0.0)
+        facet = (cnt > 0) & (width > clear)
+        ambiguous = (cnt > 0) & ~facet & ((width > eps) | (cnt >= d))
+    else:
+        for j in range(m):
+            Vj = V[onV[:, j]]
+            if Vj.shape[0] == 0:
+                continue
+            M = np.vstack([Vj - Vj.mean(axis=0), R[onR[:, j]], L])
+            sv = np.linalg.svd(M, compute_uv=False) if M.shape[0] else np.zeros(0)
+            sv = np.concatenate([sv, np.zeros(max(0, d - sv.size))])
+            if sv[d - 2] > clear if d >= 2 else True:
+                facet[j] = True  # generators on the row span a wide (d-1)-face: a facet
+            elif sv[d - 2] > eps or Vj.shape[0] >= d:
+                ambiguous[j] = True  # a narrow face: tiny facet or weakly redundant row
     # cddlib's floating-point enumeration can lose vertices next to nearly parallel rows;
     # a row that looks redundant but passes within 1e-6 of a vertex is decided by an LP too
     ambiguous |= ~facet & (np.min(br - V @ Ar.T, axis=0) <= 1e-6 * scale)
+    if from_qhull and np.any(cnt_v := onV.sum(axis=1)) and cnt_v.min() < d:
+        return None  # a Qhull "vertex" on fewer than d rows is not a vertex: use cddlib instead
     # rows that support the same wide face are one facet: keep the first
-    seen = set()
-    for j in np.flatnonzero(facet):
-        sig = onV[:, j].tobytes() + (onR[:, j].tobytes() if onR.shape[0] else b"")
-        if sig in seen:
-            facet[j] = False
-        seen.add(sig)
+    idx = np.flatnonzero(facet)
+    if idx.size:
+        sig = np.packbits(np.vstack([onV, onR])[:, idx], axis=0).T
+        _, first = np.unique(sig, axis=0, return_index=True)
+        facet[:] = False
+        facet[idx[np.sort(first)]] = True
     # ambiguous rows: one LP each against all rows not yet found redundant
     alive = facet | ambiguous
     for j in np.flatnonzero(ambiguous):
@@ -273,18 +325,23 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     y0, radius = _chebyshev(Ar, br)
     if y0 is None:
         return _empty(n)
-    if radius <= tol.bound(np.abs(br).max()) * 10:
+    # flatness is judged on the scale of the set itself (its centre), not on the offsets of
+    # far-away rows, which can be huge after normalising nearly-zero rows
+    flat_tol = 10 * tol.bound(1.0 + float(np.abs(y0).max(initial=0.0)))
+    if radius <= flat_tol:
         # flat set: find the implicit equalities and start again in a smaller space
+        if _depth > n:
+            raise SolverError("minimal_hrep: could not isolate the affine hull of a flat set "
+                              f"(Chebyshev radius {radius:.3g}); the data may be badly scaled")
+        slack = br - Ar @ y0
         imp = implicit_equalities(Ar, br)
-        if not imp or _depth > n:
-            if radius < -tol.bound(np.abs(br).max()) * 10:
-                return _empty(n)
-            imp = list(np.flatnonzero(br - Ar @ y0 <= tol.bound(br) * 10))
+        if not imp:
+            imp = list(np.flatnonzero(slack <= flat_tol))
         A_eq = np.vstack([Ae, A[rows[imp]]])
         b_eq = np.concatenate([be, b[rows[imp]]])
         return minimal_hrep(A, b, A_eq, b_eq, tol, _depth + 1)
     if d <= 3:
-        keep = _irredundant_by_vertices(Ar, br, tol)
+        keep = _irredundant_by_vertices(Ar, br, tol, y0)
     else:
         keep = None
     if keep is None:
