@@ -40,9 +40,13 @@ def _split_generators(gen, n):
     lin = sorted(gen.lin_set)
     is_line = np.zeros(arr.shape[0], dtype=bool)
     is_line[lin] = True
-    is_vertex = (arr[:, 0] != 0) & ~is_line
+    # cddlib's float arithmetic can leave rounding noise (e.g. -3.9e-17) in the homogenising
+    # coordinate of a ray; dividing by it would turn the ray into a "vertex" at 1e16
+    norms = np.linalg.norm(arr, axis=1)
+    is_ray = (np.abs(arr[:, 0]) <= 1e-12 * norms) & ~is_line
+    is_vertex = ~is_ray & ~is_line
     V = arr[is_vertex, 1:] / arr[is_vertex, :1]
-    R = arr[(arr[:, 0] == 0) & ~is_line, 1:]
+    R = arr[is_ray, 1:]
     L = arr[is_line, 1:]
     return V, R, L
 
