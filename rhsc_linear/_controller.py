@@ -133,8 +133,7 @@ class RecedingHorizonController:
                     f"previous has a plan of shape {previous.x_pred.shape}/{previous.u_pred.shape}, "
                     f"this controller plans {(self.N + 1, self.n)}/{(self.N, self.m)}"
                 )
-        plan, status, iters, solver_time, wall = self._solve(x, r)
-        viol = self._violation(*plan) if plan is not None else float("nan")
+        plan, viol, status, iters, solver_time, wall = self._solve(x, r)
         optimal = plan is not None and viol <= self.settings.check_tol
         if optimal:
             xs, us, aux = plan
@@ -153,12 +152,16 @@ class RecedingHorizonController:
     def _solve(self, x, r):
         backend = self.settings.backend
         if backend == "clarabel":
+            t0 = time.perf_counter()
             p = self._param(x, r)
-            z, status, iters, stime, wall = self._clarabel.solve(p)
+            z, status, iters, stime, _ = self._clarabel.solve(p)
             if z is None:
-                return None, status, iters, stime, wall
-            return self._unpack(z, x), status, iters, stime, wall
-        return self._solve_cvxpy(x, r, rebuild=backend == "cvxpy-rebuild")
+                return None, float("nan"), status, iters, stime, time.perf_counter() - t0
+            # the QP's rows are the plan's constraints (dynamics, 𝒰, 𝒳, terminal set) and the norm rows
+            viol = self._qp.residual(z, p, b=self._clarabel.last_b)
+            return self._unpack(z, x), viol, status, iters, stime, time.perf_counter() - t0
+        plan, status, iters, stime, wall = self._solve_cvxpy(x, r, rebuild=backend == "cvxpy-rebuild")
+        return plan, (self._violation(*plan) if plan is not None else float("nan")), status, iters, stime, wall
 
     def _solve_cvxpy(self, x, r, rebuild):
         import cvxpy as cp

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -42,6 +43,11 @@ class ParametricQP:
     n_ineq: int
     blocks: dict
 
+    @cached_property
+    def _A_matvec(self):
+        # scipy.sparse's matvec costs tens of µs of Python overhead; small QPs use a dense copy
+        return self.A.toarray() if self.A.shape[0] * self.A.shape[1] <= 400_000 else self.A
+
     @property
     def size(self) -> QPSize:
         return QPSize(self.P.shape[0], self.n_eq, self.n_ineq, int(self.P.nnz), int(self.A.nnz))
@@ -55,6 +61,15 @@ class ParametricQP:
 
     def b(self, p) -> np.ndarray:
         return self.b0 + self.Bp @ p
+
+    def residual(self, z, p=None, b=None) -> float:
+        """Largest violation of ``A z + s = b``, ``s ∈ {0}^e × R_+^i`` by ``z`` (0 if none); ``b = b(p)``."""
+        res = self._A_matvec @ z - (self.b(p) if b is None else b)
+        e = self.n_eq
+        v = float(np.max(np.abs(res[:e]))) if e else 0.0
+        if res.shape[0] > e:
+            v = max(v, float(np.max(res[e:])))
+        return max(v, 0.0)
 
 
 class QPAssembler:
@@ -154,14 +169,17 @@ class ClarabelQP:
         p0 = np.zeros(qp.Qp.shape[1])
         self._solver = clarabel.DefaultSolver(qp.P, qp.q(p0), qp.A, qp.b(p0), cones, settings.clarabel())
         self._update_q = qp.q_depends_on_p
+        self.last_b = None
 
     def solve(self, p):
-        """Solve for parameter ``p``; return ``(z or None, status, iterations, solver_time, wall_time)``."""
+        """Solve for parameter ``p``; return ``(z or None, status, iterations, solver_time, wall_time)``.
+        """
         t0 = time.perf_counter()
+        b = self.last_b = self.qp.b(p)
         if self._update_q:
-            self._solver.update(q=self.qp.q(p), b=self.qp.b(p))
+            self._solver.update(q=self.qp.q(p), b=b)
         else:
-            self._solver.update(b=self.qp.b(p))
+            self._solver.update(b=b)
         sol = self._solver.solve()
         status = str(sol.status)
         z = np.array(sol.x) if status == "Solved" else None

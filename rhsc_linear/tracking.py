@@ -137,6 +137,7 @@ class TrackingRHSC(RecedingHorizonController):
         self.formulation = formulation
         self.T = offset_weight_matrix(offset_weight, design)
         self.W = np.linalg.solve(design.H, design.G)  # r~ = W x on the surface, (4.12)
+        self._Gt, self._H = np.array(design.G, dtype=float).T, np.array(design.H, dtype=float)
         dim = n if formulation == "reduced" else n + m
         if terminal_set is None:
             if formulation == "reduced":
@@ -256,12 +257,13 @@ class TrackingRHSC(RecedingHorizonController):
 
     # -- plans -------------------------------------------------------------------------------------
     def _cost(self, xs, us, aux, r):
-        G, H, T = np.asarray(self.design.G), np.asarray(self.design.H), self.T
         if self.formulation == "reduced":
-            S = (xs[1:] - xs[-1]) @ G.T
-            return float(np.sum(S**2) + np.sum(np.abs(T @ (self.W @ xs[-1] - r))))
-        S = xs[1:] @ G.T - H @ aux
-        return float(np.sum(S**2) + np.sum(np.abs(T @ (aux - r))))
+            S = ((xs[1:] - xs[-1]) @ self._Gt).ravel()
+            off = self.T @ (self.W @ xs[-1] - r)
+        else:
+            S = (xs[1:] @ self._Gt - self._H @ aux).ravel()
+            off = self.T @ (aux - r)
+        return float(S @ S + np.abs(off).sum())
 
     def _terminal_input(self, x, aux):
         if self.formulation == "reduced":
