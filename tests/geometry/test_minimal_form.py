@@ -1,0 +1,158 @@
+"""minimal(): irredundant H-representations.
+
+References: hand-built systems whose irredundant rows are known by
+construction (duplicates, scaled copies, zero rows, rows outside the set), and
+two independent routes on random systems: cddlib's own redundancy removal
+(``cdd.redundant_rows`` and ``cdd.matrix_canonicalize``, called directly on the
+same matrix) and :func:`invsets.geometry.redundancy.naive_redundant_rows`
+(one HiGHS LP per row, no ray shooting, no cddlib).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from geom_helpers import assert_same_rows, cdd_canonical, cdd_irredundant_count, rng_for
+
+from invsets import Polytope, Tolerance, assert_polytopes_equal
+from invsets.geometry.redundancy import naive_redundant_rows
+
+SQUARE = (np.array([[1.0, 0], [-1, 0], [0, 1], [0, -1]]), np.ones(4))  # [-1, 1]^2
+
+
+def _unit_rows(P):
+    M = P.minimal()
+    return np.hstack([M.A, M.b[:, None]])
+
+
+def _with_extras(A, b, extra_A, extra_b):
+    return Polytope(np.vstack([A, extra_A]), np.concatenate([b, extra_b]))
+
+
+@pytest.mark.parametrize(
+    "extra_A, extra_b, why",
+    [
+        ([[1, 0], [1, 0], [0, -1]], [1, 1, 1], "exact duplicates"),
+        ([[2, 0], [0, 3.5], [-1e-3, 0]], [2, 3.5, 1e-3], "positively scaled duplicates"),
+        ([[0, 0], [0, 0]], [1, 0], "zero rows with b >= 0"),
+        ([[1, 1], [1, -1], [1, 0]], [2, 2, 5], "rows touching a vertex or outside"),
+        ([[1, 1]], [2 + 1e-12], "redundant within the tolerance"),
+    ],
+)
+def test_redundant_rows_are_removed(extra_A, extra_b, why):
+    A, b = SQUARE
+    P = _with_extras(A, b, extra_A, extra_b)
+    assert P.n_facets == 4, why
+    assert P.n_equalities == 0
+    assert_same_rows(_unit_rows(P), np.hstack([A, b[:, None]]), atol=1e-12)
+    assert_polytopes_equal(P, Polytope(A, b))
+
+
+def test_minimal_rows_are_unit_and_a_subset_of_the_input():
+    A = np.array([[3.0, 4], [-1, 0], [0, -1], [6, 8], [1, 2]])
+    b = np.array([5.0, 0, 0, 10, 100])
+    P = Polytope(A, b)
+    M = P.minimal()
+    # rows: (3,4)/5 with b = 1, -e1, -e2; the scaled copy and the far row are gone
+    assert M.A.shape == (3, 2)
+    assert np.allclose(np.linalg.norm(M.A, axis=1), 1.0)
+    assert_same_rows(_unit_rows(P), [[0.6, 0.8, 1.0], [-1, 0, 0], [0, -1, 0]], atol=1e-12)
+    assert M.minimal() is M  # already minimal: returned as is
+
+
+def test_a_row_that_is_nearly_redundant_but_not_within_tolerance_is_kept():
+    # x + y <= 2 - 1e-6 clips the corner (1,1) of the square by about 7e-7: a (tiny) facet
+    A, b = SQUARE
+    P = _with_extras(A, b, [[1, 1]], [2 - 1e-6])
+    assert P.n_facets == 5
+    assert P.n_vertices == 5
+
+
+def test_zero_row_with_negative_offset_is_empty():
+    A, b = SQUARE
+    assert _with_extras(A, b, [[0, 0]], [-1e-3]).is_empty
+
+
+def test_counts_against_cddlib_on_a_hand_built_system():
+    A, b = SQUARE
+    A2 = np.vstack([A, [[1, 0], [2, 0], [0, 0], [1, 1]]])
+    b2 = np.concatenate([b, [1, 2, 5, 10]])
+    assert Polytope(A2, b2).n_facets == cdd_irredundant_count(A2, b2) == cdd_canonical(A2, b2)[0] == 4
+
+
+@pytest.mark.parametrize("d", [2, 3, 4, 5, 6])
+def test_random_polytopes_against_cddlib(d):
+    rng = rng_for(31 + d)
+    for trial in range(5):
+        m = (6 + 3 * trial) * d
+        A = rng.standard_normal((m, d))
+        b = rng.uniform(0.5, 1.5, m)
+        P = Polytope(A, b)
+        ref = cdd_irredundant_count(A, b)
+        assert P.n_facets == ref, f"trial {trial}"
+        assert cdd_canonical(A, b) == (ref, 0)
+        # duplicates, scaled copies and zero rows do not change the count
+        k = rng.integers(0, m, size=5)
+        A2 = np.vstack([A, A[k], 3.0 * A[k], np.zeros((2, d))])
+        b2 = np.concatenate([b, b[k], 3.0 * b[k], [0.0, 1.0]])
+        rng_perm = rng.permutation(A2.shape[0])
+        P2 = Polytope(A2[rng_perm], b2[rng_perm])
+        assert P2.n_facets == ref
+        assert_same_rows(_unit_rows(P2), _unit_rows(P), atol=1e-9)
+
+
+@pytest.mark.parametrize("d", [2, 3, 4, 5, 6])
+def test_random_polytopes_against_the_naive_lp_baseline(d):
+    rng = rng_for(4242 + d)
+    for trial in range(3):
+        m = (6 + 2 * trial) * d
+        A = rng.standard_normal((m, d))
+        b = rng.uniform(0.5, 1.5, m)
+        P = Polytope(A, b)
+        keep = naive_redundant_rows(A, b, Tolerance(), backend="highs")
+        assert P.n_facets == len(keep), f"trial {trial}"
+        norms = np.linalg.norm(A[keep], axis=1)
+        ref = np.hstack([A[keep] / norms[:, None], (b[keep] / norms)[:, None]])
+        assert_same_rows(_unit_rows(P), ref, atol=1e-9)
+
+
+@pytest.mark.parametrize("d", [2, 3, 4, 5])
+def test_random_vertex_clouds_minimal_equals_qhull_facets(d):
+    # facets of conv(points): Qhull's facet count for points in general position
+    from scipy.spatial import ConvexHull
+
+    rng = rng_for(909 + d)
+    X = rng.standard_normal((3 * d + 3, d))
+    hull = ConvexHull(X)
+    P = Polytope.from_vertices(X)
+    assert P.n_facets == hull.simplices.shape[0]  # simplicial in general position
+    assert P.n_vertices == hull.vertices.size
+    # an H-copy with every row repeated twice, once scaled by 7
+    H = Polytope(np.vstack([P.A, 7 * P.A]), np.concatenate([P.b, 7 * P.b]))
+    assert H.n_facets == hull.simplices.shape[0]
+
+
+def test_minimal_with_explicit_tolerance():
+    # at tol 1e-3 the clipped corner (depth ~7e-7) is redundant, at the default it is a facet
+    A, b = SQUARE
+    P = _with_extras(A, b, [[1, 1]], [2 - 1e-6])
+    assert P.minimal().A.shape[0] == 5
+    assert P.minimal(tol=1e-3).A.shape[0] == 4
+    assert P.minimal(tol=Tolerance(atol=1e-12, rtol=0.0)).A.shape[0] == 5
+
+
+def test_minimal_keeps_equalities_orthonormal():
+    # three copies of one equality (scaled), plus inequalities
+    P = Polytope([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], [1, 1, 1, 1],
+                 [[0, 0, 1], [0, 0, 2], [0, 0, -0.5]], [1, 2, -0.5])
+    M = P.minimal()
+    assert M.Ae.shape == (1, 3)
+    assert np.allclose(M.Ae @ M.Ae.T, np.eye(1))
+    assert np.allclose(np.abs(M.Ae), [[0, 0, 1]])
+    assert np.allclose(M.A @ M.Ae.T, 0)  # inequalities orthogonal to the equality
+    assert (P.dim, P.n_facets) == (2, 4)
+
+
+def test_inconsistent_copies_of_an_equality_are_empty():
+    P = Polytope([[1, 0]], [1], [[0, 1], [0, 2]], [1, 2.5])  # y = 1 and y = 1.25
+    assert P.is_empty
