@@ -13,6 +13,7 @@ Conventions: ``x`` has ``n`` entries, ``u`` has ``m``, ``y`` has ``p``;
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -23,6 +24,11 @@ from invsets.errors import DimensionError, NonFiniteError
 __all__ = ["NonlinearModel"]
 
 _EPS3 = float(np.finfo(float).eps ** (1.0 / 3.0))  # central-difference step scale
+
+
+def _finite(a: np.ndarray) -> bool:
+    """All entries finite (a sum is the cheap test for these small arrays; confirmed elementwise)."""
+    return math.isfinite(float(a.sum())) or bool(np.isfinite(a).all())
 
 
 def _as_vector(name: str, v, size: int) -> np.ndarray:
@@ -36,7 +42,7 @@ def _as_vector(name: str, v, size: int) -> np.ndarray:
         a = a.ravel()
     if a.shape != (size,):
         raise DimensionError(f"{name} must be a vector of length {size}, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not _finite(a):
         raise NonFiniteError(f"{name} contains NaN or inf: {a.tolist()}")
     return a
 
@@ -51,7 +57,7 @@ def _as_matrix(name: str, M, shape: tuple[int, int]) -> np.ndarray:
             a = a.reshape(shape)
         else:
             raise DimensionError(f"{name} must have shape {shape}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not _finite(a):
         raise NonFiniteError(f"{name} contains NaN or inf")
     return a
 

@@ -222,4 +222,4 @@ def test_without_terminal_set_no_certificate_needed(osc):
     ctrl = oscillator_rhsc(terminal=False)
     sim = simulate(ctrl, osc.f, [0.0, 0.0], steps=40)
     assert sim.all_ok and np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9))
-    assert abs(sim.y_final[0] - osc.r) < 1e-2
+    assert abs(sim.y_final[0] - osc.r) < 1e-3
