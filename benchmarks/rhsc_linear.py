@@ -1,0 +1,318 @@
+"""Benchmark: per-step solve time and QP size of (4.23), (4.22) and (2.27), QP built once vs rebuilt each step.
+
+Run from the repository root::
+
+    .venv/bin/python benchmarks/rhsc_linear.py
+
+and the Markdown report is written to ``benchmarks/results/rhsc_linear.md``
+(``--out`` to change it; ``--quick`` for a smoke run with fewer steps).
+
+What is measured, for both thesis examples (SISO 4.4.1, MIMO 4.4.2) and
+N = 5, 10, 20, 40:
+
+* problems: (4.23) ``TrackingRHSC(formulation="reduced")``, (4.22)
+  ``TrackingRHSC(formulation="augmented")``, (2.27) ``TrackingMPC`` with
+  ``Q = I, R = I, T = 100 I``.  Terminal sets are computed once per example
+  (they do not depend on N) and passed in with ``terminal_set=``.
+* problem instances: the states of a closed loop of (4.23) with the direct
+  back end, driven by the reference of figure 4.3 (SISO, 75 steps) or 4.6
+  (MIMO, 100 steps) from ``x(0) = 0``.  Every back end and problem is timed
+  on the same (state, reference) pairs, one ``step`` call each; the
+  "rebuild" baseline on an evenly spaced subset of them (it is slow).
+* back ends (``SolverSettings.backend``):
+  ``clarabel`` -- the QP assembled once, ``q``/``b`` updated in a persistent
+  ``clarabel.DefaultSolver`` per step (the default);
+  ``cvxpy`` -- the same QP written with cvxpy Parameters (DPP), built once,
+  re-solved through cvxpy with Clarabel;
+  ``cvxpy-rebuild`` -- the naive baseline: a new cvxpy problem with the data
+  as constants, built and solved every step.
+* times: "step" is the wall-clock time of ``controller.step(x, r)`` (input
+  checks, data update, solve, unpacking, fallback bookkeeping, result
+  object); "Clarabel" is Clarabel's own ``solve_time`` as reported in the
+  solution (for the cvxpy back ends this is cvxpy's
+  ``solver_stats.solve_time``, the same number).  Clarabel's ``solve_time``
+  includes its setup phase (equilibration, KKT factorisation set-up); for
+  the persistent solver that set-up happened once, at construction, but is
+  still included in the reported number.  "raw solve()" is therefore also
+  given: the wall time of the bare ``DefaultSolver.solve()`` call after the
+  data update, measured for the direct back end on the same instances.
+* noise: the machine is shared, so the fast back ends make 3 passes over the
+  instances and keep, per instance, the fastest pass (a pass that was
+  descheduled by the OS costs a few ms and would otherwise dominate the p95);
+  the garbage collector is off inside the timed loops.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import gc
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+# This file is called rhsc_linear.py (and benchmarks/ holds an invsets.py): drop its own directory
+# from the import path, or ``import rhsc_linear`` / ``import invsets`` would import the scripts.
+_HERE = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+
+import numpy as np  # noqa: E402
+from invsets import examples, invariant_sliding_domain, reduced_invariant_sliding_domain  # noqa: E402
+
+from rhsc_linear import SolverSettings, TrackingMPC, TrackingRHSC, simulate  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+HORIZONS = (5, 10, 20, 40)
+PROBLEMS = ("(4.23)", "(4.22)", "(2.27)")
+BACKENDS = ("clarabel", "cvxpy", "cvxpy-rebuild")
+REBUILD_SAMPLES = 15
+REPEATS = 3  # passes over the instances (fast back ends); per instance the fastest pass is kept
+
+
+def _references():
+    siso_r = np.concatenate([np.full(25, 0.5), np.full(25, -0.5), np.full(25, 0.0)])[:, None]
+    mimo_r = np.vstack([np.tile(v, (25, 1)) for v in ([0.4, -0.5], [-0.3, 0.6], [0.8, 0.3], [0.0, 0.0])])
+    return {"SISO": (examples.siso(), siso_r), "MIMO": (examples.mimo(), mimo_r)}
+
+
+def _controller(problem, ex, N, sets, backend):
+    s = SolverSettings(backend=backend)
+    n, m = ex.B.shape
+    if problem == "(4.23)":
+        return TrackingRHSC(ex.design, ex.X, ex.U, N, "reduced", terminal_set=sets["Sbar"], settings=s)
+    if problem == "(4.22)":
+        return TrackingRHSC(ex.design, ex.X, ex.U, N, "augmented", terminal_set=sets["T"], settings=s)
+    return TrackingMPC(ex.A, ex.B, ex.C, ex.X, ex.U, N, np.eye(n), np.eye(m), 100.0,
+                       terminal_set=sets["T_mpc"], settings=s)
+
+
+def _time_steps(ctrl, xs, rs, idx):
+    """Wall time of ctrl.step on the instances idx; returns (times, Clarabel times, iterations, inputs, n_optimal)."""
+    wall, solver, iters, us, n_opt = [], [], [], [], 0
+    gc.collect()
+    gc.disable()  # no collector pauses inside the timed calls
+    try:
+        for k in idx:
+            t0 = time.perf_counter()
+            res = ctrl.step(xs[k], rs[k])
+            wall.append(time.perf_counter() - t0)
+            solver.append(res.solver_time)
+            iters.append(res.iterations)
+            us.append(res.u)
+            n_opt += res.optimal
+    finally:
+        gc.enable()
+    return np.array(wall), np.array(solver), np.array(iters), np.array(us), n_opt
+
+
+def _raw_solve_times(ctrl, xs, rs):
+    """Wall time of the bare DefaultSolver.solve() call (after the data update) of the direct back end."""
+    qp, solver = ctrl._qp, ctrl._clarabel._solver
+    best = np.full(len(xs), np.inf)
+    gc.disable()
+    try:
+        for _ in range(REPEATS):
+            for k, (x, r) in enumerate(zip(xs, rs)):
+                p = ctrl._param(x, r)
+                solver.update(q=qp.q(p), b=qp.b(p))
+                t0 = time.perf_counter()
+                solver.solve()
+                best[k] = min(best[k], time.perf_counter() - t0)
+    finally:
+        gc.enable()
+    return best
+
+
+def _ms(v):
+    return f"{1e3 * v:.3f}" if v < 0.01 else f"{1e3 * v:.2f}" if v < 1 else f"{1e3 * v:.0f}"
+
+
+def _machine():
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import clarabel
+    import cvxpy
+    import scipy
+
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                                text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    return {
+        "date": datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+        "load average (1 min) at the end": f"{os.getloadavg()[0]:.2f}",
+        "commit": commit,
+        "nproc": os.cpu_count(),
+        "cpu": cpu,
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "cvxpy": cvxpy.__version__,
+        "clarabel": clarabel.__version__,
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "rhsc_linear.md"))
+    ap.add_argument("--quick", action="store_true", help="smoke run: N = 5, 10 and fewer instances")
+    args = ap.parse_args(argv)
+    horizons = HORIZONS[:2] if args.quick else HORIZONS
+    t_start = time.perf_counter()
+    rows, sizes = [], []
+    headline = {}
+    for name, (ex, r_full) in _references().items():
+        t0 = time.perf_counter()
+        n, m = ex.B.shape
+        sets = {"Sbar": reduced_invariant_sliding_domain(ex.design, ex.X, ex.U, warn=False),
+                "T": invariant_sliding_domain(ex.design, ex.X, ex.U, warn=False)}
+        sets["T_mpc"] = TrackingMPC(ex.A, ex.B, ex.C, ex.X, ex.U, 1, np.eye(n), np.eye(m), 100.0).terminal_set
+        print(f"{name}: terminal sets {time.perf_counter() - t0:.2f} s "
+              f"(𝒮̄ {sets['Sbar'].n_facets}, 𝒯 {sets['T'].n_facets}, (2.26) {sets['T_mpc'].n_facets} facets)",
+              flush=True)
+        r = r_full[: 30] if args.quick else r_full
+        for N in horizons:
+            ref = _controller("(4.23)", ex, N, sets, "clarabel")
+            cl = simulate(ref, ex.A, ex.B, np.zeros(n), r)
+            xs, rs = cl.x[:-1], cl.r
+            steps = len(rs)
+            sample = np.unique(np.linspace(0, steps - 1, REBUILD_SAMPLES if not args.quick else 4).astype(int))
+            size_row = {"example": name, "N": N}
+            for problem in PROBLEMS:
+                per_backend = {}
+                for backend in BACKENDS:
+                    tb = time.perf_counter()
+                    ctrl = _controller(problem, ex, N, sets, backend)
+                    t_build = time.perf_counter() - tb
+                    first = None
+                    if backend == "cvxpy":  # the first solve compiles the DPP problem: time it separately
+                        tf = time.perf_counter()
+                        ctrl.step(xs[0], rs[0])
+                        first = time.perf_counter() - tf
+                    idx = sample if backend == "cvxpy-rebuild" else np.arange(steps)
+                    wall, solver, iters, us, n_opt = _time_steps(ctrl, xs, rs, idx)
+                    for _ in range(REPEATS - 1 if backend != "cvxpy-rebuild" else 0):
+                        w2, s2, *_ = _time_steps(ctrl, xs, rs, idx)
+                        wall, solver = np.minimum(wall, w2), np.minimum(solver, s2)
+                    raw = _raw_solve_times(ctrl, xs, rs) if backend == "clarabel" else None
+                    per_backend[backend] = (wall, us, idx)
+                    row = {
+                        "example": name, "N": N, "problem": problem, "backend": backend,
+                        "instances": len(idx), "optimal": n_opt,
+                        "median": float(np.median(wall)), "p95": float(np.percentile(wall, 95)),
+                        "clarabel": float(np.nanmedian(solver)),
+                        "raw": float(np.median(raw)) if raw is not None else float("nan"),
+                        "iters": float(np.median(iters)), "build": t_build, "first": first,
+                    }
+                    rows.append(row)
+                    if problem == "(4.23)" and backend == "clarabel":
+                        size_row[problem] = ctrl.qp_size
+                    elif backend == "clarabel":
+                        size_row[problem] = ctrl.qp_size
+                # the back ends solve the same problems: compare their inputs
+                base_w, base_u, _ = per_backend["clarabel"]
+                for backend in ("cvxpy", "cvxpy-rebuild"):
+                    w, u, idx = per_backend[backend]
+                    du = float(np.max(np.abs(u - base_u[idx])))
+                    speed = float(np.median(w)) / float(np.median(base_w))
+                    for row in rows[-3:]:
+                        if row["backend"] == backend:
+                            row["max_du"], row["slower"] = du, speed
+                print(f"  {name} N={N:2d} {problem}: step {_ms(np.median(base_w))} ms (direct), "
+                      f"{_ms(np.median(per_backend['cvxpy'][0]))} ms (cvxpy DPP), "
+                      f"{_ms(np.median(per_backend['cvxpy-rebuild'][0]))} ms (rebuild)", flush=True)
+            sizes.append(size_row)
+    total = time.perf_counter() - t_start
+    for row in rows:
+        if row["example"] == "SISO" and row["N"] == 5 and row["problem"] == "(4.23)":
+            headline[row["backend"]] = row
+    report = _report(rows, sizes, headline, _machine(), total, args.quick)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(report)
+    print(report)
+    print(f"wrote {out} ({total:.0f} s)")
+    h = headline["clarabel"]
+    ok = (h["median"] <= 3 * h["clarabel"] and headline["cvxpy-rebuild"]["median"] >= 30 * h["median"]
+          and all(s["(4.23)"].variables < s["(2.27)"].variables and s["(4.23)"].constraints < s["(2.27)"].constraints
+                  for s in sizes))
+    return 0 if ok else 1
+
+
+def _report(rows, sizes, headline, machine, total, quick) -> str:
+    h, d, b = headline["clarabel"], headline["cvxpy"], headline["cvxpy-rebuild"]
+    L = ["# Benchmark: linear tracking RHSC (4.23), (4.22) and tracking MPC (2.27)", ""]
+    L.append(f"Produced by `.venv/bin/python benchmarks/rhsc_linear.py`{' --quick' if quick else ''} "
+             f"in {total:.0f} s; see the script's docstring for what is measured.")
+    L.append("")
+    L.append("Machine: " + ", ".join(f"{k} {v}" for k, v in machine.items()))
+    L.append("")
+    L.append("Times are wall-clock on a shared 2-core machine; for the direct and DPP back ends each instance "
+             f"is timed in {REPEATS} passes and the fastest kept (descheduling by the OS costs a few ms), the "
+             "rebuild baseline is timed once per instance.")
+    L.append("")
+    L.append("## Headline: (4.23), SISO example, N = 5")
+    L.append("")
+    L.append("| quantity | value |")
+    L.append("|---|---|")
+    L.append(f"| median step time, QP built once, direct Clarabel (p95) | {_ms(h['median'])} ms ({_ms(h['p95'])} ms) |")
+    L.append(f"| Clarabel's own solve_time (median; includes its set-up phase) | {_ms(h['clarabel'])} ms |")
+    L.append(f"| raw `DefaultSolver.solve()` call (median) | {_ms(h['raw'])} ms |")
+    L.append(f"| step time / Clarabel solve_time (bar: <= 3) | {h['median'] / h['clarabel']:.2f} |")
+    L.append(f"| step time / raw solve() call | {h['median'] / h['raw']:.2f} |")
+    L.append(f"| median step time, cvxpy DPP re-solve (Clarabel solve_time) | {_ms(d['median'])} ms "
+             f"({_ms(d['clarabel'])} ms) |")
+    L.append(f"| median step time, rebuild the cvxpy problem each step (Clarabel solve_time) | "
+             f"{_ms(b['median'])} ms ({_ms(b['clarabel'])} ms) |")
+    L.append(f"| speed-up of the direct QP over the rebuild baseline (bar: >= 30) | {b['median'] / h['median']:.0f}x |")
+    L.append(f"| speed-up of the direct QP over the cvxpy DPP re-solve | {d['median'] / h['median']:.0f}x |")
+    L.append("")
+    L.append("## QP sizes (variables / constraints = equalities + inequalities, as handed to Clarabel)")
+    L.append("")
+    L.append("The measured state is data, not a variable; the 1-norm of (4.22)/(4.23) costs m auxiliary "
+             "variables and 2m rows, the ∞-norm of (2.27) one variable and 2l rows.")
+    L.append("")
+    L.append("| example | N | (4.23) | (4.22) | (2.27) | (4.23) smaller than (2.27) |")
+    L.append("|---|---|---|---|---|---|")
+    for s in sizes:
+        a, c, m = s["(4.23)"], s["(4.22)"], s["(2.27)"]
+        smaller = a.variables < m.variables and a.constraints < m.constraints
+        L.append(f"| {s['example']} | {s['N']} | {a.variables} / {a.constraints} | {c.variables} / {c.constraints} "
+                 f"| {m.variables} / {m.constraints} | {'yes' if smaller else 'NO'} |")
+    L.append("")
+    L.append("## Per-step times [ms]")
+    L.append("")
+    L.append("`step` = wall time of `controller.step(x, r)`; `Clarabel` = Clarabel's reported solve_time; "
+             "`raw` = bare `solve()` call (direct back end only); `x slower` = median step time relative to the "
+             "direct back end on the same instances; `max |Δu|` = largest difference of the applied input from "
+             "the direct back end's.  `build` = constructor time (terminal set passed in); for the cvxpy "
+             "back end `first` = the first step, which compiles the DPP problem.")
+    L.append("")
+    L.append("| example | N | problem | backend | instances (optimal) | step median | step p95 | Clarabel | raw | "
+             "iterations | x slower | max \\|Δu\\| | build / first |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        raw = _ms(r["raw"]) if np.isfinite(r["raw"]) else "–"
+        slower = f"{r['slower']:.0f}" if "slower" in r else "1"
+        du = f"{r['max_du']:.0e}" if "max_du" in r else "–"
+        bf = _ms(r["build"]) + (f" / {_ms(r['first'])}" if r["first"] is not None else "")
+        L.append(f"| {r['example']} | {r['N']} | {r['problem']} | {r['backend']} | {r['instances']} ({r['optimal']}) "
+                 f"| {_ms(r['median'])} | {_ms(r['p95'])} | {_ms(r['clarabel'])} | {raw} | {r['iters']:.0f} "
+                 f"| {slower} | {du} | {bf} |")
+    L.append("")
+    return "\n".join(L)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
