@@ -64,8 +64,13 @@ def _cpu_model() -> str:
 
 def _git_commit() -> str:
     try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                              text=True, check=True).stdout.strip()
+        return subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
 
@@ -94,7 +99,9 @@ def configurations(quick: bool):
     mdl = oscillator_model(osc)
 
     def mpc(settings):
-        return DeltaInputMPC(mdl, osc.X, osc.U, osc.N, Q=[1.0], R=[0.1], reference=[osc.r], settings=settings)
+        return DeltaInputMPC(
+            mdl, osc.X, osc.U, osc.N, Q=[1.0], R=[0.1], reference=[osc.r], settings=settings
+        )
 
     seq, sim = NLPSettings(transcription="sequential"), NLPSettings(transcription="simultaneous")
     tc = NLPSettings(solver="trust-constr", transcription="sequential")
@@ -102,13 +109,30 @@ def configurations(quick: bool):
     reps_tc = 1
     return [
         ("RHSC (3.22) Ψ", "SLSQP", "sequential", oscillator_rhsc(settings=seq), REPS),
-        ("RHSC (3.25) D(e)", "SLSQP", "sequential", oscillator_rhsc(formulation="difference", settings=seq), REPS),
+        (
+            "RHSC (3.25) D(e)",
+            "SLSQP",
+            "sequential",
+            oscillator_rhsc(formulation="difference", settings=seq),
+            REPS,
+        ),
         ("delta-input MPC (2.33)", "SLSQP", "sequential", mpc(seq), REPS),
         ("RHSC (3.22) Ψ", "SLSQP", "simultaneous", oscillator_rhsc(settings=sim), REPS),
-        ("RHSC (3.25) D(e)", "SLSQP", "simultaneous", oscillator_rhsc(formulation="difference", settings=sim),
-         REPS),
+        (
+            "RHSC (3.25) D(e)",
+            "SLSQP",
+            "simultaneous",
+            oscillator_rhsc(formulation="difference", settings=sim),
+            REPS,
+        ),
         ("delta-input MPC (2.33)", "SLSQP", "simultaneous", mpc(sim), REPS),
-        ("RHSC (3.22) Ψ, no warm start", "SLSQP", "sequential", oscillator_rhsc(settings=cold), REPS),
+        (
+            "RHSC (3.22) Ψ, no warm start",
+            "SLSQP",
+            "sequential",
+            oscillator_rhsc(settings=cold),
+            REPS,
+        ),
         ("RHSC (3.22) Ψ", "trust-constr", "sequential", oscillator_rhsc(settings=tc), reps_tc),
         ("delta-input MPC (2.33)", "trust-constr", "sequential", mpc(tc), reps_tc),
     ]
@@ -120,7 +144,9 @@ def _ms(a, q) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "rhsc_nonlinear.md")
+    ap.add_argument(
+        "--out", type=Path, default=ROOT / "benchmarks" / "results" / "rhsc_nonlinear.md"
+    )
     ap.add_argument("--quick", action="store_true", help="one repetition of every configuration")
     args = ap.parse_args(argv)
     osc = oscillator()
@@ -130,14 +156,14 @@ def main(argv=None) -> int:
     for name, solver, transcription, ctrl, reps in configurations(args.quick):
         reps = 1 if args.quick else reps
         run_loop(ctrl, osc.f, STARTS[0], 3, u_prev=[0.0])  # warm-up (imports, caches)
-        S, T, I, err, ok, fb = [], [], [], [], True, np.zeros(2, dtype=int)
+        S, T, ITS, err, ok, fb = [], [], [], [], True, np.zeros(2, dtype=int)
         ST, IT, C0, I0 = [], [], [], []
         for _ in range(reps):
             for x0 in STARTS:
                 s, t, it, y_end, ok_run, fbs = run_loop(ctrl, osc.f, x0, STEPS, u_prev=[0.0])
                 S.append(s)
                 T.append(t)
-                I.append(it)
+                ITS.append(it)
                 ST.append(s[:TRANSIENT])
                 C0.append(s[0])
                 I0.append(it[0])
@@ -145,15 +171,34 @@ def main(argv=None) -> int:
                 err.append(abs(y_end - osc.r))
                 ok &= ok_run
                 fb += np.array(fbs)
-        S, T, I, ST, IT = (np.concatenate(v) for v in (S, T, I, ST, IT))
-        rows.append(dict(name=name, solver=solver, transcription=transcription, n=S.size,
-                         solve_med=_ms(S, 50), solve_p95=_ms(S, 95), step_med=_ms(T, 50), step_p95=_ms(T, 95),
-                         tr_med=_ms(ST, 50), tr_p95=_ms(ST, 95), it_med=f"{np.median(I):.0f}",
-                         it_p95=f"{np.percentile(I, 95):.0f}", it_tr=f"{np.median(IT):.0f}/{np.max(IT)}",
-                         cold=f"{1e3 * np.median(C0):.2f} / {np.median(I0):.0f}", err=f"{max(err):.1e}", ok="yes" if ok else "NO", fb=f"{fb[0]} / {fb[1]}"))
-        print(f"{name:32s} {solver:12s} {transcription:12s} solve median {rows[-1]['solve_med']} ms, "
-              f"p95 {rows[-1]['solve_p95']} ms, iterations median {rows[-1]['it_med']}, "
-              f"max |y - r| at end {rows[-1]['err']}", flush=True)
+        S, T, ITS, ST, IT = (np.concatenate(v) for v in (S, T, ITS, ST, IT))
+        rows.append(
+            dict(
+                name=name,
+                solver=solver,
+                transcription=transcription,
+                n=S.size,
+                solve_med=_ms(S, 50),
+                solve_p95=_ms(S, 95),
+                step_med=_ms(T, 50),
+                step_p95=_ms(T, 95),
+                tr_med=_ms(ST, 50),
+                tr_p95=_ms(ST, 95),
+                it_med=f"{np.median(ITS):.0f}",
+                it_p95=f"{np.percentile(ITS, 95):.0f}",
+                it_tr=f"{np.median(IT):.0f}/{np.max(IT)}",
+                cold=f"{1e3 * np.median(C0):.2f} / {np.median(I0):.0f}",
+                err=f"{max(err):.1e}",
+                ok="yes" if ok else "NO",
+                fb=f"{fb[0]} / {fb[1]}",
+            )
+        )
+        print(
+            f"{name:32s} {solver:12s} {transcription:12s} solve median {rows[-1]['solve_med']} ms, "
+            f"p95 {rows[-1]['solve_p95']} ms, iterations median {rows[-1]['it_med']}, "
+            f"max |y - r| at end {rows[-1]['err']}",
+            flush=True,
+        )
     total = time.perf_counter() - t_all
 
     lines = [
@@ -187,9 +232,11 @@ def main(argv=None) -> int:
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        lines.append(f"| {r['name']} | {r['solver']} | {r['transcription']} | {r['n']} | {r['solve_med']} "
-                     f"| {r['solve_p95']} | {r['tr_med']} | {r['tr_p95']} | {r['cold']} | {r['step_med']} | {r['step_p95']} "
-                     f"| {r['it_med']} | {r['it_p95']} | {r['it_tr']} | {r['err']} | {r['ok']} | {r['fb']} |")
+        lines.append(
+            f"| {r['name']} | {r['solver']} | {r['transcription']} | {r['n']} | {r['solve_med']} "
+            f"| {r['solve_p95']} | {r['tr_med']} | {r['tr_p95']} | {r['cold']} | {r['step_med']} | {r['step_p95']} "
+            f"| {r['it_med']} | {r['it_p95']} | {r['it_tr']} | {r['err']} | {r['ok']} | {r['fb']} |"
+        )
     lines += ["", "## Reading", ""] + _notes(rows)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")
@@ -203,28 +250,38 @@ def _notes(rows) -> list[str]:
     out = []
     a = by[("RHSC (3.22) Ψ", "SLSQP", "sequential")]
     b = by[("delta-input MPC (2.33)", "SLSQP", "sequential")]
-    out.append(f"- SLSQP, sequential: RHSC (3.22) median solve {a['solve_med']} ms (p95 {a['solve_p95']}), "
-               f"delta-input MPC {b['solve_med']} ms (p95 {b['solve_p95']}); median iterations "
-               f"{a['it_med']} vs {b['it_med']}.  After its first step the RHSC's shifted plan (3.33) is "
-               "already optimal here, so most RHSC steps end after one iteration; the delta-input MPC's "
-               "shifted plan (last input held) is not.  The cold first step compares the NLPs "
-               f"themselves: {a['cold']} (RHSC) vs {b['cold']} (MPC) ms / iterations.")
+    out.append(
+        f"- SLSQP, sequential: RHSC (3.22) median solve {a['solve_med']} ms (p95 {a['solve_p95']}), "
+        f"delta-input MPC {b['solve_med']} ms (p95 {b['solve_p95']}); median iterations "
+        f"{a['it_med']} vs {b['it_med']}.  After its first step the RHSC's shifted plan (3.33) is "
+        "already optimal here, so most RHSC steps end after one iteration; the delta-input MPC's "
+        "shifted plan (last input held) is not.  The cold first step compares the NLPs "
+        f"themselves: {a['cold']} (RHSC) vs {b['cold']} (MPC) ms / iterations."
+    )
     c = by[("RHSC (3.22) Ψ, no warm start", "SLSQP", "sequential")]
-    out.append(f"- Warm start (3.33): median iterations {a['it_med']} with it, {c['it_med']} without; "
-               f"median solve {a['solve_med']} vs {c['solve_med']} ms; transient p95 {a['tr_p95']} vs "
-               f"{c['tr_p95']} ms.  Without a previous plan the controller starts from the equivalent "
-               "control rolled out and saturated into U, which is itself optimal once the state is in S, "
-               "so the two differ only off the surface.")
+    out.append(
+        f"- Warm start (3.33): median iterations {a['it_med']} with it, {c['it_med']} without; "
+        f"median solve {a['solve_med']} vs {c['solve_med']} ms; transient p95 {a['tr_p95']} vs "
+        f"{c['tr_p95']} ms.  Without a previous plan the controller starts from the equivalent "
+        "control rolled out and saturated into U, which is itself optimal once the state is in S, "
+        "so the two differ only off the surface."
+    )
     s = by[("RHSC (3.22) Ψ", "SLSQP", "simultaneous")]
-    out.append(f"- Transcription (RHSC Ψ, SLSQP): sequential {a['solve_med']} ms, simultaneous "
-               f"{s['solve_med']} ms median solve; transient {a['tr_med']} vs {s['tr_med']} ms.")
+    out.append(
+        f"- Transcription (RHSC Ψ, SLSQP): sequential {a['solve_med']} ms, simultaneous "
+        f"{s['solve_med']} ms median solve; transient {a['tr_med']} vs {s['tr_med']} ms."
+    )
     t = by[("RHSC (3.22) Ψ", "trust-constr", "sequential")]
-    out.append(f"- trust-constr vs SLSQP (RHSC Ψ, sequential): median solve {t['solve_med']} vs "
-               f"{a['solve_med']} ms, transient {t['tr_med']} vs {a['tr_med']} ms.  Its fallbacks "
-               f"({t['fb']}) are steps where its point, accurate to its gtol only, cost more than the "
-               "shifted plan, which the controller then applies (remark 3.4).")
-    out.append("- The machine is shared (2 cores, other jobs running, see the load average): absolute "
-               "times are indicative, the ratios between rows of one run are the result.")
+    out.append(
+        f"- trust-constr vs SLSQP (RHSC Ψ, sequential): median solve {t['solve_med']} vs "
+        f"{a['solve_med']} ms, transient {t['tr_med']} vs {a['tr_med']} ms.  Its fallbacks "
+        f"({t['fb']}) are steps where its point, accurate to its gtol only, cost more than the "
+        "shifted plan, which the controller then applies (remark 3.4)."
+    )
+    out.append(
+        "- The machine is shared (2 cores, other jobs running, see the load average): absolute "
+        "times are indicative, the ratios between rows of one run are the result."
+    )
     return out
 
 

@@ -22,12 +22,19 @@ from rhsc_nonlinear.examples import oscillator_rhsc  # noqa: E402
 STEPS = 50
 
 
-def main(path: pathlib.Path = pathlib.Path(__file__).with_name("fig_3_6.png")) -> pathlib.Path:
+PNG = pathlib.Path(__file__).with_name("fig_3_6.png")
+
+
+def main(path: pathlib.Path = PNG) -> pathlib.Path:
     osc = oscillator()
     sim = simulate(oscillator_rhsc(N=osc.N), osc.f, [0.0, 0.0], steps=STEPS)
-    figure_3_6(sim, path, Ts=osc.Ts, u_bounds=(float(osc.U.vertices.min()), float(osc.U.vertices.max())))
-    print(f"wrote {path}: |y - r| at k = {STEPS}: {abs(sim.y_final[0] - osc.r):.2e}, "
-          f"u in [{sim.u.min():.3f}, {sim.u.max():.3f}], statuses {set(sim.statuses)}")
+    figure_3_6(
+        sim, path, Ts=osc.Ts, u_bounds=(float(osc.U.vertices.min()), float(osc.U.vertices.max()))
+    )
+    print(
+        f"wrote {path}: |y - r| at k = {STEPS}: {abs(sim.y_final[0] - osc.r):.2e}, "
+        f"u in [{sim.u.min():.3f}, {sim.u.max():.3f}], statuses {set(sim.statuses)}"
+    )
     return path
 
 

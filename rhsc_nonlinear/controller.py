@@ -28,14 +28,20 @@ immutable.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from invsets import Polytope
-from invsets.errors import AssumptionError, DimensionError, EmptySetError, NonFiniteError, UnboundedSetError
+from invsets.errors import (
+    AssumptionError,
+    DimensionError,
+    EmptySetError,
+    NonFiniteError,
+    UnboundedSetError,
+)
 
 from .equivalent import equivalent_control
 from .errors import EquivalentControlError
@@ -97,8 +103,16 @@ class NLPSettings:
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
         if self.transcription not in TRANSCRIPTIONS:
-            raise ValueError(f"transcription must be one of {TRANSCRIPTIONS}, got {self.transcription!r}")
-        for name in ("tol", "feasibility_tol", "cost_rtol", "relative_degree_tol", "derivative_rtol"):
+            raise ValueError(
+                f"transcription must be one of {TRANSCRIPTIONS}, got {self.transcription!r}"
+            )
+        for name in (
+            "tol",
+            "feasibility_tol",
+            "cost_rtol",
+            "relative_degree_tol",
+            "derivative_rtol",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise NonFiniteError(f"NLPSettings.{name} must be a finite number > 0, got {v!r}")
@@ -201,6 +215,7 @@ class _HorizonController:
     def _setup_common(self, model, X, U, du_max, reference, settings, terminal_set):
         if not isinstance(model, NonlinearModel):
             raise DimensionError(f"model must be a NonlinearModel, got {type(model).__name__}")
+        settings = NLPSettings() if settings is None else settings
         if not isinstance(settings, NLPSettings):
             raise DimensionError(f"settings must be NLPSettings, got {type(settings).__name__}")
         X = _check_polytope("X", X, model.n)
@@ -222,8 +237,15 @@ class _HorizonController:
         if not np.all(np.isfinite(r)):
             raise NonFiniteError(f"reference contains NaN or inf: {r.tolist()}")
         d = self.__dict__
-        d.update(model=model, X=X, U=U, du_max=du_max, reference=_ro(r), settings=settings,
-                 terminal_set=terminal_set)
+        d.update(
+            model=model,
+            X=X,
+            U=U,
+            du_max=du_max,
+            reference=_ro(r),
+            settings=settings,
+            terminal_set=terminal_set,
+        )
         uc, _ = U.chebyshev_center()
         d["_u_center"] = np.asarray(uc, dtype=float)
         V = U.vertices
@@ -233,7 +255,9 @@ class _HorizonController:
         model.output(model.step(np.asarray(xc, dtype=float), self._u_center))
 
     def __setattr__(self, name, value):
-        raise AttributeError(f"{type(self).__name__} is immutable; use with_settings() or build a new one")
+        raise AttributeError(
+            f"{type(self).__name__} is immutable; use with_settings() or build a new one"
+        )
 
     def _x(self, x) -> np.ndarray:
         try:
@@ -256,8 +280,10 @@ class _HorizonController:
         elif R.ndim == 1 and p == 1:
             R = R.reshape(-1, 1)
         if R.ndim != 2 or R.shape[1] != p or R.shape[0] < 1:
-            raise DimensionError(f"r must be a vector of {p} entries or a preview of shape (rows, {p}), "
-                                 f"got shape {np.shape(r)}")
+            raise DimensionError(
+                f"r must be a vector of {p} entries or a preview of shape (rows, {p}), "
+                f"got shape {np.shape(r)}"
+            )
         if not np.all(np.isfinite(R)):
             raise NonFiniteError("r contains NaN or inf")
         if R.shape[0] < rows:
@@ -289,8 +315,10 @@ class _HorizonController:
         cand_cert = False
         if previous is not None and st.warm_start:
             if previous.U.shape != (M, mdl.m):
-                raise DimensionError(f"previous.U has shape {previous.U.shape}, this controller plans "
-                                     f"({M}, {mdl.m}): pass a result of the same controller")
+                raise DimensionError(
+                    f"previous.U has shape {previous.U.shape}, this controller plans "
+                    f"({M}, {mdl.m}): pass a result of the same controller"
+                )
             try:
                 cand, cand_cert = self._shifted(x, R, np.asarray(previous.U))
             except NonFiniteError:
@@ -313,12 +341,21 @@ class _HorizonController:
 
         sol = evaluate(out.U)
         c_eval = evaluate(cand[1]) if cand is not None else None
-        sol_feasible = sol is not None and x_ok and np.isfinite(sol[2]) and sol[3] <= st.feasibility_tol
-        cand_feasible = c_eval is not None and x_ok and np.isfinite(c_eval[2]) and \
-            c_eval[3] <= st.feasibility_tol
+        sol_feasible = (
+            sol is not None and x_ok and np.isfinite(sol[2]) and sol[3] <= st.feasibility_tol
+        )
+        cand_feasible = (
+            c_eval is not None
+            and x_ok
+            and np.isfinite(c_eval[2])
+            and c_eval[3] <= st.feasibility_tol
+        )
         fallback = False
-        if out.success and sol_feasible and (
-                not cand_feasible or sol[2] <= c_eval[2] * (1 + st.cost_rtol) + 1e-14):
+        if (
+            out.success
+            and sol_feasible
+            and (not cand_feasible or sol[2] <= c_eval[2] * (1 + st.cost_rtol) + 1e-14)
+        ):
             chosen, status = sol, "optimal"
         elif cand_feasible:
             chosen, status, fallback = c_eval, "fallback", True
@@ -335,16 +372,35 @@ class _HorizonController:
             msg = f"{out.message}; solver point costlier than the shifted plan (3.33), which was applied"
         if not x_ok:
             msg = f"x(k) is outside X: (3.22) is infeasible ({out.message})"
-        Y = np.array([mdl.output(xx) for xx in Xs]) if np.all(np.isfinite(Xs)) else \
-            np.full((M + 1, mdl.p), np.nan)
-        S = extra(Xs, R) if np.all(np.isfinite(Xs)) else np.full((getattr(self, "N", M), mdl.p), np.nan)
+        Y = (
+            np.array([mdl.output(xx) for xx in Xs])
+            if np.all(np.isfinite(Xs))
+            else np.full((M + 1, mdl.p), np.nan)
+        )
+        S = (
+            extra(Xs, R)
+            if np.all(np.isfinite(Xs))
+            else np.full((getattr(self, "N", M), mdl.p), np.nan)
+        )
         return StepResult(
-            u=_ro(Us[0]), U=_ro(Us), X=_ro(Xs), Y=_ro(Y), S=_ro(S), cost=float(J), status=status,
-            fallback=fallback, iterations=out.iterations, solve_time=out.solve_time,
-            solver_success=out.success, solver_message=msg, constraint_violation=float(v),
+            u=_ro(Us[0]),
+            U=_ro(Us),
+            X=_ro(Xs),
+            Y=_ro(Y),
+            S=_ro(S),
+            cost=float(J),
+            status=status,
+            fallback=fallback,
+            iterations=out.iterations,
+            solve_time=out.solve_time,
+            solver_success=out.success,
+            solver_message=msg,
+            constraint_violation=float(v),
             candidate_cost=None if c_eval is None else float(c_eval[2]),
-            candidate_certified=bool(cand_cert and cand is not None), warm_start="shifted" if cand is not None
-            else "cold", reference=_ro(R))
+            candidate_certified=bool(cand_cert and cand is not None),
+            warm_start="shifted" if cand is not None else "cold",
+            reference=_ro(R),
+        )
 
 
 class RHSC(_HorizonController):
@@ -397,10 +453,22 @@ class RHSC(_HorizonController):
     See ``docs/nonlinear.md`` and :func:`rhsc_nonlinear.examples.oscillator_rhsc`.
     """
 
-    def __init__(self, model: NonlinearModel, operators, X: Polytope, U: Polytope, N: int, *,
-                 formulation: str = "psi", terminal_set: Polytope | None = None, W=None, du_max=None,
-                 reference=None, equivalent_control: Callable | None = None,
-                 settings: NLPSettings = NLPSettings()) -> None:
+    def __init__(
+        self,
+        model: NonlinearModel,
+        operators,
+        X: Polytope,
+        U: Polytope,
+        N: int,
+        *,
+        formulation: str = "psi",
+        terminal_set: Polytope | None = None,
+        W=None,
+        du_max=None,
+        reference=None,
+        equivalent_control: Callable | None = None,
+        settings: NLPSettings | None = None,
+    ) -> None:
         if formulation not in FORMULATIONS:
             raise ValueError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
         if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or N < 1:
@@ -408,13 +476,30 @@ class RHSC(_HorizonController):
         if isinstance(operators, DifferenceOperator):
             operators = (operators,)
         self._setup_common(model, X, U, du_max, reference, settings, terminal_set)
+        settings = self.settings
         d = self.__dict__
-        d["_init_args"] = dict(model=model, operators=tuple(operators), X=X, U=U, N=int(N),
-                               formulation=formulation, terminal_set=terminal_set, W=W, du_max=du_max,
-                               reference=reference, equivalent_control=equivalent_control)
+        d["_init_args"] = dict(
+            model=model,
+            operators=tuple(operators),
+            X=X,
+            U=U,
+            N=int(N),
+            formulation=formulation,
+            terminal_set=terminal_set,
+            W=W,
+            du_max=du_max,
+            reference=reference,
+            equivalent_control=equivalent_control,
+        )
         surface = SlidingSurface(model, operators, self._u_center)
-        d.update(N=int(N), formulation=formulation, surface=surface, operators=surface.operators,
-                 l=surface.l, explicit_equivalent_control=equivalent_control)
+        d.update(
+            N=int(N),
+            formulation=formulation,
+            surface=surface,
+            operators=surface.operators,
+            l=surface.l,
+            explicit_equivalent_control=equivalent_control,
+        )
         p = model.p
         if W is None:
             Wm = np.eye(p)
@@ -423,7 +508,9 @@ class RHSC(_HorizonController):
             if Wm.ndim <= 1:
                 Wm = np.diag(Wm.reshape(-1)) if Wm.size == p else None
             if Wm is None or Wm.shape != (p, p):
-                raise DimensionError(f"W must be ({p}, {p}) or {p} diagonal entries, got shape {np.shape(W)}")
+                raise DimensionError(
+                    f"W must be ({p}, {p}) or {p} diagonal entries, got shape {np.shape(W)}"
+                )
             if not np.all(np.isfinite(Wm)):
                 raise NonFiniteError("W contains NaN or inf")
         d["W"] = _ro(Wm)
@@ -431,7 +518,8 @@ class RHSC(_HorizonController):
         if equivalent_control is None and model.m != p:
             raise AssumptionError(
                 f"the equivalent control is found by root finding on (3.34), which needs m = p; "
-                f"the model has m = {model.m}, p = {p}: pass equivalent_control=")
+                f"the model has m = {model.m}, p = {p}: pass equivalent_control="
+            )
         if equivalent_control is not None and not callable(equivalent_control):
             raise DimensionError("equivalent_control must be callable u_eq(x, R1) or None")
         surface.check_relative_degrees(X, U, settings.check_samples, settings.relative_degree_tol)
@@ -440,13 +528,16 @@ class RHSC(_HorizonController):
         if equivalent_control is not None:
             R1 = np.broadcast_to(self.reference, (self.l + 1, p))
             for xs in sample_points(X, settings.check_samples):
-                u = np.atleast_1d(np.asarray(equivalent_control(xs, R1), dtype=float)).reshape(model.m)
+                u = np.atleast_1d(np.asarray(equivalent_control(xs, R1), dtype=float)).reshape(
+                    model.m
+                )
                 s = surface.next_sliding(xs, u, R1)
                 if np.max(np.abs(s)) > 1e-6 * (1.0 + np.max(np.abs(xs))):
                     raise AssumptionError(
                         f"the explicit equivalent control does not solve s_{{k+1}} = 0 (3.14): at "
                         f"x = {np.round(xs, 6).tolist()} it gives u = {np.round(u, 6).tolist()} and "
-                        f"s_{{k+1}} = {np.round(s, 9).tolist()}")
+                        f"s_{{k+1}} = {np.round(s, 9).tolist()}"
+                    )
         M = self.N + (self.l if formulation == "difference" else 0)
         d["horizon"] = M
         term = None
@@ -462,8 +553,17 @@ class RHSC(_HorizonController):
                 sets.append(X)
             else:  # last state of the horizon: (3.22) constrains x_{k+N} (terminal), (3.25) not x_{k+N̄}
                 sets.append(None)
-        d["nlp"] = HorizonNLP(model, M, sets, U, self.du_max, settings.transcription, settings.solver,
-                              settings.tol, settings.max_iterations)
+        d["nlp"] = HorizonNLP(
+            model,
+            M,
+            sets,
+            U,
+            self.du_max,
+            settings.transcription,
+            settings.solver,
+            settings.tol,
+            settings.max_iterations,
+        )
 
     def _rebuild(self, **changes) -> RHSC:
         args = dict(self._init_args)
@@ -484,53 +584,61 @@ class RHSC(_HorizonController):
         EquivalentControlError
             When no such input lies in 𝒰 (``x`` outside 𝒳ᵉᵠ).
         """
-        return equivalent_control(self.surface, self._x(x), self._window(r, self.l + 1), self.U,
-                                  explicit=self.explicit_equivalent_control, u_guess=u_guess)
+        return equivalent_control(
+            self.surface,
+            self._x(x),
+            self._window(r, self.l + 1),
+            self.U,
+            explicit=self.explicit_equivalent_control,
+            u_guess=u_guess,
+        )
 
     # -- cost -----------------------------------------------------------------------------------------
     def _sliding(self, X, R) -> np.ndarray:
         """``s_{k+1} .. s_{k+N}`` (rows) of the predicted states ``X`` (rows ``x_k ..``)."""
         sf = self.surface
         if self.formulation == "psi":
-            return np.array([sf.psi(X[i], R[i: i + self.l + 1]) for i in range(1, self.N + 1)])
+            return np.array([sf.psi(X[i], R[i : i + self.l + 1]) for i in range(1, self.N + 1)])
         Nb = self.N + self.l
-        E = np.array([self.model.output(X[t]) for t in range(1, Nb + 1)]) - R[1: Nb + 1]
+        E = np.array([self.model.output(X[t]) for t in range(1, Nb + 1)]) - R[1 : Nb + 1]
         return sf.from_errors(E)
 
     def _cost(self, R) -> Callable:
-        mdl, sf, N, l, WtW = self.model, self.surface, self.N, self.l, self._WtW
+        mdl, sf, N, ell, WtW = self.model, self.surface, self.N, self.l, self._WtW
 
         if self.formulation == "psi":
+
             def cost(X, U, grad):
                 if not grad:
-                    S = np.array([sf.psi(X[i], R[i: i + l + 1]) for i in range(1, N + 1)])
+                    S = np.array([sf.psi(X[i], R[i : i + ell + 1]) for i in range(1, N + 1)])
                     return float(np.einsum("ij,jk,ik->", S, WtW, S))
                 gX = np.zeros_like(X)
                 J = 0.0
                 for i in range(1, N + 1):
-                    s, Jp = sf.psi_and_jacobian(X[i], R[i: i + l + 1])
+                    s, Jp = sf.psi_and_jacobian(X[i], R[i : i + ell + 1])
                     ws = WtW @ s
                     J += float(s @ ws)
                     gX[i] = 2.0 * (Jp.T @ ws)
                 return J, gX, np.zeros_like(U)
         else:
-            Nb = N + l
+            Nb = N + ell
             alpha = sf.alpha
 
             def cost(X, U, grad):
-                E = np.array([mdl.output(X[t]) for t in range(1, Nb + 1)]) - R[1: Nb + 1]
+                E = np.array([mdl.output(X[t]) for t in range(1, Nb + 1)]) - R[1 : Nb + 1]
                 S = sf.from_errors(E)
                 J = float(np.einsum("ij,jk,ik->", S, WtW, S))
                 if not grad:
                     return J
                 dS = 2.0 * S @ WtW.T  # rows dJ/ds_t, t = 1..N
                 dE = np.zeros_like(E)
-                for j in range(l + 1):
-                    dE[j: j + N] += dS * alpha[:, j]
+                for j in range(ell + 1):
+                    dE[j : j + N] += dS * alpha[:, j]
                 gX = np.zeros_like(X)
                 for t in range(1, Nb + 1):
                     gX[t] = mdl.output_jacobian(X[t]).T @ dE[t - 1]
                 return J, gX, np.zeros_like(U)
+
         return cost
 
     def cost_of(self, x, U, r=None) -> float:
@@ -543,27 +651,40 @@ class RHSC(_HorizonController):
     # -- guesses -------------------------------------------------------------------------------------
     def _saturated_ueq(self, x, R1, u_guess=None) -> np.ndarray:
         try:
-            return equivalent_control(self.surface, x, R1, self.U, explicit=self.explicit_equivalent_control,
-                                      u_guess=u_guess)
+            return equivalent_control(
+                self.surface,
+                x,
+                R1,
+                self.U,
+                explicit=self.explicit_equivalent_control,
+                u_guess=u_guess,
+            )
         except EquivalentControlError:
             lo, hi = self._u_box
             if self.explicit_equivalent_control is not None:
-                u = np.clip(np.asarray(self.explicit_equivalent_control(x, R1), dtype=float).reshape(-1), lo, hi)
+                u = np.clip(
+                    np.asarray(self.explicit_equivalent_control(x, R1), dtype=float).reshape(-1),
+                    lo,
+                    hi,
+                )
             else:
-                g = (lambda u: self.surface.next_sliding(x, u, R1))
+
+                def g(u):
+                    return self.surface.next_sliding(x, u, R1)
+
                 u0 = self._u_center if u_guess is None else np.clip(u_guess, lo, hi)
                 u = least_squares(g, u0, bounds=(lo, hi)).x
             return u if (np.all(np.isfinite(u)) and self.U.contains(u)) else self._u_center.copy()
 
     def _cold(self, x, R, u_prev=None):
         """Initial plan without history: the equivalent control, saturated into 𝒰, step by step."""
-        M, l = self.horizon, self.l
+        M, ell = self.horizon, self.l
         try:
             U = np.empty((M, self.model.m))
             X = np.empty((M + 1, self.model.n))
             X[0] = x
             for i in range(M):
-                U[i] = self._saturated_ueq(X[i], R[i + 1: i + l + 2], U[i - 1] if i else None)
+                U[i] = self._saturated_ueq(X[i], R[i + 1 : i + ell + 2], U[i - 1] if i else None)
                 X[i + 1] = self.model.step(X[i], U[i])
             return X, U
         except NonFiniteError:
@@ -572,7 +693,7 @@ class RHSC(_HorizonController):
 
     def _shifted(self, x, R, Uprev):
         """The plan (3.33): previous inputs shifted by one, then the equivalent control."""
-        M, N, l = self.horizon, self.N, self.l
+        M, N, ell = self.horizon, self.N, self.l
         U = np.empty_like(Uprev)
         X = np.empty((M + 1, self.model.n))
         X[0] = x
@@ -582,8 +703,14 @@ class RHSC(_HorizonController):
                 U[i] = Uprev[i + 1]
             else:
                 try:
-                    U[i] = equivalent_control(self.surface, X[i], R[i + 1: i + l + 2], self.U,
-                                              explicit=self.explicit_equivalent_control, u_guess=U[i - 1])
+                    U[i] = equivalent_control(
+                        self.surface,
+                        X[i],
+                        R[i + 1 : i + ell + 2],
+                        self.U,
+                        explicit=self.explicit_equivalent_control,
+                        u_guess=U[i - 1],
+                    )
                 except EquivalentControlError:
                     U[i] = U[i - 1] if i > 0 else Uprev[-1]
                     certified = False
@@ -613,4 +740,6 @@ class RHSC(_HorizonController):
         """
         x = self._x(x)
         R = self._window(r, self.horizon + self.l + 1)
-        return self._run(x, R, self._u_prev(u_prev, previous), previous, self._cost(R), self._sliding)
+        return self._run(
+            x, R, self._u_prev(u_prev, previous), previous, self._cost(R), self._sliding
+        )

@@ -29,10 +29,13 @@ def _weight(name: str, W, k: int) -> np.ndarray:
     if Wm.ndim <= 1:
         Wm = np.diag(np.broadcast_to(Wm.reshape(-1), (k,))) if Wm.size in (1, k) else Wm
     if Wm.shape != (k, k):
-        raise DimensionError(f"{name} must be ({k}, {k}) or {k} diagonal entries, got shape {np.shape(W)}")
+        raise DimensionError(
+            f"{name} must be ({k}, {k}) or {k} diagonal entries, got shape {np.shape(W)}"
+        )
     if not np.all(np.isfinite(Wm)):
         raise NonFiniteError(f"{name} contains NaN or inf")
-    if np.min(np.linalg.eigvalsh(0.5 * (Wm + Wm.T))) < 0:
+    Wm = 0.5 * (Wm + Wm.T)  # same quadratic form; the gradients below assume symmetry
+    if np.min(np.linalg.eigvalsh(Wm)) < 0:
         raise DimensionError(f"{name} must be positive semidefinite")
     return Wm
 
@@ -64,23 +67,58 @@ class DeltaInputMPC(_HorizonController):
     is left out.
     """
 
-    def __init__(self, model: NonlinearModel, X: Polytope, U: Polytope, N: int, *, Q=None, R=None,
-                 terminal_set: Polytope | None = None, du_max=None, reference=None,
-                 settings: NLPSettings = NLPSettings()) -> None:
+    def __init__(
+        self,
+        model: NonlinearModel,
+        X: Polytope,
+        U: Polytope,
+        N: int,
+        *,
+        Q=None,
+        R=None,
+        terminal_set: Polytope | None = None,
+        du_max=None,
+        reference=None,
+        settings: NLPSettings | None = None,
+    ) -> None:
         if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or N < 1:
             raise DimensionError(f"N must be a positive integer, got {N!r}")
         self._setup_common(model, X, U, du_max, reference, settings, terminal_set)
+        settings = self.settings
         d = self.__dict__
-        d["_init_args"] = dict(model=model, X=X, U=U, N=int(N), Q=Q, R=R, terminal_set=terminal_set,
-                               du_max=du_max, reference=reference)
-        d.update(N=int(N), horizon=int(N), l=0, Q=_ro(_weight("Q", Q, model.p)),
-                 R=_ro(_weight("R", R, model.m)))
+        d["_init_args"] = dict(
+            model=model,
+            X=X,
+            U=U,
+            N=int(N),
+            Q=Q,
+            R=R,
+            terminal_set=terminal_set,
+            du_max=du_max,
+            reference=reference,
+        )
+        d.update(
+            N=int(N),
+            horizon=int(N),
+            l=0,
+            Q=_ro(_weight("Q", Q, model.p)),
+            R=_ro(_weight("R", R, model.m)),
+        )
         term = X if terminal_set is None else (terminal_set & X).minimal()
         if term.is_empty:
             raise EmptySetError("terminal_set ∩ X is empty")
         sets = [X] * (self.N - 1) + [term]
-        d["nlp"] = HorizonNLP(model, self.N, sets, U, self.du_max, settings.transcription, settings.solver,
-                              settings.tol, settings.max_iterations)
+        d["nlp"] = HorizonNLP(
+            model,
+            self.N,
+            sets,
+            U,
+            self.du_max,
+            settings.transcription,
+            settings.solver,
+            settings.tol,
+            settings.max_iterations,
+        )
 
     def _rebuild(self, **changes) -> DeltaInputMPC:
         args = dict(self._init_args)
@@ -101,7 +139,7 @@ class DeltaInputMPC(_HorizonController):
             gX = np.zeros_like(X)
             for i in range(1, N + 1):
                 gX[i] = 2.0 * mdl.output_jacobian(X[i]).T @ (Qw @ E[i])
-            RD = 2.0 * D @ Rw.T  # dJ/dD rows (R symmetric in practice; use 0.5 (R + R^T))
+            RD = 2.0 * D @ Rw  # dJ/dD rows (Rw symmetric)
             gU = np.zeros_like(U)
             off = 0 if up is not None else 1  # D[t] = u_{t+off} - u_{t+off-1}
             for t in range(D.shape[0]):
@@ -109,6 +147,7 @@ class DeltaInputMPC(_HorizonController):
                 if t + off - 1 >= 0:
                     gU[t + off - 1] -= RD[t]
             return J, gX, gU
+
         return cost
 
     def cost_of(self, x, U, r=None, u_prev=None) -> float:

@@ -16,7 +16,7 @@ A state at which no solution lies in 𝒰 is outside 𝒳ᵉᵠ (3.16)/(3.36); t
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from scipy.optimize import brentq, root
@@ -30,8 +30,17 @@ from .sliding import SlidingSurface
 __all__ = ["equivalent_control"]
 
 
-def equivalent_control(surface: SlidingSurface, x, R1, U: Polytope, *, explicit: Callable | None = None,
-                       u_guess=None, tol: float = 1e-9, grid: int = 33) -> np.ndarray:
+def equivalent_control(
+    surface: SlidingSurface,
+    x,
+    R1,
+    U: Polytope,
+    *,
+    explicit: Callable | None = None,
+    u_guess=None,
+    tol: float = 1e-9,
+    grid: int = 33,
+) -> np.ndarray:
     """The equivalent control ``u_eq`` at ``x`` (3.14)/(3.34), inside 𝒰.
 
     Parameters
@@ -71,16 +80,20 @@ def equivalent_control(surface: SlidingSurface, x, R1, U: Polytope, *, explicit:
     if explicit is not None:
         u = np.atleast_1d(np.asarray(explicit(x, R1), dtype=float)).reshape(mdl.m)
         if not np.all(np.isfinite(u)):
-            raise EquivalentControlError(f"the explicit equivalent control is not finite at x = {x.tolist()}")
+            raise EquivalentControlError(
+                f"the explicit equivalent control is not finite at x = {x.tolist()}"
+            )
         if not U.contains(u, tol):
             raise EquivalentControlError(
                 f"u_eq = {np.round(u, 9).tolist()} at x = {np.round(x, 9).tolist()} lies outside U: "
-                "x is not in X_eq (3.16)")
+                "x is not in X_eq (3.16)"
+            )
         return u
     if mdl.m != mdl.p:
         raise AssumptionError(
             f"root finding for (3.34) needs a square system (m = p), got m = {mdl.m}, p = {mdl.p}; "
-            "pass the equivalent control explicitly")
+            "pass the equivalent control explicitly"
+        )
     if mdl.m == 1:
         return _siso(surface, x, R1, U, u_guess, tol, grid)
     return _mimo(surface, x, R1, U, u_guess, tol)
@@ -97,7 +110,9 @@ def _siso(surface, x, R1, U, u_guess, tol, grid) -> np.ndarray:
     gs = np.array([g(u) for u in us])
     zero = np.flatnonzero(gs == 0.0)
     brackets = np.flatnonzero(np.sign(gs[:-1]) * np.sign(gs[1:]) < 0)
-    target = float(np.mean([lo, hi]) if u_guess is None else np.asarray(u_guess, dtype=float).ravel()[0])
+    target = float(
+        np.mean([lo, hi]) if u_guess is None else np.asarray(u_guess, dtype=float).ravel()[0]
+    )
     candidates = [float(us[i]) for i in zero]
     if brackets.size:
         i = brackets[np.argmin(np.abs(0.5 * (us[brackets] + us[brackets + 1]) - target))]
@@ -105,7 +120,8 @@ def _siso(surface, x, R1, U, u_guess, tol, grid) -> np.ndarray:
     if not candidates:
         raise EquivalentControlError(
             f"no u in U = [{lo:g}, {hi:g}] solves s_{{k+1}} = 0 (3.14) at x = {np.round(x, 9).tolist()}: "
-            f"s_{{k+1}} ranges over [{gs.min():.6g}, {gs.max():.6g}] on U, so x is outside X_eq (3.16)")
+            f"s_{{k+1}} ranges over [{gs.min():.6g}, {gs.max():.6g}] on U, so x is outside X_eq (3.16)"
+        )
     u = min(candidates, key=lambda c: abs(c - target))
     return np.array([u])
 
@@ -132,8 +148,12 @@ def _mimo(surface, x, R1, U, u_guess, tol) -> np.ndarray:
             if U.contains(sol.x, tol):
                 return np.array(sol.x, dtype=float)
             best = sol.x if best is None else best
-    where = (f"the root u = {np.round(best, 9).tolist()} lies outside U" if best is not None
-             else "root finding did not converge from the centre or the vertices of U")
+    where = (
+        f"the root u = {np.round(best, 9).tolist()} lies outside U"
+        if best is not None
+        else "root finding did not converge from the centre or the vertices of U"
+    )
     raise EquivalentControlError(
         f"no u in U solves s_{{k+1}} = 0 (3.34) at x = {np.round(x, 9).tolist()}: {where}; "
-        "x is outside X_eq (3.36)")
+        "x is outside X_eq (3.36)"
+    )

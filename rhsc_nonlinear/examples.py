@@ -21,10 +21,17 @@ from .controller import RHSC, NLPSettings
 from .model import NonlinearModel
 from .sliding import DifferenceOperator
 
-__all__ = ["oscillator_model", "oscillator_equivalent_control", "oscillator_rhsc", "oscillator_terminal_set"]
+__all__ = [
+    "oscillator_model",
+    "oscillator_equivalent_control",
+    "oscillator_rhsc",
+    "oscillator_terminal_set",
+]
 
 
-def oscillator_model(osc: Oscillator | None = None, analytic_derivatives: bool = True) -> NonlinearModel:
+def oscillator_model(
+    osc: Oscillator | None = None, analytic_derivatives: bool = True
+) -> NonlinearModel:
     """The mass-spring-damper (3.50)-(3.51): ``x = [position, velocity]``, ``y = x1``.
 
     Jacobians: ``A = [[1, Ts], [-(Ts/m) c exp(-x1) (1 - x1), 1 - Ts d / m]]``,
@@ -49,7 +56,9 @@ def oscillator_model(osc: Oscillator | None = None, analytic_derivatives: bool =
         return np.array([[1.0, 0.0]])
 
     if analytic_derivatives:
-        return NonlinearModel(f, h, n=2, m=1, p=1, f_jac=f_jac, h_jac=h_jac, name="oscillator (3.50)")
+        return NonlinearModel(
+            f, h, n=2, m=1, p=1, f_jac=f_jac, h_jac=h_jac, name="oscillator (3.50)"
+        )
     return NonlinearModel(f, h, n=2, m=1, p=1, name="oscillator (3.50)")
 
 
@@ -70,8 +79,13 @@ def oscillator_equivalent_control(osc: Oscillator | None = None):
         R1 = np.asarray(R1, dtype=float).reshape(-1)
         r1, r2 = R1[0], R1[1] if R1.size > 1 else R1[0]
         x1, x2 = float(x[0]), float(x[1])
-        return np.array([c * math.exp(-x1) * x1 + d * x2
-                         + m / Ts ** 2 * (rho * (x1 + Ts * x2 - r1) - (x1 + 2 * Ts * x2 - r2))])
+        return np.array(
+            [
+                c * math.exp(-x1) * x1
+                + d * x2
+                + m / Ts**2 * (rho * (x1 + Ts * x2 - r1) - (x1 + 2 * Ts * x2 - r2))
+            ]
+        )
 
     return u_eq
 
@@ -86,9 +100,15 @@ def oscillator_terminal_set():
     return _sets()["S"]
 
 
-def oscillator_rhsc(N: int = 4, formulation: str = "psi", *, settings: NLPSettings = NLPSettings(),
-                    terminal: bool = True, explicit_equivalent_control: bool = True,
-                    analytic_derivatives: bool = True) -> RHSC:
+def oscillator_rhsc(
+    N: int = 4,
+    formulation: str = "psi",
+    *,
+    settings: NLPSettings | None = None,
+    terminal: bool = True,
+    explicit_equivalent_control: bool = True,
+    analytic_derivatives: bool = True,
+) -> RHSC:
     """The RHSC of section 3.5 for the oscillator, ready to run.
 
     Parameters
@@ -123,6 +143,8 @@ def oscillator_rhsc(N: int = 4, formulation: str = "psi", *, settings: NLPSettin
         formulation=formulation,
         terminal_set=oscillator_terminal_set() if terminal else None,
         reference=[osc.r],
-        equivalent_control=oscillator_equivalent_control(osc) if explicit_equivalent_control else None,
-        settings=settings,
+        equivalent_control=oscillator_equivalent_control(osc)
+        if explicit_equivalent_control
+        else None,
+        settings=NLPSettings() if settings is None else settings,
     )

@@ -14,8 +14,8 @@ Conventions: ``x`` has ``n`` entries, ``u`` has ``m``, ``y`` has ``p``;
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -118,7 +118,9 @@ class NonlinearModel:
             object.__setattr__(self, dim, int(v))
         for fn in ("f", "h"):
             if not callable(getattr(self, fn)):
-                raise DimensionError(f"NonlinearModel.{fn} must be callable, got {getattr(self, fn)!r}")
+                raise DimensionError(
+                    f"NonlinearModel.{fn} must be callable, got {getattr(self, fn)!r}"
+                )
         for fn in ("f_jac", "h_jac"):
             v = getattr(self, fn)
             if v is not None and not callable(v):
@@ -161,11 +163,13 @@ class NonlinearModel:
             out = self.f_jac(x, u)
             if not (isinstance(out, (tuple, list)) and len(out) == 2):
                 raise DimensionError(f"{self.name}: f_jac(x, u) must return a pair (A, B)")
-            return (_as_matrix(f"{self.name}: f_jac A", out[0], (self.n, self.n)),
-                    _as_matrix(f"{self.name}: f_jac B", out[1], (self.n, self.m)))
+            return (
+                _as_matrix(f"{self.name}: f_jac A", out[0], (self.n, self.n)),
+                _as_matrix(f"{self.name}: f_jac B", out[1], (self.n, self.m)),
+            )
         z = np.concatenate([x, u])
-        J = self._central(lambda zz: self.step(zz[: self.n], zz[self.n:]), z, self.n)
-        return J[:, : self.n], J[:, self.n:]
+        J = self._central(lambda zz: self.step(zz[: self.n], zz[self.n :]), z, self.n)
+        return J[:, : self.n], J[:, self.n :]
 
     def output_jacobian(self, x) -> np.ndarray:
         """``C = ∂h/∂x`` at ``x``: ``h_jac`` or central differences."""
@@ -207,8 +211,9 @@ class NonlinearModel:
         gaps = [0.0]
         if self.f_jac is not None:
             A, B = self.jacobians(x, u)
-            J = self._central(lambda zz: self.step(zz[: self.n], zz[self.n:]), np.concatenate([x, u]),
-                              self.n)
+            J = self._central(
+                lambda zz: self.step(zz[: self.n], zz[self.n :]), np.concatenate([x, u]), self.n
+            )
             ref = np.hstack([A, B])
             gaps.append(float(np.max(np.abs(ref - J)) / max(1.0, float(np.max(np.abs(J))))))
         if self.h_jac is not None:

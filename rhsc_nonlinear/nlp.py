@@ -23,8 +23,9 @@ of a polytope become variable bounds, the others general linear constraints.
 from __future__ import annotations
 
 import time
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy.optimize import BFGS, Bounds, LinearConstraint, NonlinearConstraint, minimize
@@ -43,13 +44,22 @@ def _rows(P: Polytope | None, n: int):
     """Normalised ``(A, b, Ae, be)`` of ``P`` (empty arrays for ``None``)."""
     if P is None:
         return np.zeros((0, n)), np.zeros(0), np.zeros((0, n)), np.zeros(0)
-    A, b, Ae, be = (np.array(P.A, dtype=float), np.array(P.b, dtype=float),
-                    np.array(P.Ae, dtype=float), np.array(P.be, dtype=float))
+    A, b, Ae, be = (
+        np.array(P.A, dtype=float),
+        np.array(P.b, dtype=float),
+        np.array(P.Ae, dtype=float),
+        np.array(P.be, dtype=float),
+    )
     na = np.linalg.norm(A, axis=1)
     keep = na > 0
     A, b, na = A[keep], b[keep], na[keep]
     ne = np.linalg.norm(Ae, axis=1) if Ae.size else np.zeros(0)
-    return A / na[:, None], b / na, (Ae / ne[:, None]) if Ae.size else Ae, (be / ne) if Ae.size else be
+    return (
+        A / na[:, None],
+        b / na,
+        (Ae / ne[:, None]) if Ae.size else Ae,
+        (be / ne) if Ae.size else be,
+    )
 
 
 def _split_box(A, b):
@@ -57,7 +67,7 @@ def _split_box(A, b):
     n = A.shape[1]
     lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
     general = []
-    for a, bi in zip(A, b):
+    for a, bi in zip(A, b, strict=False):
         nz = np.flatnonzero(np.abs(a) > 1e-14)
         if nz.size == 1:
             j = nz[0]
@@ -111,8 +121,18 @@ class HorizonNLP:
     max_iterations : int
     """
 
-    def __init__(self, model: NonlinearModel, M: int, state_sets, U: Polytope, du_max,
-                 transcription: str, solver: str, tol: float, max_iterations: int) -> None:
+    def __init__(
+        self,
+        model: NonlinearModel,
+        M: int,
+        state_sets,
+        U: Polytope,
+        du_max,
+        transcription: str,
+        solver: str,
+        tol: float,
+        max_iterations: int,
+    ) -> None:
         self.model, self.M = model, int(M)
         self.transcription, self.solver = transcription, solver
         self.tol, self.max_iterations = float(tol), int(max_iterations)
@@ -131,14 +151,14 @@ class HorizonNLP:
         # general linear constraints in z (rows G z <= g), equality rows Ge z = ge
         Grows, grows, Erows, erows = [], [], [], []
         for i in range(self.M):
-            for a, bi in zip(Gu, gu):
+            for a, bi in zip(Gu, gu, strict=False):
                 r = np.zeros(self.nz)
-                r[i * m:(i + 1) * m] = a
+                r[i * m : (i + 1) * m] = a
                 Grows.append(r)
                 grows.append(bi)
-            for a, bi in zip(Aue, bue):
+            for a, bi in zip(Aue, bue, strict=False):
                 r = np.zeros(self.nz)
-                r[i * m:(i + 1) * m] = a
+                r[i * m : (i + 1) * m] = a
                 Erows.append(r)
                 erows.append(bi)
         if transcription == "simultaneous":
@@ -147,14 +167,14 @@ class HorizonNLP:
                 lo.append(slo)
                 hi.append(shi)
                 off = nu + i * n
-                for a, bi in zip(Gs, gs):
+                for a, bi in zip(Gs, gs, strict=False):
                     r = np.zeros(self.nz)
-                    r[off:off + n] = a
+                    r[off : off + n] = a
                     Grows.append(r)
                     grows.append(bi)
-                for a, bi in zip(Ae, be):
+                for a, bi in zip(Ae, be, strict=False):
                     r = np.zeros(self.nz)
-                    r[off:off + n] = a
+                    r[off : off + n] = a
                     Erows.append(r)
                     erows.append(bi)
         self._lo, self._hi = np.concatenate(lo), np.concatenate(hi)
@@ -180,16 +200,6 @@ class HorizonNLP:
         self._serows = [(i, Ae, be) for i, (_, _, Ae, be) in enumerate(self._stage) if Ae.shape[0]]
 
     # -- helpers ------------------------------------------------------------------------------------
-    def split(self, z, x0) -> tuple[np.ndarray, np.ndarray]:
-        """``(X, U)`` from the variable vector (``X`` rows ``x_0 .. x_M``; rolled out if sequential)."""
-        n, m = self.model.n, self.model.m
-        U = z[: self.M * m].reshape(self.M, m)
-        if self.transcription == "simultaneous":
-            X = np.vstack([x0, z[self.M * m:].reshape(self.M, n)])
-        else:
-            X = self.model.rollout(x0, U)
-        return X, U
-
     def pack(self, X, U) -> np.ndarray:
         """Variable vector from states (rows ``x_0 .. x_M``) and inputs."""
         z = [np.asarray(U, dtype=float).ravel()]
@@ -259,7 +269,7 @@ class HorizonNLP:
                     for i in range(M):
                         A, B = AB[i]
                         Sx[i + 1] = A @ Sx[i]
-                        Sx[i + 1][:, i * m:(i + 1) * m] += B
+                        Sx[i + 1][:, i * m : (i + 1) * m] += B
                     c["Sx"] = Sx
             return cache
 
@@ -293,6 +303,7 @@ class HorizonNLP:
 
         nl_ineq = nl_ineq_jac = nl_eq = nl_eq_jac = None
         if sim:
+
             def nl_eq(z):
                 c = values(z)
                 return (c["X"][1:] - c["F"]).ravel()
@@ -303,13 +314,14 @@ class HorizonNLP:
                 for i in range(M):
                     A, B = c["AB"][i]
                     rows = slice(i * n, (i + 1) * n)
-                    Jc[rows, nu + i * n: nu + (i + 1) * n] = np.eye(n)
-                    Jc[rows, i * m:(i + 1) * m] = -B
+                    Jc[rows, nu + i * n : nu + (i + 1) * n] = np.eye(n)
+                    Jc[rows, i * m : (i + 1) * m] = -B
                     if i > 0:
-                        Jc[rows, nu + (i - 1) * n: nu + i * n] = -A
+                        Jc[rows, nu + (i - 1) * n : nu + i * n] = -A
                 return Jc
         else:
             if self._srows:
+
                 def nl_ineq(z):  # >= 0
                     c = values(z)
                     return np.concatenate([b - A @ c["X"][i + 1] for i, A, b in self._srows])
@@ -317,7 +329,9 @@ class HorizonNLP:
                 def nl_ineq_jac(z):
                     c = derivs(z)
                     return np.vstack([-A @ c["Sx"][i + 1] for i, A, _ in self._srows])
+
             if self._serows:
+
                 def nl_eq(z):
                     c = values(z)
                     return np.concatenate([Ae @ c["X"][i + 1] - be for i, Ae, be in self._serows])
@@ -334,13 +348,26 @@ class HorizonNLP:
             if G.shape[0]:
                 cons.append({"type": "ineq", "fun": lambda z: g - G @ z, "jac": lambda z: -G})
             if self._Ge.shape[0]:
-                cons.append({"type": "eq", "fun": lambda z: self._Ge @ z - self._ge, "jac": lambda z: self._Ge})
+                cons.append(
+                    {
+                        "type": "eq",
+                        "fun": lambda z: self._Ge @ z - self._ge,
+                        "jac": lambda z: self._Ge,
+                    }
+                )
             if nl_eq is not None:
                 cons.append({"type": "eq", "fun": nl_eq, "jac": nl_eq_jac})
             if nl_ineq is not None:
                 cons.append({"type": "ineq", "fun": nl_ineq, "jac": nl_ineq_jac})
-            res = minimize(fun, z0, jac=grad, method="SLSQP", bounds=bounds, constraints=cons,
-                           options={"ftol": self.tol, "maxiter": self.max_iterations})
+            res = minimize(
+                fun,
+                z0,
+                jac=grad,
+                method="SLSQP",
+                bounds=bounds,
+                constraints=cons,
+                options={"ftol": self.tol, "maxiter": self.max_iterations},
+            )
             iterations = int(res.nit)
         else:
             cons = []
@@ -350,23 +377,40 @@ class HorizonNLP:
                 cons.append(LinearConstraint(self._Ge, self._ge, self._ge))
             if nl_eq is not None:
                 k = M * n if sim else sum(Ae.shape[0] for _, Ae, _ in self._serows)
-                cons.append(NonlinearConstraint(nl_eq, np.zeros(k), np.zeros(k), jac=nl_eq_jac, hess=BFGS()))
+                cons.append(
+                    NonlinearConstraint(nl_eq, np.zeros(k), np.zeros(k), jac=nl_eq_jac, hess=BFGS())
+                )
             if nl_ineq is not None:
                 k = sum(A.shape[0] for _, A, _ in self._srows)
-                cons.append(NonlinearConstraint(nl_ineq, np.zeros(k), np.full(k, np.inf), jac=nl_ineq_jac,
-                                                hess=BFGS()))
-            import warnings
-
+                cons.append(
+                    NonlinearConstraint(
+                        nl_ineq, np.zeros(k), np.full(k, np.inf), jac=nl_ineq_jac, hess=BFGS()
+                    )
+                )
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                res = minimize(fun, z0, jac=grad, hess=BFGS(), method="trust-constr", bounds=bounds,
-                               constraints=cons,
-                               options={"gtol": self.tol, "xtol": self.tol, "maxiter": self.max_iterations})
+                res = minimize(
+                    fun,
+                    z0,
+                    jac=grad,
+                    hess=BFGS(),
+                    method="trust-constr",
+                    bounds=bounds,
+                    constraints=cons,
+                    options={"gtol": self.tol, "xtol": self.tol, "maxiter": self.max_iterations},
+                )
             iterations = int(res.nit)
         elapsed = time.perf_counter() - t0
         z = np.asarray(res.x, dtype=float)
         U = z[:nu].reshape(M, m).copy()
         Xs = np.vstack([x0, z[nu:].reshape(M, n)]) if sim else None
-        return NLPOutcome(U=U, X=Xs, success=bool(res.success), status=int(res.status),
-                          message=str(res.message), iterations=iterations,
-                          evaluations=int(getattr(res, "nfev", 0)), solve_time=elapsed)
+        return NLPOutcome(
+            U=U,
+            X=Xs,
+            success=bool(res.success),
+            status=int(res.status),
+            message=str(res.message),
+            iterations=iterations,
+            evaluations=int(getattr(res, "nfev", 0)),
+            solve_time=elapsed,
+        )

@@ -9,8 +9,14 @@ from .simulation import SimulationResult
 __all__ = ["plot_tracking", "figure_3_6"]
 
 
-def plot_tracking(sim: SimulationResult, Ts: float = 1.0, u_bounds=None, axes=None, output: int = 0,
-                  input: int = 0):
+def plot_tracking(
+    sim: SimulationResult,
+    Ts: float = 1.0,
+    u_bounds=None,
+    axes=None,
+    output: int = 0,
+    input: int = 0,
+):
     """Draw ``y(k)`` (blue, solid) with ``r`` (black, dotted) and ``u(k)`` (red, solid) with its bounds.
 
     The styles are those of the caption of thesis figure 3.6.
@@ -45,7 +51,9 @@ def plot_tracking(sim: SimulationResult, Ts: float = 1.0, u_bounds=None, axes=No
     ay.set_ylabel("y")
     ay.legend(loc="lower right")
     ay.grid(True, alpha=0.3)
-    u = np.append(sim.u[:, input], sim.u[-1, input])  # hold the last input to the end of the interval
+    u = np.append(
+        sim.u[:, input], sim.u[-1, input]
+    )  # hold the last input to the end of the interval
     au.step(t, u, where="post", color="tab:red", linestyle="-", linewidth=1.5, label="u(k)")
     if u_bounds is not None:
         for b in u_bounds:
@@ -70,7 +78,9 @@ def figure_3_6(sim: SimulationResult, path, Ts: float, u_bounds=(0.0, 5.0), dpi:
 
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(6.4, 4.8))
     plot_tracking(sim, Ts=Ts, u_bounds=u_bounds, axes=axes)
-    axes[0].set_title("Figure 3.6: RHSC output tracking (oscillator, N = 4, ρ = 0.8, r = 0.8)", fontsize=10)
+    axes[0].set_title(
+        "Figure 3.6: RHSC output tracking (oscillator, N = 4, ρ = 0.8, r = 0.8)", fontsize=10
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
     plt.close(fig)

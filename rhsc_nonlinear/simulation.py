@@ -9,8 +9,8 @@ assumes it does not.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -79,8 +79,9 @@ class SimulationResult:
         return all(res.ok for res in self.results)
 
 
-def simulate(controller, f: Callable | NonlinearModel, x0, r=None, steps: int = 50, *,
-             u_prev=None) -> SimulationResult:
+def simulate(
+    controller, f: Callable | NonlinearModel, x0, r=None, steps: int = 50, *, u_prev=None
+) -> SimulationResult:
     """Run ``controller`` in closed loop with the plant ``f`` for ``steps`` steps.
 
     Parameters
@@ -121,7 +122,9 @@ def simulate(controller, f: Callable | NonlinearModel, x0, r=None, steps: int = 
         elif Rall.ndim == 1 and p == 1:
             Rall = Rall.reshape(-1, 1)
         if Rall.ndim != 2 or Rall.shape[1] != p:
-            raise DimensionError(f"r must be a vector of {p} entries or rows of {p}, got shape {np.shape(r)}")
+            raise DimensionError(
+                f"r must be a vector of {p} entries or rows of {p}, got shape {np.shape(r)}"
+            )
     preview = Rall.shape[0] > 1
     X = np.empty((steps + 1, n))
     Uapp = np.empty((steps, m))
@@ -132,7 +135,7 @@ def simulate(controller, f: Callable | NonlinearModel, x0, r=None, steps: int = 
     prev: StepResult | None = None
     up = None if u_prev is None else np.asarray(u_prev, dtype=float).reshape(m)
     for k in range(steps):
-        rk = Rall[min(k, Rall.shape[0] - 1):] if preview else Rall[0]
+        rk = Rall[min(k, Rall.shape[0] - 1) :] if preview else Rall[0]
         res = controller.step(X[k], rk, u_prev=up, previous=prev)
         results.append(res)
         Uapp[k] = res.u
@@ -140,8 +143,16 @@ def simulate(controller, f: Callable | NonlinearModel, x0, r=None, steps: int = 
         Rk[k] = np.atleast_2d(rk)[0]
         X[k + 1] = np.asarray(plant(X[k], res.u), dtype=float).reshape(n)
         if not np.all(np.isfinite(X[k + 1])):
-            raise NonFiniteError(f"the plant returned NaN or inf at step {k}: x = {X[k].tolist()}, "
-                                 f"u = {res.u.tolist()}")
+            raise NonFiniteError(
+                f"the plant returned NaN or inf at step {k}: x = {X[k].tolist()}, "
+                f"u = {res.u.tolist()}"
+            )
         prev, up = res, np.array(res.u)
-    return SimulationResult(x=_ro(X), u=_ro(Uapp), y=_ro(Y), r=_ro(Rk), results=tuple(results),
-                            y_final=_ro(mdl.output(X[-1])))
+    return SimulationResult(
+        x=_ro(X),
+        u=_ro(Uapp),
+        y=_ro(Y),
+        r=_ro(Rk),
+        results=tuple(results),
+        y_final=_ro(mdl.output(X[-1])),
+    )

@@ -30,8 +30,8 @@ References are windows ``R`` with one row per time step: ``R[j]`` is
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -81,20 +81,26 @@ class DifferenceOperator:
         try:
             c = tuple(float(v) for v in np.asarray(self.coefficients, dtype=float).ravel())
         except (TypeError, ValueError) as exc:
-            raise DimensionError(f"DifferenceOperator coefficients must be numbers ({exc})") from None
+            raise DimensionError(
+                f"DifferenceOperator coefficients must be numbers ({exc})"
+            ) from None
         if len(c) == 0:
-            raise DimensionError("DifferenceOperator needs at least one coefficient (alpha_0 for s = alpha_0 e)")
+            raise DimensionError(
+                "DifferenceOperator needs at least one coefficient (alpha_0 for s = alpha_0 e)"
+            )
         if not all(np.isfinite(c)):
             raise NonFiniteError(f"DifferenceOperator coefficients contain NaN or inf: {c}")
         if c[-1] == 0.0:
             raise AssumptionError(
                 f"DifferenceOperator{c}: the last coefficient (of e_{{k+l}}) must be non-zero; "
-                "drop trailing zeros, the order l is the index of the last non-zero coefficient")
+                "drop trailing zeros, the order l is the index of the last non-zero coefficient"
+            )
         roots = self._roots(c)
         if roots.size and np.max(np.abs(roots)) >= 1.0:
             raise AssumptionError(
                 f"DifferenceOperator{c} is not Schur: roots {np.round(roots, 6).tolist()} of "
-                "sum_j alpha_j z^j must lie strictly inside the unit circle for e -> 0 on s = 0 (3.5)")
+                "sum_j alpha_j z^j must lie strictly inside the unit circle for e -> 0 on s = 0 (3.5)"
+            )
         object.__setattr__(self, "coefficients", c)
 
     @staticmethod
@@ -143,7 +149,7 @@ class DifferenceOperator:
         L = e.size - self.order
         if L < 1:
             raise DimensionError(f"apply needs at least {self.order + 1} errors, got {e.size}")
-        return sum(a * e[j: j + L] for j, a in enumerate(self.coefficients))
+        return sum(a * e[j : j + L] for j, a in enumerate(self.coefficients))
 
 
 def sliding_q_matrix(operator: DifferenceOperator, N: int) -> np.ndarray:
@@ -157,7 +163,7 @@ def sliding_q_matrix(operator: DifferenceOperator, N: int) -> np.ndarray:
     N = int(N)
     D = np.zeros((N, N + operator.order))
     for t in range(N):
-        D[t, t: t + operator.order + 1] = operator.coefficients
+        D[t, t : t + operator.order + 1] = operator.coefficients
     return D.T @ D
 
 
@@ -209,10 +215,13 @@ class SlidingSurface:
         if len(ops) != model.p:
             raise DimensionError(
                 f"give one DifferenceOperator per output: the model has p = {model.p} outputs, "
-                f"got {len(ops)} operators")
+                f"got {len(ops)} operators"
+            )
         for i, op in enumerate(ops):
             if not isinstance(op, DifferenceOperator):
-                raise DimensionError(f"operators[{i}] must be a DifferenceOperator, got {type(op).__name__}")
+                raise DimensionError(
+                    f"operators[{i}] must be a DifferenceOperator, got {type(op).__name__}"
+                )
         u0 = np.asarray(u_nominal, dtype=float).reshape(model.m)
         d = self.__dict__
         d["model"] = model
@@ -245,7 +254,7 @@ class SlidingSurface:
         T = E.shape[0] - self.l
         S = np.zeros((T, self.model.p))
         for j in range(self.l + 1):
-            S += E[j: j + T] * self.alpha[:, j]
+            S += E[j : j + T] * self.alpha[:, j]
         return S
 
     # -- Ψ form ------------------------------------------------------------------------------------
@@ -300,16 +309,21 @@ class SlidingSurface:
         elif R.ndim == 1 and p == 1:
             R = R.reshape(-1, 1)
         if R.ndim != 2 or R.shape[1] != p:
-            raise DimensionError(f"reference window must have shape ({self.l + 1}, {p}), got {R.shape}")
+            raise DimensionError(
+                f"reference window must have shape ({self.l + 1}, {p}), got {R.shape}"
+            )
         if R.shape[0] == 1:
             R = np.broadcast_to(R, (self.l + 1, p))
         if R.shape[0] < self.l + 1:
-            raise DimensionError(f"reference window must have at least {self.l + 1} rows, got {R.shape[0]}")
+            raise DimensionError(
+                f"reference window must have at least {self.l + 1} rows, got {R.shape[0]}"
+            )
         return R[: self.l + 1]
 
     # -- assumption 3.1 / 3.2 ---------------------------------------------------------------------
-    def check_relative_degrees(self, X: Polytope, U: Polytope, n_samples: int = 8, tol: float = 1e-9,
-                               seed: int = 0) -> None:
+    def check_relative_degrees(
+        self, X: Polytope, U: Polytope, n_samples: int = 8, tol: float = 1e-9, seed: int = 0
+    ) -> None:
         """Check on sample points of 𝒳 that each output has the relative degree of its operator.
 
         For output ``i`` with ``l_i + 1`` coefficients: ``e_{i,k+j}``, ``j = 1..l_i``,
@@ -328,8 +342,11 @@ class SlidingSurface:
         xs = sample_points(X, n_samples, seed)
         us = sample_points(U, 2, seed + 1)
         L = self.l + 2
-        seqs = [np.tile(us[0], (L - 1, 1)), np.tile(us[-1], (L - 1, 1)),
-                sample_points(U, L, seed + 7)[1:]]
+        seqs = [
+            np.tile(us[0], (L - 1, 1)),
+            np.tile(us[-1], (L - 1, 1)),
+            sample_points(U, L, seed + 7)[1:],
+        ]
         for x in xs:
             Ys = [np.array([mdl.output(xx) for xx in mdl.rollout(x, seq)]) for seq in seqs]
             Ys = np.array(Ys)  # (sequences, L, p)
@@ -342,13 +359,15 @@ class SlidingSurface:
                         raise RelativeDegreeError(
                             f"output {i}: e_{{k+{j}}} depends on the inputs at x = {np.round(x, 6).tolist()}, "
                             f"so its relative degree is {j}, but its operator has {li + 1} coefficients "
-                            f"(relative degree {li + 1}); give a DifferenceOperator with {j} coefficients")
+                            f"(relative degree {li + 1}); give a DifferenceOperator with {j} coefficients"
+                        )
                 if not moved[li + 1, i]:
                     raise RelativeDegreeError(
                         f"output {i}: e_{{k+{li + 1}}} does not depend on u_k at x = {np.round(x, 6).tolist()}, "
                         f"so its relative degree exceeds {li + 1} there (operator with {li + 1} coefficients); "
                         "use an operator with more coefficients, or the relative degree is not well "
-                        "defined on X (assumption 3.1)")
+                        "defined on X (assumption 3.1)"
+                    )
             if mdl.p > 1:
                 R1 = np.zeros((self.l + 1, mdl.p))
                 _, D = self.next_sliding_and_input_jacobian(x, self.u_nominal, R1)
@@ -357,10 +376,12 @@ class SlidingSurface:
                     raise RelativeDegreeError(
                         f"the decoupling matrix ∂s_{{k+1}}/∂u_k at x = {np.round(x, 6).tolist()} has "
                         f"singular values {np.round(sv, 9).tolist()}: rank < p = {mdl.p}, the vector "
-                        "relative degree is not well defined (assumption 3.2)")
+                        "relative degree is not well defined (assumption 3.2)"
+                    )
 
-    def check_derivatives(self, X: Polytope, U: Polytope, n_samples: int = 4, rtol: float = 1e-4,
-                          seed: int = 0) -> float:
+    def check_derivatives(
+        self, X: Polytope, U: Polytope, n_samples: int = 4, rtol: float = 1e-4, seed: int = 0
+    ) -> float:
         """Compare the model's analytic Jacobians with central differences on samples; return the worst gap.
 
         Raises
@@ -369,12 +390,15 @@ class SlidingSurface:
             When the relative gap exceeds ``rtol`` (a wrong ``f_jac``/``h_jac``).
         """
         worst = 0.0
-        for x, u in zip(sample_points(X, n_samples, seed), sample_points(U, n_samples, seed + 3)):
+        for x, u in zip(
+            sample_points(X, n_samples, seed), sample_points(U, n_samples, seed + 3), strict=False
+        ):
             gap = self.model.check_derivatives(x, u)
             worst = max(worst, gap)
             if gap > rtol:
                 raise DerivativeError(
                     f"the given Jacobians differ from central differences by {gap:.3g} (relative) at "
                     f"x = {np.round(x, 6).tolist()}, u = {np.round(u, 6).tolist()}: check f_jac/h_jac "
-                    "(A = ∂f/∂x (n, n), B = ∂f/∂u (n, m), C = ∂h/∂x (p, n)) or omit them")
+                    "(A = ∂f/∂x (n, n), B = ∂f/∂u (n, m), C = ∂h/∂x (p, n)) or omit them"
+                )
         return worst

@@ -8,7 +8,6 @@ of figure 3.5 from :mod:`invsets`, and an independent vectorised rollout of
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from invsets.examples import oscillator, oscillator_sets

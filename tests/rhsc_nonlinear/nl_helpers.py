@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
+from invsets.examples import oscillator_sets
 from rhsc_nonlinear import NonlinearModel
 
 
@@ -43,17 +45,25 @@ def mimo_model(analytic: bool = False) -> NonlinearModel:
     Ts = 0.1
 
     def f(x, u):
-        return np.array([x[0] + Ts * x[1],
-                         x[1] + Ts * (-math.sin(x[0]) - 0.5 * x[1] + u[0] + 0.2 * x[2]),
-                         x[2] + Ts * (-x[2] + 0.5 * x[0] * x[1] + u[1] + 0.1 * u[0])])
+        return np.array(
+            [
+                x[0] + Ts * x[1],
+                x[1] + Ts * (-math.sin(x[0]) - 0.5 * x[1] + u[0] + 0.2 * x[2]),
+                x[2] + Ts * (-x[2] + 0.5 * x[0] * x[1] + u[1] + 0.1 * u[0]),
+            ]
+        )
 
     def h(x):
         return np.array([x[0], x[2]])
 
     def f_jac(x, u):
-        A = np.array([[1.0, Ts, 0.0],
-                      [-Ts * math.cos(x[0]), 1 - 0.5 * Ts, 0.2 * Ts],
-                      [0.5 * Ts * x[1], 0.5 * Ts * x[0], 1 - Ts]])
+        A = np.array(
+            [
+                [1.0, Ts, 0.0],
+                [-Ts * math.cos(x[0]), 1 - 0.5 * Ts, 0.2 * Ts],
+                [0.5 * Ts * x[1], 0.5 * Ts * x[0], 1 - Ts],
+            ]
+        )
         B = np.array([[0.0, 0.0], [Ts, 0.0], [0.1 * Ts, Ts]])
         return A, B
 
@@ -63,3 +73,9 @@ def mimo_model(analytic: bool = False) -> NonlinearModel:
     if analytic:
         return NonlinearModel(f, h, 3, 2, 2, f_jac=f_jac, h_jac=h_jac, name="mimo test")
     return NonlinearModel(f, h, 3, 2, 2, name="mimo test")
+
+
+@lru_cache(maxsize=1)
+def oscillator_S():
+    """𝒮 of figure 3.5 from :func:`invsets.examples.oscillator_sets` (cached)."""
+    return oscillator_sets()["S"]

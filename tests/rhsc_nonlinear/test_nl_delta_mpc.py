@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from nl_helpers import rollout_350
+
 from rhsc_nonlinear import DeltaInputMPC, simulate
 from rhsc_nonlinear.examples import oscillator_model
 
@@ -14,7 +14,9 @@ SEED = 7
 
 @pytest.fixture(scope="module")
 def mpc(osc):
-    return DeltaInputMPC(oscillator_model(osc), osc.X, osc.U, osc.N, Q=[1.0], R=[0.1], reference=[osc.r])
+    return DeltaInputMPC(
+        oscillator_model(osc), osc.X, osc.U, osc.N, Q=[1.0], R=[0.1], reference=[osc.r]
+    )
 
 
 def test_cost_is_233(osc, mpc):
@@ -28,7 +30,7 @@ def test_cost_is_233(osc, mpc):
         Y = rollout_350(osc, x0, U[None, :])[0][:, 0]
         J = np.sum((Y - osc.r) ** 2) + 0.1 * np.sum(np.diff(np.append(up, U)) ** 2)
         assert mpc.cost_of(x0, U, u_prev=[up]) == pytest.approx(J, rel=1e-12)
-        J0 = np.sum((Y - osc.r) ** 2) + 0.1 * np.sum(np.diff(U) ** 2)      # no u(k-1): term left out
+        J0 = np.sum((Y - osc.r) ** 2) + 0.1 * np.sum(np.diff(U) ** 2)  # no u(k-1): term left out
         assert mpc.cost_of(x0, U) == pytest.approx(J0, rel=1e-12)
 
 
@@ -37,10 +39,12 @@ def test_delta_mpc_closed_loop(osc, mpc):
     assert sim.all_ok
     assert np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9)) and np.all(np.abs(sim.x) <= 1 + 1e-9)
     assert abs(sim.y_final[0] - osc.r) < 1e-3
-    u_before = np.vstack([[0.0], sim.u[:-1]])          # u(k-1) seen by each step
-    for res, up in zip(sim.results, u_before):
+    u_before = np.vstack([[0.0], sim.u[:-1]])  # u(k-1) seen by each step
+    for res, up in zip(sim.results, u_before, strict=False):
         assert res.S.shape == (0, 1)
-        assert res.cost == pytest.approx(mpc.cost_of(res.X[0], res.U, u_prev=up), rel=1e-12, abs=1e-15)
+        assert res.cost == pytest.approx(
+            mpc.cost_of(res.X[0], res.U, u_prev=up), rel=1e-12, abs=1e-15
+        )
 
 
 def test_delta_mpc_optimality_against_perturbations(osc, mpc):

@@ -11,14 +11,17 @@ import math
 
 import numpy as np
 import pytest
+from nl_helpers import mimo_model
 
 from invsets import Polytope
-from nl_helpers import mimo_model
 from rhsc_nonlinear import RHSC, DifferenceOperator, EquivalentControlError, simulate
 
 X = Polytope.box([-2, -2, -2], [2, 2, 2])
 U = Polytope.box([-5, -5], [5, 5])
-OPS = (DifferenceOperator.first_order(0.6), DifferenceOperator((1.0,)))   # s = (0.6 e1_k - e1_{k+1}, e2_k), as (6.19)
+OPS = (
+    DifferenceOperator.first_order(0.6),
+    DifferenceOperator((1.0,)),
+)  # s = (0.6 e1_k - e1_{k+1}, e2_k), as (6.19)
 R = np.array([0.5, 0.2])
 print("MIMO tests: deterministic (no random draws)")
 
@@ -57,15 +60,17 @@ def test_mimo_formulations_agree(mdl):
 
 def test_weight_623(mdl):
     """||W S||_F^2 with W = diag(1, 3) under a coupled input set |u1| + |u2| <= 1 (a trade-off)."""
-    Ud = Polytope([[1, 1], [-1, -1], [1, -1], [-1, 1]], [1, 1, 1, 1])   # not a box: general rows
+    Ud = Polytope([[1, 1], [-1, -1], [1, -1], [-1, 1]], [1, 1, 1, 1])  # not a box: general rows
     plain = RHSC(mdl, OPS, X, Ud, 5, reference=R)
     heavy = RHSC(mdl, OPS, X, Ud, 5, reference=R, W=[1.0, 3.0])
     x0 = [1.0, -0.5, 0.3]
     a, b = plain.step(x0), heavy.step(x0)
     assert a.status == b.status == "optimal"
-    assert np.all(np.abs(a.U).sum(axis=1) <= 1 + 1e-9) and np.all(np.abs(b.U).sum(axis=1) <= 1 + 1e-9)
+    assert np.all(np.abs(a.U).sum(axis=1) <= 1 + 1e-9) and np.all(
+        np.abs(b.U).sum(axis=1) <= 1 + 1e-9
+    )
     assert b.cost == pytest.approx(float(np.sum((b.S * [1.0, 3.0]) ** 2)), rel=1e-12)
-    assert a.cost == pytest.approx(float(np.sum(a.S ** 2)), rel=1e-12)
+    assert a.cost == pytest.approx(float(np.sum(a.S**2)), rel=1e-12)
     # each plan is optimal for its own weight, and the heavier output gets (much) less error
     assert b.cost <= heavy.cost_of(x0, a.U) * (1 + 1e-8)
     assert a.cost <= plain.cost_of(x0, b.U) * (1 + 1e-8)
@@ -78,8 +83,8 @@ def test_rate_bounds_616(mdl):
     assert sim.all_ok
     du = np.diff(np.vstack([[0.0, 0.0], sim.u]), axis=0)
     assert np.max(np.abs(du)) <= 0.5 + 1e-9
-    assert np.max(np.abs(du)) >= 0.5 - 1e-6          # the bound is active at some step
-    for res in sim.results:                            # and inside every plan
+    assert np.max(np.abs(du)) >= 0.5 - 1e-6  # the bound is active at some step
+    for res in sim.results:  # and inside every plan
         assert np.max(np.abs(np.diff(res.U, axis=0))) <= 0.5 + 1e-9
     np.testing.assert_allclose(sim.x[-1], _equilibrium(R)[0], atol=1e-4)
 
@@ -90,7 +95,7 @@ def test_mimo_equivalent_control_by_root(mdl):
 
     def s_next(x, u):  # by hand from the definitions (3.10)-(3.12)
         x1 = mdl.f(x, u)
-        x2 = mdl.f(x1, np.zeros(2))            # e1_{k+2} does not depend on u_{k+1}
+        x2 = mdl.f(x1, np.zeros(2))  # e1_{k+2} does not depend on u_{k+1}
         e1 = x1[0] - R[0], x2[0] - R[0]
         return np.array([0.6 * e1[0] - e1[1], x1[2] - R[1]])
 
@@ -124,7 +129,7 @@ def test_mimo_tracking_with_preview(mdl):
     np.testing.assert_allclose(sim.r[20], r2)
     # identical until the step enters the preview window r_k .. r_{k+N+l} (k = 20 - 6 = 14)
     np.testing.assert_allclose(sim.u[:14], held.u[:14], atol=1e-6)
-    assert sim.x[20, 0] < held.x[20, 0] - 0.01            # anticipation of the lower reference
+    assert sim.x[20, 0] < held.x[20, 0] - 0.01  # anticipation of the lower reference
     np.testing.assert_allclose(sim.x[-1], _equilibrium(r2)[0], atol=1e-5)
 
 

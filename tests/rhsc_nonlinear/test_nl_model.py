@@ -6,14 +6,26 @@ import math
 
 import numpy as np
 import pytest
-
-from invsets import AssumptionError, DimensionError, EmptySetError, InvsetsError, NonFiniteError, Polytope
-from invsets import UnboundedSetError
-from rhsc_nonlinear import (RHSC, DerivativeError, DifferenceOperator, NLPSettings, NonlinearModel,
-                            RelativeDegreeError)
-from rhsc_nonlinear.examples import oscillator_equivalent_control, oscillator_model
-
 from nl_helpers import mimo_model
+
+from invsets import (
+    AssumptionError,
+    DimensionError,
+    EmptySetError,
+    InvsetsError,
+    NonFiniteError,
+    Polytope,
+    UnboundedSetError,
+)
+from rhsc_nonlinear import (
+    RHSC,
+    DerivativeError,
+    DifferenceOperator,
+    NLPSettings,
+    NonlinearModel,
+    RelativeDegreeError,
+)
+from rhsc_nonlinear.examples import oscillator_equivalent_control, oscillator_model
 
 
 def _rhsc(osc, model, ops=None, **kw):
@@ -29,7 +41,9 @@ def test_finite_differences_match_analytic(osc):
         np.testing.assert_allclose(Af, A, atol=1e-8)
         np.testing.assert_allclose(Bf, B, atol=1e-8)
         # hand derivative of (3.50): d x2+/d x1 = -(Ts/m) c exp(-x1)(1 - x1)
-        assert A[1, 0] == pytest.approx(-osc.Ts / osc.m * osc.c * math.exp(-x[0]) * (1 - x[0]), rel=1e-14)
+        assert A[1, 0] == pytest.approx(
+            -osc.Ts / osc.m * osc.c * math.exp(-x[0]) * (1 - x[0]), rel=1e-14
+        )
         assert mdl_a.check_derivatives(x, u) < 1e-8
 
 
@@ -82,7 +96,9 @@ def test_relative_degree_mismatch_in_controller(osc):
 
 def test_input_free_output_rejected(osc):
     """An output the input never reaches (y = x1 of an autonomous x) has no relative degree."""
-    mdl = NonlinearModel(lambda x, u: np.array([x[0] + 0.1 * x[1], 0.9 * x[1]]), lambda x: x[0], 2, 1, 1)
+    mdl = NonlinearModel(
+        lambda x, u: np.array([x[0] + 0.1 * x[1], 0.9 * x[1]]), lambda x: x[0], 2, 1, 1
+    )
     with pytest.raises(RelativeDegreeError, match="does not depend on u_k"):
         _rhsc(osc, mdl)
 
@@ -101,8 +117,9 @@ def test_wrong_jacobian_rejected(osc):
 
 def test_wrong_jacobian_shape(osc):
     good = oscillator_model(osc)
-    mdl = NonlinearModel(good.f, good.h, 2, 1, 1, f_jac=lambda x, u: (np.eye(3), np.ones((2, 1))),
-                         h_jac=good.h_jac)
+    mdl = NonlinearModel(
+        good.f, good.h, 2, 1, 1, f_jac=lambda x, u: (np.eye(3), np.ones((2, 1))), h_jac=good.h_jac
+    )
     with pytest.raises(DimensionError, match=r"shape \(2, 2\)"):
         _rhsc(osc, mdl)
 
@@ -148,8 +165,13 @@ def test_step_input_validation(ctrl_psi):
 def test_non_square_needs_explicit_equivalent_control(osc):
     """m = 2 inputs, p = 1 output: (3.34) is underdetermined, root finding is refused."""
     Ts = 0.1
-    mdl = NonlinearModel(lambda x, u: np.array([x[0] + Ts * x[1], x[1] + Ts * (u[0] + u[1])]),
-                         lambda x: x[0], 2, 2, 1)
+    mdl = NonlinearModel(
+        lambda x, u: np.array([x[0] + Ts * x[1], x[1] + Ts * (u[0] + u[1])]),
+        lambda x: x[0],
+        2,
+        2,
+        1,
+    )
     with pytest.raises(AssumptionError, match="m = p"):
         RHSC(mdl, [DifferenceOperator.first_order(0.8)], osc.X, Polytope.box([0, 0], [5, 5]), 4)
 

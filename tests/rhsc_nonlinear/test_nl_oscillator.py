@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from nl_helpers import certified_feasible, oscillator_S, rollout_350
 from scipy.optimize import OptimizeResult
 
 import rhsc_nonlinear.nlp
-from nl_helpers import certified_feasible, rollout_350
 from rhsc_nonlinear import NLPSettings, simulate, sliding_q_matrix
 from rhsc_nonlinear.examples import oscillator_rhsc
 
@@ -38,7 +40,7 @@ def _check_closed_loop(osc, sets, sim):
     assert np.all(np.abs(sim.x) <= 1 + 1e-9)
     # the applied plan really ends in S (re-simulated with invsets' (3.50))
     for res in sim.results:
-        X = rollout_350(osc, res.X[0], res.U[:osc.N, 0][None, :])[0]
+        X = rollout_350(osc, res.X[0], res.U[: osc.N, 0][None, :])[0]
         assert S.contains(X[osc.N], 1e-7)
         np.testing.assert_allclose(X, res.X[: osc.N + 1], atol=1e-12)
     # convergence: |y - 0.8| < 1e-3 over the last 20 steps (theorem 3.2)
@@ -55,7 +57,7 @@ def test_x0_at_rest_is_feasible(osc, sets, ctrl_psi):
     # the plan by hand: u_0 = 2 takes x2 to its bound 1 in one step; s_1 = rho e_1 - e_2 = 0.06
     assert res.u[0] == pytest.approx(2.0, abs=1e-6)
     assert res.S[0, 0] == pytest.approx(0.8 * (0.0 - 0.8) - (0.1 - 0.8), abs=1e-6)
-    assert res.cost == pytest.approx(float(np.sum(res.S ** 2)), rel=1e-12)
+    assert res.cost == pytest.approx(float(np.sum(res.S**2)), rel=1e-12)
 
 
 def test_closed_loop_from_rest(osc, sets, ctrl_psi):
@@ -79,7 +81,7 @@ def test_formulations_agree(osc, ctrl_psi, ctrl_diff, feasible_starts):
     for x0 in feasible_starts[:6]:
         a, b = ctrl_psi.step(x0), ctrl_diff.step(x0)
         assert a.status == b.status == "optimal"
-        assert b.U.shape == (osc.N + 1, 1) and b.X.shape == (osc.N + 2, 2)   # N̄ = N + l, l = 1
+        assert b.U.shape == (osc.N + 1, 1) and b.X.shape == (osc.N + 2, 2)  # N̄ = N + l, l = 1
         assert a.cost == pytest.approx(b.cost, rel=1e-7, abs=1e-12)
         np.testing.assert_allclose(a.U[:, 0], b.U[: osc.N, 0], atol=1e-5)
         np.testing.assert_allclose(a.S, b.S, atol=1e-6)
@@ -88,9 +90,11 @@ def test_formulations_agree(osc, ctrl_psi, ctrl_diff, feasible_starts):
     np.testing.assert_allclose(sa.u, sb.u, atol=1e-5)
 
 
-@pytest.mark.parametrize("settings", [NLPSettings(transcription="simultaneous"),
-                                      NLPSettings(solver="trust-constr")],
-                         ids=["slsqp-simultaneous", "trust-constr"])
+@pytest.mark.parametrize(
+    "settings",
+    [NLPSettings(transcription="simultaneous"), NLPSettings(solver="trust-constr")],
+    ids=["slsqp-simultaneous", "trust-constr"],
+)
 def test_transcriptions_and_solvers_agree(osc, ctrl_psi, feasible_starts, settings):
     other = oscillator_rhsc(settings=settings)
     for x0 in feasible_starts[:3]:
@@ -114,27 +118,31 @@ def test_cost_decrease_330(osc, ctrl_psi, feasible_starts):
     checked = 0
     for x0 in feasible_starts[:6]:
         sim = simulate(ctrl_psi, osc.f, x0, steps=15)
-        assert set(sim.statuses) == {"optimal"}          # no fallback needed: the solver achieves it
-        for prev, cur in zip(sim.results[:-1], sim.results[1:]):
+        assert set(sim.statuses) == {"optimal"}  # no fallback needed: the solver achieves it
+        for prev, cur in zip(sim.results[:-1], sim.results[1:], strict=False):
             s1 = float(prev.S[0, 0])
             assert cur.candidate_certified
-            assert cur.candidate_cost == pytest.approx(prev.cost - s1 ** 2, abs=1e-10)
+            assert cur.candidate_cost == pytest.approx(prev.cost - s1**2, abs=1e-10)
             assert cur.cost <= cur.candidate_cost + 1e-12
-            assert cur.cost <= prev.cost - s1 ** 2 + 1e-10
+            assert cur.cost <= prev.cost - s1**2 + 1e-10
             checked += 1
-        assert sim.costs[-1] <= 1e-12                   # in S: V* = 0 (theorem 3.2's proof)
+        assert sim.costs[-1] <= 1e-12  # in S: V* = 0 (theorem 3.2's proof)
     assert checked == 6 * 14
 
 
 def test_q_matrix_form_gives_the_same_cost(osc, ctrl_psi, feasible_starts):
     """(3.56)-(3.58): ||S_{k+1}||^2 = E_{k+1} Q E_{k+1}^T, E from the predicted outputs (3.57)."""
     rho, N = osc.rho, osc.N
-    Q = np.diag([rho ** 2] + [1 + rho ** 2] * (N - 1) + [1.0]) - rho * (np.eye(N + 1, k=1) + np.eye(N + 1, k=-1))
+    Q = np.diag([rho**2] + [1 + rho**2] * (N - 1) + [1.0]) - rho * (
+        np.eye(N + 1, k=1) + np.eye(N + 1, k=-1)
+    )
     np.testing.assert_allclose(sliding_q_matrix(ctrl_psi.operators[0], N), Q, atol=1e-15)
     rng = np.random.default_rng(SEED + 1)
     for x0 in feasible_starts[:5]:
         res = ctrl_psi.step(x0)
-        X = rollout_350(osc, x0, np.append(res.U[:, 0], 0.0)[None, :])[0]   # e_{k+N+1} needs x_{k+N+1}
+        X = rollout_350(osc, x0, np.append(res.U[:, 0], 0.0)[None, :])[
+            0
+        ]  # e_{k+N+1} needs x_{k+N+1}
         E = X[1:, 0] - osc.r
         assert float(E @ Q @ E) == pytest.approx(res.cost, rel=1e-10, abs=1e-15)
         # also for arbitrary (not optimal) input sequences through cost_of
@@ -178,12 +186,16 @@ def test_fallback_after_forced_iteration_limit(osc, sets, ctrl_psi):
 
 def _failing_minimize(*args, **kwargs):
     z0 = np.asarray(args[1], dtype=float)
-    return OptimizeResult(x=z0 + 3.0, success=False, status=9, message="forced failure", nit=0, nfev=0)
+    return OptimizeResult(
+        x=z0 + 3.0, success=False, status=9, message="forced failure", nit=0, nfev=0
+    )
 
 
 def _lying_minimize(*args, **kwargs):
     z0 = np.asarray(args[1], dtype=float)
-    return OptimizeResult(x=z0 + 10.0, success=True, status=0, message="claims success", nit=1, nfev=1)
+    return OptimizeResult(
+        x=z0 + 10.0, success=True, status=0, message="claims success", nit=1, nfev=1
+    )
 
 
 def test_always_failing_solver_stays_feasible_and_converges(osc, sets, ctrl_psi, monkeypatch):
@@ -208,7 +220,7 @@ def test_solver_claiming_success_on_infeasible_point_is_caught(osc, ctrl_psi, mo
     res = ctrl_psi.step(res0.X[1], previous=res0)
     assert res.solver_success and res.fallback and res.status == "fallback"
     assert res.constraint_violation <= 1e-9
-    cold = ctrl_psi.step([0.0, 0.0])              # no previous plan: nothing to fall back on
+    cold = ctrl_psi.step([0.0, 0.0])  # no previous plan: nothing to fall back on
     assert cold.status == "infeasible" and not cold.ok and not cold.fallback
 
 
@@ -223,3 +235,23 @@ def test_without_terminal_set_no_certificate_needed(osc):
     sim = simulate(ctrl, osc.f, [0.0, 0.0], steps=40)
     assert sim.all_ok and np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9))
     assert abs(sim.y_final[0] - osc.r) < 1e-3
+
+
+@settings(
+    max_examples=6,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.filter_too_much],
+)
+@given(x1=st.floats(0.0, 1.0), x2=st.floats(-1.0, 1.0))
+def test_property_closed_loop_constraints(x1, x2):
+    """Hypothesis (derandomized): from any certified-feasible x0, every step is feasible and in bounds."""
+    from invsets.examples import oscillator
+
+    osc, S = oscillator(), oscillator_S()
+    x0 = np.array([x1, x2])
+    assume(certified_feasible(osc, S, x0, samples=2000))
+    sim = simulate(oscillator_rhsc(), osc.f, x0, steps=25)
+    assert sim.all_ok
+    assert np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9)) and np.all(np.abs(sim.x) <= 1 + 1e-9)
+    assert abs(sim.y_final[0] - osc.r) < abs(x1 - osc.r) + 1e-9

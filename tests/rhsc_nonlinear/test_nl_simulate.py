@@ -20,12 +20,14 @@ def test_simulation_arrays(osc, ctrl_psi):
     sim = simulate(ctrl_psi, osc.f, [0.0, 0.0], steps=12)
     assert sim.x.shape == (13, 2) and sim.u.shape == (12, 1) and sim.y.shape == (12, 1)
     assert sim.r.shape == (12, 1) and len(sim.results) == 12 and sim.steps == 12
-    np.testing.assert_allclose(sim.y[:, 0], sim.x[:-1, 0])            # y = x1 (3.51)
-    for k in range(12):                                                # x(k+1) = f(x(k), u(k)) (3.50)
+    np.testing.assert_allclose(sim.y[:, 0], sim.x[:-1, 0])  # y = x1 (3.51)
+    for k in range(12):  # x(k+1) = f(x(k), u(k)) (3.50)
         np.testing.assert_allclose(sim.x[k + 1], osc.f(sim.x[k], sim.u[k]), atol=0)
         assert sim.results[k].u[0] == sim.u[k, 0]
     assert sim.y_final[0] == sim.x[-1, 0]
-    assert sim.results[0].warm_start == "cold" and all(r.warm_start == "shifted" for r in sim.results[1:])
+    assert sim.results[0].warm_start == "cold" and all(
+        r.warm_start == "shifted" for r in sim.results[1:]
+    )
     assert sim.solve_times.shape == (12,) and np.all(sim.solve_times > 0)
     assert sim.iterations.dtype.kind == "i" and not sim.fallbacks.any()
     # the NLP model and the plant may be given as a NonlinearModel too

@@ -12,8 +12,11 @@ from rhsc_nonlinear.sliding import sample_points
 
 
 def test_first_order_conventions():
-    assert DifferenceOperator.first_order(0.8).coefficients == (0.8, -1.0)          # (3.54)
-    assert DifferenceOperator.first_order(0.6, "monic").coefficients == (-0.6, 1.0)  # (4.6), example 4.4.1
+    assert DifferenceOperator.first_order(0.8).coefficients == (0.8, -1.0)  # (3.54)
+    assert DifferenceOperator.first_order(0.6, "monic").coefficients == (
+        -0.6,
+        1.0,
+    )  # (4.6), example 4.4.1
     D = DifferenceOperator((0.8, -1.0))
     assert (D.order, D.relative_degree) == (1, 2)
     np.testing.assert_allclose(D.roots, [0.8])
@@ -22,7 +25,7 @@ def test_first_order_conventions():
 
 
 def test_from_poles_second_order():
-    D = DifferenceOperator.from_poles([0.5, 0.2])          # (z - 0.5)(z - 0.2) = z^2 - 0.7 z + 0.1
+    D = DifferenceOperator.from_poles([0.5, 0.2])  # (z - 0.5)(z - 0.2) = z^2 - 0.7 z + 0.1
     np.testing.assert_allclose(D.coefficients, [0.1, -0.7, 1.0])
     assert D.relative_degree == 3
 
@@ -43,15 +46,22 @@ def test_bad_coefficients():
 def test_q_matrix_is_358():
     """(3.58) typed in from the thesis for rho = 0.8, N = 4 (5 x 5)."""
     rho = 0.8
-    Q358 = np.array([[rho**2, -rho, 0, 0, 0],
-                     [-rho, 1 + rho**2, -rho, 0, 0],
-                     [0, -rho, 1 + rho**2, -rho, 0],
-                     [0, 0, -rho, 1 + rho**2, -rho],
-                     [0, 0, 0, -rho, 1]])
-    np.testing.assert_allclose(sliding_q_matrix(DifferenceOperator.first_order(rho), 4), Q358, atol=1e-15)
+    Q358 = np.array(
+        [
+            [rho**2, -rho, 0, 0, 0],
+            [-rho, 1 + rho**2, -rho, 0, 0],
+            [0, -rho, 1 + rho**2, -rho, 0],
+            [0, 0, -rho, 1 + rho**2, -rho],
+            [0, 0, 0, -rho, 1],
+        ]
+    )
+    np.testing.assert_allclose(
+        sliding_q_matrix(DifferenceOperator.first_order(rho), 4), Q358, atol=1e-15
+    )
     # the monic chapter-4 sign gives the same Q (the cost does not see the sign)
-    np.testing.assert_allclose(sliding_q_matrix(DifferenceOperator.first_order(rho, "monic"), 4), Q358,
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        sliding_q_matrix(DifferenceOperator.first_order(rho, "monic"), 4), Q358, atol=1e-15
+    )
 
 
 def test_psi_by_substitution_is_355(osc):
@@ -94,7 +104,9 @@ def test_relative_degree_mismatch(osc):
     too_long = SlidingSurface(mdl, [DifferenceOperator.from_poles([0.5, 0.5])], [2.5])
     with pytest.raises(RelativeDegreeError, match="relative degree is 2"):
         too_long.check_relative_degrees(osc.X, osc.U)
-    SlidingSurface(mdl, [DifferenceOperator.first_order(0.8)], [2.5]).check_relative_degrees(osc.X, osc.U)
+    SlidingSurface(mdl, [DifferenceOperator.first_order(0.8)], [2.5]).check_relative_degrees(
+        osc.X, osc.U
+    )
 
 
 def test_one_operator_per_output(osc):
