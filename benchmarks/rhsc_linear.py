@@ -1,4 +1,4 @@
-"""Benchmark: per-step solve time and QP size of (4.23), (4.22) and (2.27), QP built once vs rebuilt each step.
+"""Benchmark: per-step time and QP size of (4.23), (4.22), (2.27); QP built once vs each step.
 
 Run from the repository root::
 
@@ -60,8 +60,8 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 import numpy as np  # noqa: E402
-from invsets import examples, invariant_sliding_domain, reduced_invariant_sliding_domain  # noqa: E402
 
+from invsets import examples, invariant_sliding_domain, reduced_invariant_sliding_domain  # noqa: E402
 from rhsc_linear import SolverSettings, TrackingMPC, TrackingRHSC, simulate  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -74,7 +74,9 @@ REPEATS = 3  # passes over the instances (fast back ends); per instance the fast
 
 def _references():
     siso_r = np.concatenate([np.full(25, 0.5), np.full(25, -0.5), np.full(25, 0.0)])[:, None]
-    mimo_r = np.vstack([np.tile(v, (25, 1)) for v in ([0.4, -0.5], [-0.3, 0.6], [0.8, 0.3], [0.0, 0.0])])
+    mimo_r = np.vstack(
+        [np.tile(v, (25, 1)) for v in ([0.4, -0.5], [-0.3, 0.6], [0.8, 0.3], [0.0, 0.0])]
+    )
     return {"SISO": (examples.siso(), siso_r), "MIMO": (examples.mimo(), mimo_r)}
 
 
@@ -82,15 +84,30 @@ def _controller(problem, ex, N, sets, backend):
     s = SolverSettings(backend=backend)
     n, m = ex.B.shape
     if problem == "(4.23)":
-        return TrackingRHSC(ex.design, ex.X, ex.U, N, "reduced", terminal_set=sets["Sbar"], settings=s)
+        return TrackingRHSC(
+            ex.design, ex.X, ex.U, N, "reduced", terminal_set=sets["Sbar"], settings=s
+        )
     if problem == "(4.22)":
-        return TrackingRHSC(ex.design, ex.X, ex.U, N, "augmented", terminal_set=sets["T"], settings=s)
-    return TrackingMPC(ex.A, ex.B, ex.C, ex.X, ex.U, N, np.eye(n), np.eye(m), 100.0,
-                       terminal_set=sets["T_mpc"], settings=s)
+        return TrackingRHSC(
+            ex.design, ex.X, ex.U, N, "augmented", terminal_set=sets["T"], settings=s
+        )
+    return TrackingMPC(
+        ex.A,
+        ex.B,
+        ex.C,
+        ex.X,
+        ex.U,
+        N,
+        np.eye(n),
+        np.eye(m),
+        100.0,
+        terminal_set=sets["T_mpc"],
+        settings=s,
+    )
 
 
 def _time_steps(ctrl, xs, rs, idx):
-    """Wall time of ctrl.step on the instances idx; returns (times, Clarabel times, iterations, inputs, n_optimal)."""
+    """Time ctrl.step on instances idx: (times, Clarabel times, iterations, inputs, n_optimal)."""
     wall, solver, iters, us, n_opt = [], [], [], [], 0
     gc.collect()
     gc.disable()  # no collector pauses inside the timed calls
@@ -109,13 +126,13 @@ def _time_steps(ctrl, xs, rs, idx):
 
 
 def _raw_solve_times(ctrl, xs, rs):
-    """Wall time of the bare DefaultSolver.solve() call (after the data update) of the direct back end."""
+    """Wall time of the bare DefaultSolver.solve() call (after the data update), direct back end."""
     qp, solver = ctrl._qp, ctrl._clarabel._solver
     best = np.full(len(xs), np.inf)
     gc.disable()
     try:
         for _ in range(REPEATS):
-            for k, (x, r) in enumerate(zip(xs, rs)):
+            for k, (x, r) in enumerate(zip(xs, rs, strict=True)):
                 p = ctrl._param(x, r)
                 solver.update(q=qp.q(p), b=qp.b(p))
                 t0 = time.perf_counter()
@@ -144,8 +161,13 @@ def _machine():
     import scipy
 
     try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                                text=True, check=True).stdout.strip()
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         commit = "unknown"
     return {
@@ -175,19 +197,28 @@ def main(argv=None) -> int:
     for name, (ex, r_full) in _references().items():
         t0 = time.perf_counter()
         n, m = ex.B.shape
-        sets = {"Sbar": reduced_invariant_sliding_domain(ex.design, ex.X, ex.U, warn=False),
-                "T": invariant_sliding_domain(ex.design, ex.X, ex.U, warn=False)}
-        sets["T_mpc"] = TrackingMPC(ex.A, ex.B, ex.C, ex.X, ex.U, 1, np.eye(n), np.eye(m), 100.0).terminal_set
-        print(f"{name}: terminal sets {time.perf_counter() - t0:.2f} s "
-              f"(𝒮̄ {sets['Sbar'].n_facets}, 𝒯 {sets['T'].n_facets}, (2.26) {sets['T_mpc'].n_facets} facets)",
-              flush=True)
-        r = r_full[: 30] if args.quick else r_full
+        sets = {
+            "Sbar": reduced_invariant_sliding_domain(ex.design, ex.X, ex.U, warn=False),
+            "T": invariant_sliding_domain(ex.design, ex.X, ex.U, warn=False),
+        }
+        sets["T_mpc"] = TrackingMPC(
+            ex.A, ex.B, ex.C, ex.X, ex.U, 1, np.eye(n), np.eye(m), 100.0
+        ).terminal_set
+        print(
+            f"{name}: terminal sets {time.perf_counter() - t0:.2f} s "
+            f"(𝒮̄ {sets['Sbar'].n_facets}, 𝒯 {sets['T'].n_facets}, "
+            f"(2.26) {sets['T_mpc'].n_facets} facets)",
+            flush=True,
+        )
+        r = r_full[:30] if args.quick else r_full
         for N in horizons:
             ref = _controller("(4.23)", ex, N, sets, "clarabel")
             cl = simulate(ref, ex.A, ex.B, np.zeros(n), r)
             xs, rs = cl.x[:-1], cl.r
             steps = len(rs)
-            sample = np.unique(np.linspace(0, steps - 1, REBUILD_SAMPLES if not args.quick else 4).astype(int))
+            sample = np.unique(
+                np.linspace(0, steps - 1, REBUILD_SAMPLES if not args.quick else 4).astype(int)
+            )
             size_row = {"example": name, "N": N}
             for problem in PROBLEMS:
                 per_backend = {}
@@ -196,7 +227,9 @@ def main(argv=None) -> int:
                     ctrl = _controller(problem, ex, N, sets, backend)
                     t_build = time.perf_counter() - tb
                     first = None
-                    if backend == "cvxpy":  # the first solve compiles the DPP problem: time it separately
+                    if (
+                        backend == "cvxpy"
+                    ):  # the first solve compiles the DPP problem: time it separately
                         tf = time.perf_counter()
                         ctrl.step(xs[0], rs[0])
                         first = time.perf_counter() - tf
@@ -208,12 +241,19 @@ def main(argv=None) -> int:
                     raw = _raw_solve_times(ctrl, xs, rs) if backend == "clarabel" else None
                     per_backend[backend] = (wall, us, idx)
                     row = {
-                        "example": name, "N": N, "problem": problem, "backend": backend,
-                        "instances": len(idx), "optimal": n_opt,
-                        "median": float(np.median(wall)), "p95": float(np.percentile(wall, 95)),
+                        "example": name,
+                        "N": N,
+                        "problem": problem,
+                        "backend": backend,
+                        "instances": len(idx),
+                        "optimal": n_opt,
+                        "median": float(np.median(wall)),
+                        "p95": float(np.percentile(wall, 95)),
                         "clarabel": float(np.nanmedian(solver)),
                         "raw": float(np.median(raw)) if raw is not None else float("nan"),
-                        "iters": float(np.median(iters)), "build": t_build, "first": first,
+                        "iters": float(np.median(iters)),
+                        "build": t_build,
+                        "first": first,
                     }
                     rows.append(row)
                     if problem == "(4.23)" and backend == "clarabel":
@@ -229,9 +269,12 @@ def main(argv=None) -> int:
                     for row in rows[-3:]:
                         if row["backend"] == backend:
                             row["max_du"], row["slower"] = du, speed
-                print(f"  {name} N={N:2d} {problem}: step {_ms(np.median(base_w))} ms (direct), "
-                      f"{_ms(np.median(per_backend['cvxpy'][0]))} ms (cvxpy DPP), "
-                      f"{_ms(np.median(per_backend['cvxpy-rebuild'][0]))} ms (rebuild)", flush=True)
+                print(
+                    f"  {name} N={N:2d} {problem}: step {_ms(np.median(base_w))} ms (direct), "
+                    f"{_ms(np.median(per_backend['cvxpy'][0]))} ms (cvxpy DPP), "
+                    f"{_ms(np.median(per_backend['cvxpy-rebuild'][0]))} ms (rebuild)",
+                    flush=True,
+                )
             sizes.append(size_row)
     total = time.perf_counter() - t_start
     for row in rows:
@@ -244,72 +287,136 @@ def main(argv=None) -> int:
     print(report)
     print(f"wrote {out} ({total:.0f} s)")
     h = headline["clarabel"]
-    ok = (h["median"] <= 3 * h["clarabel"] and headline["cvxpy-rebuild"]["median"] >= 30 * h["median"]
-          and all(s["(4.23)"].variables < s["(2.27)"].variables and s["(4.23)"].constraints < s["(2.27)"].constraints
-                  for s in sizes))
+    ok = (
+        h["median"] <= 3 * h["clarabel"]
+        and headline["cvxpy-rebuild"]["median"] >= 30 * h["median"]
+        and all(
+            s["(4.23)"].variables < s["(2.27)"].variables
+            and s["(4.23)"].constraints < s["(2.27)"].constraints
+            for s in sizes
+        )
+    )
     return 0 if ok else 1
+
+
+def _row(*cells) -> str:
+    return "| " + " | ".join(str(c) for c in cells) + " |"
 
 
 def _report(rows, sizes, headline, machine, total, quick) -> str:
     h, d, b = headline["clarabel"], headline["cvxpy"], headline["cvxpy-rebuild"]
+    ms = lambda v: f"{_ms(v)} ms"  # noqa: E731
     L = ["# Benchmark: linear tracking RHSC (4.23), (4.22) and tracking MPC (2.27)", ""]
-    L.append(f"Produced by `.venv/bin/python benchmarks/rhsc_linear.py`{' --quick' if quick else ''} "
-             f"in {total:.0f} s; see the script's docstring for what is measured.")
-    L.append("")
-    L.append("Machine: " + ", ".join(f"{k} {v}" for k, v in machine.items()))
-    L.append("")
-    L.append("Times are wall-clock on a shared 2-core machine; for the direct and DPP back ends each instance "
-             f"is timed in {REPEATS} passes and the fastest kept (descheduling by the OS costs a few ms), the "
-             "rebuild baseline is timed once per instance.")
-    L.append("")
-    L.append("## Headline: (4.23), SISO example, N = 5")
-    L.append("")
-    L.append("| quantity | value |")
-    L.append("|---|---|")
-    L.append(f"| median step time, QP built once, direct Clarabel (p95) | {_ms(h['median'])} ms ({_ms(h['p95'])} ms) |")
-    L.append(f"| Clarabel's own solve_time (median; includes its set-up phase) | {_ms(h['clarabel'])} ms |")
-    L.append(f"| raw `DefaultSolver.solve()` call (median) | {_ms(h['raw'])} ms |")
-    L.append(f"| step time / Clarabel solve_time (bar: <= 3) | {h['median'] / h['clarabel']:.2f} |")
-    L.append(f"| step time / raw solve() call | {h['median'] / h['raw']:.2f} |")
-    L.append(f"| median step time, cvxpy DPP re-solve (Clarabel solve_time) | {_ms(d['median'])} ms "
-             f"({_ms(d['clarabel'])} ms) |")
-    L.append(f"| median step time, rebuild the cvxpy problem each step (Clarabel solve_time) | "
-             f"{_ms(b['median'])} ms ({_ms(b['clarabel'])} ms) |")
-    L.append(f"| speed-up of the direct QP over the rebuild baseline (bar: >= 30) | {b['median'] / h['median']:.0f}x |")
-    L.append(f"| speed-up of the direct QP over the cvxpy DPP re-solve | {d['median'] / h['median']:.0f}x |")
-    L.append("")
-    L.append("## QP sizes (variables / constraints = equalities + inequalities, as handed to Clarabel)")
-    L.append("")
-    L.append("The measured state is data, not a variable; the 1-norm of (4.22)/(4.23) costs m auxiliary "
-             "variables and 2m rows, the ∞-norm of (2.27) one variable and 2l rows.")
-    L.append("")
-    L.append("| example | N | (4.23) | (4.22) | (2.27) | (4.23) smaller than (2.27) |")
-    L.append("|---|---|---|---|---|---|")
+    L += [
+        f"Produced by `.venv/bin/python benchmarks/rhsc_linear.py`{' --quick' if quick else ''} "
+        f"in {total:.0f} s; see the script's docstring for what is measured.",
+        "",
+        "Machine: " + ", ".join(f"{k} {v}" for k, v in machine.items()),
+        "",
+        "Times are wall-clock on a shared 2-core machine; for the direct and DPP back ends each "
+        f"instance is timed in {REPEATS} passes and the fastest kept (descheduling by the OS costs "
+        "a few ms), the rebuild baseline is timed once per instance.",
+        "",
+        "## Headline: (4.23), SISO example, N = 5",
+        "",
+        "| quantity | value |",
+        "|---|---|",
+        _row(
+            "median step time, QP built once, direct Clarabel (p95)",
+            f"{ms(h['median'])} ({ms(h['p95'])})",
+        ),
+        _row("Clarabel's own solve_time (median; includes its set-up phase)", ms(h["clarabel"])),
+        _row("raw `DefaultSolver.solve()` call (median)", ms(h["raw"])),
+        _row("step time / Clarabel solve_time (bar: <= 3)", f"{h['median'] / h['clarabel']:.2f}"),
+        _row("step time / raw solve() call", f"{h['median'] / h['raw']:.2f}"),
+        _row(
+            "median step time, cvxpy DPP re-solve (Clarabel solve_time)",
+            f"{ms(d['median'])} ({ms(d['clarabel'])})",
+        ),
+        _row(
+            "median step time, rebuild the cvxpy problem each step (Clarabel solve_time)",
+            f"{ms(b['median'])} ({ms(b['clarabel'])})",
+        ),
+        _row(
+            "speed-up of the direct QP over the rebuild baseline (bar: >= 30)",
+            f"{b['median'] / h['median']:.0f}x",
+        ),
+        _row(
+            "speed-up of the direct QP over the cvxpy DPP re-solve",
+            f"{d['median'] / h['median']:.0f}x",
+        ),
+        "",
+        "## QP sizes (variables / constraints = equalities + inequalities, as handed to Clarabel)",
+        "",
+        "The measured state is data, not a variable; the 1-norm of (4.22)/(4.23) costs m auxiliary "
+        "variables and 2m rows, the ∞-norm of (2.27) one variable and 2l rows.",
+        "",
+        "| example | N | (4.23) | (4.22) | (2.27) | (4.23) smaller than (2.27) |",
+        "|---|---|---|---|---|---|",
+    ]
     for s in sizes:
         a, c, m = s["(4.23)"], s["(4.22)"], s["(2.27)"]
         smaller = a.variables < m.variables and a.constraints < m.constraints
-        L.append(f"| {s['example']} | {s['N']} | {a.variables} / {a.constraints} | {c.variables} / {c.constraints} "
-                 f"| {m.variables} / {m.constraints} | {'yes' if smaller else 'NO'} |")
-    L.append("")
-    L.append("## Per-step times [ms]")
-    L.append("")
-    L.append("`step` = wall time of `controller.step(x, r)`; `Clarabel` = Clarabel's reported solve_time; "
-             "`raw` = bare `solve()` call (direct back end only); `x slower` = median step time relative to the "
-             "direct back end on the same instances; `max |Δu|` = largest difference of the applied input from "
-             "the direct back end's.  `build` = constructor time (terminal set passed in); for the cvxpy "
-             "back end `first` = the first step, which compiles the DPP problem.")
-    L.append("")
-    L.append("| example | N | problem | backend | instances (optimal) | step median | step p95 | Clarabel | raw | "
-             "iterations | x slower | max \\|Δu\\| | build / first |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        L.append(
+            _row(
+                s["example"],
+                s["N"],
+                f"{a.variables} / {a.constraints}",
+                f"{c.variables} / {c.constraints}",
+                f"{m.variables} / {m.constraints}",
+                "yes" if smaller else "NO",
+            )
+        )
+    L += [
+        "",
+        "## Per-step times [ms]",
+        "",
+        "`step` = wall time of `controller.step(x, r)`; `Clarabel` = Clarabel's reported "
+        "solve_time; `raw` = bare `solve()` call (direct back end only); `x slower` = median step "
+        "time relative to the direct back end on the same instances; `max |Δu|` = largest "
+        "difference of the applied input from the direct back end's.  `build` = constructor time "
+        "(terminal set passed in); for the cvxpy back end `first` = the first step, which compiles "
+        "the DPP problem.",
+        "",
+        _row(
+            "example",
+            "N",
+            "problem",
+            "backend",
+            "instances (optimal)",
+            "step median",
+            "step p95",
+            "Clarabel",
+            "raw",
+            "iterations",
+            "x slower",
+            "max \\|Δu\\|",
+            "build / first",
+        ),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
         raw = _ms(r["raw"]) if np.isfinite(r["raw"]) else "–"
         slower = f"{r['slower']:.0f}" if "slower" in r else "1"
         du = f"{r['max_du']:.0e}" if "max_du" in r else "–"
         bf = _ms(r["build"]) + (f" / {_ms(r['first'])}" if r["first"] is not None else "")
-        L.append(f"| {r['example']} | {r['N']} | {r['problem']} | {r['backend']} | {r['instances']} ({r['optimal']}) "
-                 f"| {_ms(r['median'])} | {_ms(r['p95'])} | {_ms(r['clarabel'])} | {raw} | {r['iters']:.0f} "
-                 f"| {slower} | {du} | {bf} |")
+        L.append(
+            _row(
+                r["example"],
+                r["N"],
+                r["problem"],
+                r["backend"],
+                f"{r['instances']} ({r['optimal']})",
+                _ms(r["median"]),
+                _ms(r["p95"]),
+                _ms(r["clarabel"]),
+                raw,
+                f"{r['iters']:.0f}",
+                slower,
+                du,
+                bf,
+            )
+        )
     L.append("")
     return "\n".join(L)
 

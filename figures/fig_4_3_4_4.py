@@ -23,8 +23,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from invsets import examples  # noqa: E402
 
+from invsets import examples  # noqa: E402
 from rhsc_linear import TrackingRHSC, simulate  # noqa: E402
 
 X0 = (0.0, 0.0)
@@ -37,12 +37,14 @@ def reference() -> np.ndarray:
 
 
 def run(N: int | None = None) -> dict:
-    """Closed loops of algorithm 4 with (4.23) and (4.22): ``{"reduced": ..., "augmented": ...}``."""
+    """Closed loops of algorithm 4 with (4.23) and (4.22): ``{"reduced": cl, "augmented": cl}``."""
     ex = examples.siso()
     N = ex.N if N is None else N
     r = reference()
-    return {f: simulate(TrackingRHSC(ex.design, ex.X, ex.U, N, formulation=f), ex.A, ex.B, X0, r)
-            for f in ("reduced", "augmented")}
+    return {
+        f: simulate(TrackingRHSC(ex.design, ex.X, ex.U, N, formulation=f), ex.A, ex.B, X0, r)
+        for f in ("reduced", "augmented")
+    }
 
 
 def plot_fig_4_3(loops: dict, path) -> Path:
@@ -50,8 +52,15 @@ def plot_fig_4_3(loops: dict, path) -> Path:
     red, aug = loops["reduced"], loops["augmented"]
     k = np.arange(red.steps)
     fig, ax = plt.subplots(figsize=(8.2, 3.6))
-    ax.plot(k, red.r[:, 0], color="black", linestyle=":", linewidth=1.6, drawstyle="steps-post",
-            label=r"$r_k$")
+    ax.plot(
+        k,
+        red.r[:, 0],
+        color="black",
+        linestyle=":",
+        linewidth=1.6,
+        drawstyle="steps-post",
+        label=r"$r_k$",
+    )
     ax.plot(k, red.y[:, 0], color="blue", linestyle="-", linewidth=1.6, label=r"$y(k)$, (4.23)")
     ax.plot(k, aug.y[:, 0], color="cyan", linestyle="--", linewidth=1.6, label=r"$y(k)$, (4.22)")
     ax.set_xlabel("time-step $k$")
@@ -70,10 +79,24 @@ def plot_fig_4_4(loops: dict, U, path) -> Path:
     k = np.arange(red.steps)
     lo, hi = _bounds(U, 0)
     fig, ax = plt.subplots(figsize=(8.2, 3.6))
-    ax.plot(k, red.u[:, 0], color="red", linestyle="-", linewidth=1.6, drawstyle="steps-post",
-            label=r"$u(k)$, (4.23)")
-    ax.plot(k, aug.u[:, 0], color="green", linestyle="--", linewidth=1.6, drawstyle="steps-post",
-            label=r"$u(k)$, (4.22)")
+    ax.plot(
+        k,
+        red.u[:, 0],
+        color="red",
+        linestyle="-",
+        linewidth=1.6,
+        drawstyle="steps-post",
+        label=r"$u(k)$, (4.23)",
+    )
+    ax.plot(
+        k,
+        aug.u[:, 0],
+        color="green",
+        linestyle="--",
+        linewidth=1.6,
+        drawstyle="steps-post",
+        label=r"$u(k)$, (4.22)",
+    )
     ax.axhline(hi, color="black", linestyle="-.", linewidth=1.2, label="bounds on $u$")
     ax.axhline(lo, color="black", linestyle="-.", linewidth=1.2)
     ax.set_xlabel("time-step $k$")
@@ -103,11 +126,14 @@ def _save(fig, path) -> Path:
 
 
 def main(figdir=None, loops: dict | None = None) -> list[Path]:
-    """Run the closed loops (unless given) and write ``fig_4_3.png``, ``fig_4_4.png`` into ``figdir``."""
+    """Run the closed loops (unless given); write ``fig_4_3.png``, ``fig_4_4.png`` to ``figdir``."""
     figdir = Path(__file__).resolve().parent if figdir is None else Path(figdir)
     loops = run() if loops is None else loops
     U = examples.siso().U
-    return [plot_fig_4_3(loops, figdir / "fig_4_3.png"), plot_fig_4_4(loops, U, figdir / "fig_4_4.png")]
+    return [
+        plot_fig_4_3(loops, figdir / "fig_4_3.png"),
+        plot_fig_4_4(loops, U, figdir / "fig_4_4.png"),
+    ]
 
 
 if __name__ == "__main__":

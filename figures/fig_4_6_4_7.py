@@ -24,8 +24,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from invsets import examples  # noqa: E402
 
+from invsets import examples  # noqa: E402
 from rhsc_linear import TrackingRHSC, simulate  # noqa: E402
 
 X0 = (0.0, 0.0, 0.0)
@@ -51,11 +51,25 @@ def plot_fig_4_6(loop, path) -> Path:
     k = np.arange(loop.steps)
     fig, axes = plt.subplots(2, 1, figsize=(8.2, 5), sharex=True)
     for i, ax in enumerate(axes):
-        ax.axvspan(INFEASIBLE[0], INFEASIBLE[1], color="0.92", zorder=0,
-                   label="infeasible reference" if i == 0 else None)
-        ax.plot(k, loop.r[:, i], color="black", linestyle=":", linewidth=1.6, drawstyle="steps-post",
-                label=rf"$r_{{{i + 1},k}}$")
-        ax.plot(k, loop.y[:, i], color="blue", linestyle="-", linewidth=1.6, label=rf"$y_{i + 1}(k)$")
+        ax.axvspan(
+            INFEASIBLE[0],
+            INFEASIBLE[1],
+            color="0.92",
+            zorder=0,
+            label="infeasible reference" if i == 0 else None,
+        )
+        ax.plot(
+            k,
+            loop.r[:, i],
+            color="black",
+            linestyle=":",
+            linewidth=1.6,
+            drawstyle="steps-post",
+            label=rf"$r_{{{i + 1},k}}$",
+        )
+        ax.plot(
+            k, loop.y[:, i], color="blue", linestyle="-", linewidth=1.6, label=rf"$y_{i + 1}(k)$"
+        )
         ax.set_ylabel(rf"output $y_{i + 1}$")
         ax.set_ylim(-1.05, 1.05)
         ax.grid(True, alpha=0.3)
@@ -72,11 +86,25 @@ def plot_fig_4_7(loop, U, path) -> Path:
     fig, axes = plt.subplots(2, 1, figsize=(8.2, 5), sharex=True)
     for i, ax in enumerate(axes):
         lo, hi = _bounds(U, i)
-        ax.axvspan(INFEASIBLE[0], INFEASIBLE[1], color="0.92", zorder=0,
-                   label="infeasible reference" if i == 0 else None)
-        ax.plot(k, loop.u[:, i], color="red", linestyle="-", linewidth=1.6, drawstyle="steps-post",
-                label=rf"$u_{i + 1}(k)$")
-        ax.axhline(hi, color="black", linestyle="-.", linewidth=1.2, label=rf"bounds on $u_{i + 1}$")
+        ax.axvspan(
+            INFEASIBLE[0],
+            INFEASIBLE[1],
+            color="0.92",
+            zorder=0,
+            label="infeasible reference" if i == 0 else None,
+        )
+        ax.plot(
+            k,
+            loop.u[:, i],
+            color="red",
+            linestyle="-",
+            linewidth=1.6,
+            drawstyle="steps-post",
+            label=rf"$u_{i + 1}(k)$",
+        )
+        ax.axhline(
+            hi, color="black", linestyle="-.", linewidth=1.2, label=rf"bounds on $u_{i + 1}$"
+        )
         ax.axhline(lo, color="black", linestyle="-.", linewidth=1.2)
         ax.set_ylabel(rf"input $u_{i + 1}$")
         ax.set_ylim(lo - 0.25, hi + 0.25)
@@ -104,11 +132,14 @@ def _save(fig, path) -> Path:
 
 
 def main(figdir=None, loop=None) -> list[Path]:
-    """Run the closed loop (unless given) and write ``fig_4_6.png``, ``fig_4_7.png`` into ``figdir``."""
+    """Run the closed loop (unless given); write ``fig_4_6.png``, ``fig_4_7.png`` to ``figdir``."""
     figdir = Path(__file__).resolve().parent if figdir is None else Path(figdir)
     loop = run() if loop is None else loop
     U = examples.mimo().U
-    return [plot_fig_4_6(loop, figdir / "fig_4_6.png"), plot_fig_4_7(loop, U, figdir / "fig_4_7.png")]
+    return [
+        plot_fig_4_6(loop, figdir / "fig_4_6.png"),
+        plot_fig_4_7(loop, U, figdir / "fig_4_7.png"),
+    ]
 
 
 if __name__ == "__main__":

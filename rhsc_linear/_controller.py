@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+
 from invsets.errors import DimensionError
 
 from . import _validate as V
@@ -64,7 +65,9 @@ class RecedingHorizonController:
 
     def __setattr__(self, name, value):
         if self._frozen:
-            raise AttributeError(f"{type(self).__name__} is immutable; build a new one (see with_settings)")
+            raise AttributeError(
+                f"{type(self).__name__} is immutable; build a new one (see with_settings)"
+            )
         object.__setattr__(self, name, value)
 
     def _finish_init(self, settings):
@@ -83,7 +86,7 @@ class RecedingHorizonController:
     # -- public ---------------------------------------------------------------------------------
     @property
     def qp_size(self) -> QPSize:
-        """Variables and constraints of the QP solved each step (see :class:`~rhsc_linear.QPSize`)."""
+        """Variables and constraints of the QP solved each step (:class:`~rhsc_linear.QPSize`)."""
         return self._qp.size
 
     @cached_property
@@ -128,9 +131,13 @@ class RecedingHorizonController:
         if previous is not None:
             if not isinstance(previous, StepResult):
                 raise TypeError(f"previous must be a StepResult, got {type(previous).__name__}")
-            if previous.x_pred.shape != (self.N + 1, self.n) or previous.u_pred.shape != (self.N, self.m):
+            if previous.x_pred.shape != (self.N + 1, self.n) or previous.u_pred.shape != (
+                self.N,
+                self.m,
+            ):
                 raise DimensionError(
-                    f"previous has a plan of shape {previous.x_pred.shape}/{previous.u_pred.shape}, "
+                    f"previous has a plan of shape {previous.x_pred.shape}/"
+                    f"{previous.u_pred.shape}, "
                     f"this controller plans {(self.N + 1, self.n)}/{(self.N, self.m)}"
                 )
         plan, viol, status, iters, solver_time, wall = self._solve(x, r)
@@ -142,9 +149,20 @@ class RecedingHorizonController:
         cost = self._cost(xs, us, aux, r)
         admissible = optimal or self._violation(xs, us, aux) <= self.settings.check_tol
         return StepResult(
-            u=us[0], x_pred=xs, u_pred=us, r_tilde=self._r_tilde(xs, aux), theta_tilde=self._theta(aux),
-            reference=r, cost=float(cost), status=status, optimal=bool(optimal), fallback=not optimal,
-            admissible=bool(admissible), solve_time=wall, solver_time=solver_time, iterations=iters,
+            u=us[0],
+            x_pred=xs,
+            u_pred=us,
+            r_tilde=self._r_tilde(xs, aux),
+            theta_tilde=self._theta(aux),
+            reference=r,
+            cost=float(cost),
+            status=status,
+            optimal=bool(optimal),
+            fallback=not optimal,
+            admissible=bool(admissible),
+            solve_time=wall,
+            solver_time=solver_time,
+            iterations=iters,
             max_violation=viol,
         )
 
@@ -157,11 +175,21 @@ class RecedingHorizonController:
             z, status, iters, stime, _ = self._clarabel.solve(p)
             if z is None:
                 return None, float("nan"), status, iters, stime, time.perf_counter() - t0
-            # the QP's rows are the plan's constraints (dynamics, 𝒰, 𝒳, terminal set) and the norm rows
+            # the QP's rows are the plan's constraints (dynamics, 𝒰, 𝒳, terminal set) and the norm
+            # rows
             viol = self._qp.residual(z, p, b=self._clarabel.last_b)
             return self._unpack(z, x), viol, status, iters, stime, time.perf_counter() - t0
-        plan, status, iters, stime, wall = self._solve_cvxpy(x, r, rebuild=backend == "cvxpy-rebuild")
-        return plan, (self._violation(*plan) if plan is not None else float("nan")), status, iters, stime, wall
+        plan, status, iters, stime, wall = self._solve_cvxpy(
+            x, r, rebuild=backend == "cvxpy-rebuild"
+        )
+        return (
+            plan,
+            (self._violation(*plan) if plan is not None else float("nan")),
+            status,
+            iters,
+            stime,
+            wall,
+        )
 
     def _solve_cvxpy(self, x, r, rebuild):
         import cvxpy as cp
@@ -169,11 +197,11 @@ class RecedingHorizonController:
         t0 = time.perf_counter()
         p = self._param(x, r)
         if rebuild:
-            model = self._cvxpy_model(p[: self.n].copy(), p[self.n:].copy())
+            model = self._cvxpy_model(p[: self.n].copy(), p[self.n :].copy())
         else:
             model = self.cvxpy_problem
             model.x0.value = p[: self.n]
-            model.r.value = p[self.n:]
+            model.r.value = p[self.n :]
         try:
             with warnings.catch_warnings():  # an inaccurate solve is reported through the status
                 warnings.simplefilter("ignore")
@@ -182,13 +210,21 @@ class RecedingHorizonController:
             stats = model.problem.solver_stats
         except cp.error.SolverError as exc:
             status, stats = f"SolverError: {exc}", None
-        stime = float(stats.solve_time) if stats is not None and stats.solve_time is not None else float("nan")
+        stime = (
+            float(stats.solve_time)
+            if stats is not None and stats.solve_time is not None
+            else float("nan")
+        )
         iters = int(stats.num_iters) if stats is not None and stats.num_iters is not None else -1
         if status != cp.OPTIMAL or model.X.value is None:
             return None, status, iters, stime, time.perf_counter() - t0
         xs = np.asarray(model.X.value, dtype=float).T.copy()
         us = np.asarray(model.U.value, dtype=float).T.reshape(self.N, self.m)
-        aux = np.asarray(model.aux.value, dtype=float).ravel() if model.aux is not None else np.zeros(0)
+        aux = (
+            np.asarray(model.aux.value, dtype=float).ravel()
+            if model.aux is not None
+            else np.zeros(0)
+        )
         xs[0] = x
         return (xs, us, aux), status, iters, stime, time.perf_counter() - t0
 
@@ -201,7 +237,7 @@ class RecedingHorizonController:
 
     # -- plans -------------------------------------------------------------------------------------
     def _violation(self, xs, us, aux) -> float:
-        """Largest violation of the problem's constraints by a plan (dynamics, 𝒰, 𝒳, terminal set)."""
+        """Largest violation of the constraints by a plan (dynamics, 𝒰, 𝒳, terminal set)."""
         dyn = xs[1:] - xs[:-1] @ self.A.T - us @ self.B.T
         v = float(np.max(np.abs(dyn))) if dyn.size else 0.0
         v = max(v, self._Urows.violation(us))
@@ -211,7 +247,7 @@ class RecedingHorizonController:
         return v
 
     def _fallback_plan(self, x, r, previous):
-        """Shifted previous plan + terminal law (proof of theorems 4.1/4.2), rolled out from ``x``."""
+        """Shifted previous plan + terminal law (proofs of thm 4.1, 4.2), rolled out from ``x``."""
         if previous is not None:
             aux = self._aux_of(previous)
             u_head = np.asarray(previous.u_pred[1:], dtype=float)
@@ -237,7 +273,7 @@ class RecedingHorizonController:
         return ClarabelQP(qa.build(), SolverSettings())
 
     def _project_on_U(self, u):
-        """Euclidean projection of ``u`` on 𝒰 (a small QP); the Chebyshev centre of 𝒰 if that fails."""
+        """Euclidean projection of ``u`` on 𝒰 (a small QP); 𝒰's Chebyshev centre if that fails."""
         z, *_ = self._U_projector.solve(u)
         if z is None:
             return np.asarray(self.U.chebyshev_center()[0], dtype=float)

@@ -5,8 +5,15 @@ from __future__ import annotations
 import numbers
 
 import numpy as np
+
 from invsets import Polytope
-from invsets.errors import AssumptionError, DimensionError, EmptySetError, NonFiniteError, UnboundedSetError
+from invsets.errors import (
+    AssumptionError,
+    DimensionError,
+    EmptySetError,
+    NonFiniteError,
+    UnboundedSetError,
+)
 
 from .errors import ConfigurationError
 
@@ -64,7 +71,8 @@ def origin_interior(name, P: Polytope) -> None:
     Pm = P.minimal()
     if Pm.Ae.shape[0] or not np.all(np.asarray(Pm.b) > 0):
         raise AssumptionError(
-            f"{name} must contain the origin in its interior (section 4.2.1); shift the coordinates "
+            f"{name} must contain the origin in its interior (section 4.2.1); "
+            "shift the coordinates "
             "so that the operating point is at 0"
         )
 
@@ -80,7 +88,10 @@ class Rows:
         self.F, self.f = A / na[:, None], b / na
         ne = np.linalg.norm(Ae, axis=1) if Ae.shape[0] else np.zeros(0)
         ne[ne == 0] = 1.0
-        self.Fe, self.fe = (Ae / ne[:, None] if Ae.shape[0] else Ae), (be / ne if be.shape[0] else be)
+        self.Fe, self.fe = (
+            (Ae / ne[:, None] if Ae.shape[0] else Ae),
+            (be / ne if be.shape[0] else be),
+        )
         self.polytope = P
 
     def violation(self, W) -> float:

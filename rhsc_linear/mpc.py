@@ -6,7 +6,8 @@ K x + L θ`` is the terminal law, the invariant set for tracking 𝒯 (2.26) is
 the maximal positive invariant set of the augmented system (2.23) in 𝒲
 (2.25), and each step solves::
 
-    min_{X_k, U_k, θ~}  ||x_{k+N} - N_θ θ~||²_P + Σ_{i=k}^{k+N-1} ||x_i - N_θ θ~||²_Q + ||u_i - M_θ θ~||²_R
+    min_{X_k, U_k, θ~}  ||x_{k+N} - N_θ θ~||²_P
+                        + Σ_{i=k}^{k+N-1} ||x_i - N_θ θ~||²_Q + ||u_i - M_θ θ~||²_R
                         + ||T (θ~ - θ)||_∞                                                  (2.27)
     s.t.  x_{i+1} = A x_i + B u_i,  x_i ∈ 𝒳,  u_i ∈ 𝒰,  [x_{k+N}; θ~] ∈ 𝒯,  x_k = x(k)
 
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as sla
+
 from invsets import Polytope, max_positive_invariant
 from invsets.errors import AssumptionError, DimensionError, EmptySetError
 
@@ -39,8 +41,10 @@ def _pd(name, M, k):
     if not np.allclose(M, M.T, rtol=1e-10, atol=1e-12):
         raise AssumptionError(f"{name} must be symmetric, got {M.tolist()}")
     if np.min(np.linalg.eigvalsh(0.5 * (M + M.T))) <= 0:
-        raise AssumptionError(f"{name} must be positive definite (section 2.3), its eigenvalues are "
-                              f"{np.round(np.linalg.eigvalsh(M), 6).tolist()}")
+        raise AssumptionError(
+            f"{name} must be positive definite (section 2.3), its eigenvalues are "
+            f"{np.round(np.linalg.eigvalsh(M), 6).tolist()}"
+        )
     return 0.5 * (M + M.T)
 
 
@@ -75,16 +79,20 @@ def dlqr(A, B, Q, R):
     try:
         P = sla.solve_discrete_are(A, B, Q, R)
     except (np.linalg.LinAlgError, ValueError) as exc:
-        raise AssumptionError(f"the Riccati equation (2.22) has no stabilising solution: (A, B) must be "
-                              f"stabilisable ({exc})") from None
+        raise AssumptionError(
+            f"the Riccati equation (2.22) has no stabilising solution: (A, B) must be "
+            f"stabilisable ({exc})"
+        ) from None
     K = -np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
     if np.max(np.abs(np.linalg.eigvals(A + B @ K))) >= 1.0:
-        raise AssumptionError("the LQR closed loop A + B K is not stable: (A, B) must be stabilisable")
+        raise AssumptionError(
+            "the LQR closed loop A + B K is not stable: (A, B) must be stabilisable"
+        )
     return K, P
 
 
 def steady_state_parametrisation(A, B, C):
-    """``(N_θ, M_θ, G_θ)`` of (2.19)-(2.21): steady states ``x~ = N_θ θ``, ``u~ = M_θ θ``, ``r = G_θ θ``.
+    """``(N_θ, M_θ, G_θ)`` of (2.19)-(2.21): ``x~ = N_θ θ``, ``u~ = M_θ θ``, ``r = G_θ θ``.
 
     ``θ`` spans the null space of the matrix of (2.18) (``D = 0``).  When that
     null space is parametrised by the output (``G_θ`` square and invertible,
@@ -102,8 +110,10 @@ def steady_state_parametrisation(A, B, C):
     Mss = np.block([[A - np.eye(n), B, np.zeros((n, p))], [C, np.zeros((p, m)), -np.eye(p)]])
     Z = sla.null_space(Mss)
     if Z.shape[1] == 0:
-        raise AssumptionError("(2.18) has only the trivial solution: no steady state other than the origin")
-    Nz, Mz, Gz = Z[:n], Z[n:n + m], Z[n + m:]
+        raise AssumptionError(
+            "(2.18) has only the trivial solution: no steady state other than the origin"
+        )
+    Nz, Mz, Gz = Z[:n], Z[n : n + m], Z[n + m :]
     if Gz.shape[0] == Gz.shape[1] and np.linalg.cond(Gz) < 1e10:
         Gi = np.linalg.inv(Gz)
         Nz, Mz, Gz = Nz @ Gi, Mz @ Gi, np.eye(p)
@@ -160,8 +170,22 @@ class TrackingMPC(RecedingHorizonController):
     ('Solved', [0.5], '17 variables, 66 constraints (10 eq + 56 ineq)')
     """
 
-    def __init__(self, A, B, C, X, U, N, Q, R, T, *, terminal_set: Polytope | None = None,
-                 contraction: float | None = None, settings: SolverSettings | None = None):
+    def __init__(
+        self,
+        A,
+        B,
+        C,
+        X,
+        U,
+        N,
+        Q,
+        R,
+        T,
+        *,
+        terminal_set: Polytope | None = None,
+        contraction: float | None = None,
+        settings: SolverSettings | None = None,
+    ):
         A = V.matrix("A", A)
         n = A.shape[0]
         if A.shape != (n, n):
@@ -181,44 +205,66 @@ class TrackingMPC(RecedingHorizonController):
         self.K, self.P = dlqr(A, B, Q, R)
         self.Q, self.R = _pd("Q", Q, n), _pd("R", R, m)
         self.N_theta, self.M_theta, self.G_theta = steady_state_parametrisation(A, B, C)
-        l = self.N_theta.shape[1]
-        self.l = l
+        nl = self.N_theta.shape[1]
+        self.l = nl
         T = V.matrix("T", T)
-        T = float(T[0, 0]) * np.eye(l) if T.shape == (1, 1) else V.matrix("T", T, (l, l))
-        if abs(np.linalg.det(T)) <= 1e-12 * max(1.0, np.abs(T).max()) ** l:
+        T = float(T[0, 0]) * np.eye(nl) if T.shape == (1, 1) else V.matrix("T", T, (nl, nl))
+        if abs(np.linalg.det(T)) <= 1e-12 * max(1.0, np.abs(T).max()) ** nl:
             raise AssumptionError(f"T must be non-singular (section 2.3), got {T.tolist()}")
         self.T = T
         self.L = -self.K @ self.N_theta + self.M_theta
-        self.A_aug = np.block([[A + B @ self.K, B @ self.L], [np.zeros((l, n)), np.eye(l)]])
+        self.A_aug = np.block([[A + B @ self.K, B @ self.L], [np.zeros((nl, n)), np.eye(nl)]])
         self._theta_of_r = np.linalg.pinv(self.G_theta)
         if terminal_set is None:
-            W = (self.X.preimage(np.hstack([np.eye(n), np.zeros((n, l))]))
-                 & self.U.preimage(np.hstack([self.K, self.L])))
-            terminal_set = max_positive_invariant(self.A_aug, W, tol=1e-6, contraction=contraction, warn=False)
+            W = self.X.preimage(np.hstack([np.eye(n), np.zeros((n, nl))])) & self.U.preimage(
+                np.hstack([self.K, self.L])
+            )
+            terminal_set = max_positive_invariant(
+                self.A_aug, W, tol=1e-6, contraction=contraction, warn=False
+            )
             if terminal_set.is_empty:
-                raise EmptySetError("the invariant set for tracking (2.26) is empty for these constraints")
+                raise EmptySetError(
+                    "the invariant set for tracking (2.26) is empty for these constraints"
+                )
         else:
             if not isinstance(terminal_set, Polytope):
-                raise TypeError(f"terminal_set must be an invsets.Polytope, got {type(terminal_set).__name__}")
-            if terminal_set.n != n + l:
-                raise DimensionError(f"terminal_set must be 𝒯 in R^(n+l) = R^{n + l} (w = [x; θ]), "
-                                     f"got R^{terminal_set.n}")
-            V.polytope("terminal_set", terminal_set, n + l)
+                raise TypeError(
+                    f"terminal_set must be an invsets.Polytope, got {type(terminal_set).__name__}"
+                )
+            if terminal_set.n != n + nl:
+                raise DimensionError(
+                    f"terminal_set must be 𝒯 in R^(n+l) = R^{n + nl} (w = [x; θ]), "
+                    f"got R^{terminal_set.n}"
+                )
+            V.polytope("terminal_set", terminal_set, n + nl)
         self.terminal_set = terminal_set.minimal()
-        self._LQ = np.linalg.cholesky(self.Q).T   # ||v||_Q^2 = ||LQ v||^2
+        self._LQ = np.linalg.cholesky(self.Q).T  # ||v||_Q^2 = ||LQ v||^2
         self._LR = np.linalg.cholesky(self.R).T
         self._LP = np.linalg.cholesky(0.5 * (self.P + self.P.T)).T
         self._finish_init(settings)
 
     def __repr__(self) -> str:
-        return (f"TrackingMPC((2.27), n={self.n}, m={self.m}, N={self.N}, "
-                f"terminal set {self.terminal_set.n_facets} facets, backend={self.settings.backend!r})")
+        return (
+            f"TrackingMPC((2.27), n={self.n}, m={self.m}, N={self.N}, "
+            f"terminal set {self.terminal_set.n_facets} facets, backend={self.settings.backend!r})"
+        )
 
     def with_settings(self, settings: SolverSettings | None = None, **changes) -> TrackingMPC:
         """The same controller (same terminal set) with other solver settings."""
         s = (settings or self.settings).replace(**changes)
-        return TrackingMPC(self.A, self.B, self.C, self.X, self.U, self.N, self.Q, self.R, self.T,
-                           terminal_set=self.terminal_set, settings=s)
+        return TrackingMPC(
+            self.A,
+            self.B,
+            self.C,
+            self.X,
+            self.U,
+            self.N,
+            self.Q,
+            self.R,
+            self.T,
+            terminal_set=self.terminal_set,
+            settings=s,
+        )
 
     def theta(self, r) -> np.ndarray:
         """``θ`` with ``r = G_θ θ`` (least squares when ``G_θ`` is not invertible)."""
@@ -229,8 +275,8 @@ class TrackingMPC(RecedingHorizonController):
         return np.concatenate([x, self._theta_of_r @ r])
 
     def _assemble(self):
-        n, m, l, N = self.n, self.m, self.l, self.N
-        qa = QPAssembler([("x", n * N), ("u", m * N), ("aux", l), ("t", 1)], n + l)
+        n, m, nl, N = self.n, self.m, self.l, self.N
+        qa = QPAssembler([("x", n * N), ("u", m * N), ("aux", nl), ("t", 1)], n + nl)
         ox, ou = qa.blocks["x"].start, qa.blocks["u"].start
 
         def xs(i):
@@ -240,49 +286,63 @@ class TrackingMPC(RecedingHorizonController):
             return slice(ou + m * i, ou + m * (i + 1))
 
         In = np.eye(n)
-        qa.add_rows("eq", [(xs(1), In), (us(0), -self.B)], E=np.hstack([self.A, np.zeros((n, l))]))
+        qa.add_rows("eq", [(xs(1), In), (us(0), -self.B)], E=np.hstack([self.A, np.zeros((n, nl))]))
         for i in range(1, N):
             qa.add_rows("eq", [(xs(i + 1), In), (xs(i), -self.A), (us(i), -self.B)])
         LQ, LR, LP, Nt, Mt = self._LQ, self._LR, self._LP, self.N_theta, self.M_theta
         # ||x_k - N θ~||_Q^2 with x_k = x(k) data:  || -LQ N θ~ - (-LQ x0) ||^2
-        qa.add_squares([("aux", -LQ @ Nt)], E=np.hstack([-LQ, np.zeros((n, l))]))
+        qa.add_squares([("aux", -LQ @ Nt)], E=np.hstack([-LQ, np.zeros((n, nl))]))
         for i in range(1, N):
             qa.add_squares([(xs(i), LQ), ("aux", -LQ @ Nt)])
         qa.add_squares([(xs(N), LP), ("aux", -LP @ Nt)])
         for i in range(N):
             qa.add_squares([(us(i), LR), ("aux", -LR @ Mt)])
         # ||T (θ~ - θ)||_inf:  ±T θ~ - t 1 <= ±T θ
-        Eth = np.hstack([np.zeros((l, n)), self.T])
-        qa.add_rows("ineq", [("aux", self.T), ("t", -np.ones((l, 1)))], E=Eth)
-        qa.add_rows("ineq", [("aux", -self.T), ("t", -np.ones((l, 1)))], E=-Eth)
+        Eth = np.hstack([np.zeros((nl, n)), self.T])
+        qa.add_rows("ineq", [("aux", self.T), ("t", -np.ones((nl, 1)))], E=Eth)
+        qa.add_rows("ineq", [("aux", -self.T), ("t", -np.ones((nl, 1)))], E=-Eth)
         qa.add_linear("t", np.ones(1))
         Ur, Xr, Tr = self._Urows, self._Xrows, self._Trows
         for i in range(N):
             qa.add_polytope([(us(i), np.eye(m))], Ur.F, Ur.f, Ur.Fe, Ur.fe)
         for i in range(1, N):
             qa.add_polytope([(xs(i), In)], Xr.F, Xr.f, Xr.Fe, Xr.fe)
-        qa.add_polytope([(xs(N), np.vstack([In, np.zeros((l, n))])),
-                         ("aux", np.vstack([np.zeros((n, l)), np.eye(l)]))], Tr.F, Tr.f, Tr.Fe, Tr.fe)
+        qa.add_polytope(
+            [
+                (xs(N), np.vstack([In, np.zeros((nl, n))])),
+                ("aux", np.vstack([np.zeros((n, nl)), np.eye(nl)])),
+            ],
+            Tr.F,
+            Tr.f,
+            Tr.Fe,
+            Tr.fe,
+        )
         return qa.build()
 
     def _cvxpy_model(self, x0, theta) -> CvxpyModel:
         import cvxpy as cp
 
-        n, m, l, N = self.n, self.m, self.l, self.N
+        n, m, nl, N = self.n, self.m, self.l, self.N
         X = cp.Variable((n, N + 1), name="X")
         U = cp.Variable((m, N), name="U")
-        th = cp.Variable(l, name="theta_tilde")
+        th = cp.Variable(nl, name="theta_tilde")
         cons = [X[:, 0] == x0, X[:, 1:] == self.A @ X[:, :-1] + self.B @ U]
         from .tracking import _polytope_constraints
 
         cons += _polytope_constraints(self._Urows, U)
         if N > 1:
             cons += _polytope_constraints(self._Xrows, X[:, 1:N])
-        cons += _polytope_constraints(self._Trows, cp.reshape(cp.hstack([X[:, N], th]), (n + l, 1), order="F"))
+        cons += _polytope_constraints(
+            self._Trows, cp.reshape(cp.hstack([X[:, N], th]), (n + nl, 1), order="F")
+        )
         xt = cp.reshape(self.N_theta @ th, (n, 1), order="F") @ np.ones((1, N))
         ut = cp.reshape(self.M_theta @ th, (m, 1), order="F") @ np.ones((1, N))
-        cost = (cp.sum_squares(self._LQ @ (X[:, :N] - xt)) + cp.sum_squares(self._LR @ (U - ut))
-                + cp.sum_squares(self._LP @ (X[:, N] - self.N_theta @ th)) + cp.norm_inf(self.T @ (th - theta)))
+        cost = (
+            cp.sum_squares(self._LQ @ (X[:, :N] - xt))
+            + cp.sum_squares(self._LR @ (U - ut))
+            + cp.sum_squares(self._LP @ (X[:, N] - self.N_theta @ th))
+            + cp.norm_inf(self.T @ (th - theta))
+        )
         return CvxpyModel(cp.Problem(cp.Minimize(cost), cons), x0, theta, X, U, th)
 
     # -- plans -------------------------------------------------------------------------------------

@@ -63,7 +63,7 @@ class ParametricQP:
         return self.b0 + self.Bp @ p
 
     def residual(self, z, p=None, b=None) -> float:
-        """Largest violation of ``A z + s = b``, ``s ∈ {0}^e × R_+^i`` by ``z`` (0 if none); ``b = b(p)``."""
+        """Largest violation of ``A z + s = b``, ``s ∈ {0}^e × R_+^i`` by ``z`` (0 if none)."""
         res = self._A_matvec @ z - (self.b(p) if b is None else b)
         e = self.n_eq
         v = float(np.max(np.abs(res[:e]))) if e else 0.0
@@ -103,7 +103,11 @@ class QPAssembler:
         return F
 
     def _rhs(self, k, E, e):
-        E = np.zeros((k, self.npar)) if E is None else np.asarray(E, dtype=float).reshape(k, self.npar)
+        E = (
+            np.zeros((k, self.npar))
+            if E is None
+            else np.asarray(E, dtype=float).reshape(k, self.npar)
+        )
         e = np.zeros(k) if e is None else np.asarray(e, dtype=float).reshape(k)
         return E, e
 
@@ -146,12 +150,21 @@ class QPAssembler:
         A[np.abs(A) < 1e-15] = 0.0
         P = 0.5 * (self._P + self._P.T)
         P[np.abs(P) < 1e-15] = 0.0
-        return ParametricQP(sp.triu(sp.csc_matrix(P)).tocsc(), self._q0.copy(), self._Qp.copy(),
-                            sp.csc_matrix(A), b0, Bp, n_eq, n_ineq, dict(self.blocks))
+        return ParametricQP(
+            sp.triu(sp.csc_matrix(P)).tocsc(),
+            self._q0.copy(),
+            self._Qp.copy(),
+            sp.csc_matrix(A),
+            b0,
+            Bp,
+            n_eq,
+            n_ineq,
+            dict(self.blocks),
+        )
 
 
 class ClarabelQP:
-    """One persistent Clarabel solver for a :class:`ParametricQP`; :meth:`solve` updates ``q``, ``b`` only.
+    """A persistent Clarabel solver for a :class:`ParametricQP`; :meth:`solve` updates ``q``, ``b``.
 
     Not thread-safe (the solver object is reused); results do not depend on
     earlier solves (an interior-point method starts from scratch each time).
@@ -167,13 +180,14 @@ class ClarabelQP:
         if qp.n_ineq:
             cones.append(clarabel.NonnegativeConeT(qp.n_ineq))
         p0 = np.zeros(qp.Qp.shape[1])
-        self._solver = clarabel.DefaultSolver(qp.P, qp.q(p0), qp.A, qp.b(p0), cones, settings.clarabel())
+        self._solver = clarabel.DefaultSolver(
+            qp.P, qp.q(p0), qp.A, qp.b(p0), cones, settings.clarabel()
+        )
         self._update_q = qp.q_depends_on_p
         self.last_b = None
 
     def solve(self, p):
-        """Solve for parameter ``p``; return ``(z or None, status, iterations, solver_time, wall_time)``.
-        """
+        """Solve for ``p``; return ``(z or None, status, iterations, solver_time, wall_time)``."""
         t0 = time.perf_counter()
         b = self.last_b = self.qp.b(p)
         if self._update_q:

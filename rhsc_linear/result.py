@@ -19,7 +19,7 @@ def _ro(a):
 
 @dataclass(frozen=True)
 class StepResult:
-    """What one controller step returns (arrays are read-only; sequences have one row per time step).
+    """What one controller step returns (read-only arrays; sequences have one row per step).
 
     Attributes
     ----------
@@ -118,4 +118,7 @@ class QPSize:
         return self.equalities + self.inequalities
 
     def __str__(self) -> str:
-        return f"{self.variables} variables, {self.constraints} constraints ({self.equalities} eq + {self.inequalities} ineq)"
+        return (
+            f"{self.variables} variables, {self.constraints} constraints "
+            f"({self.equalities} eq + {self.inequalities} ineq)"
+        )

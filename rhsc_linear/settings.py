@@ -62,9 +62,17 @@ class SolverSettings:
 
     def __post_init__(self) -> None:
         if self.backend not in BACKENDS:
-            raise ConfigurationError(f"SolverSettings.backend must be one of {BACKENDS}, got {self.backend!r}")
-        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or self.max_iter < 1:
-            raise ConfigurationError(f"SolverSettings.max_iter must be an integer >= 1, got {self.max_iter!r}")
+            raise ConfigurationError(
+                f"SolverSettings.backend must be one of {BACKENDS}, got {self.backend!r}"
+            )
+        if (
+            isinstance(self.max_iter, bool)
+            or not isinstance(self.max_iter, int)
+            or self.max_iter < 1
+        ):
+            raise ConfigurationError(
+                f"SolverSettings.max_iter must be an integer >= 1, got {self.max_iter!r}"
+            )
         for name in ("tol_gap_abs", "tol_gap_rel", "tol_feas", "check_tol"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool):
@@ -74,14 +82,17 @@ class SolverSettings:
             if v <= 0:
                 raise ConfigurationError(f"SolverSettings.{name} must be > 0, got {v!r}")
         if not isinstance(self.time_limit, (int, float)) or not self.time_limit > 0:
-            raise ConfigurationError(f"SolverSettings.time_limit must be > 0 (math.inf for none), got {self.time_limit!r}")
+            raise ConfigurationError(
+                f"SolverSettings.time_limit must be > 0 (math.inf for none), "
+                f"got {self.time_limit!r}"
+            )
 
     def replace(self, **changes) -> SolverSettings:
         """A copy with some fields changed (``dataclasses.replace``)."""
         return replace(self, **changes)
 
     def clarabel(self):
-        """The corresponding ``clarabel.DefaultSettings`` (quiet; presolve off so data can be updated)."""
+        """The ``clarabel.DefaultSettings`` (quiet; presolve off, so data can be updated)."""
         import clarabel
 
         s = clarabel.DefaultSettings()
@@ -96,8 +107,12 @@ class SolverSettings:
 
     def cvxpy_options(self) -> dict:
         """Keyword arguments for ``Problem.solve(solver="CLARABEL", **options)``."""
-        opts = dict(max_iter=self.max_iter, tol_gap_abs=self.tol_gap_abs, tol_gap_rel=self.tol_gap_rel,
-                    tol_feas=self.tol_feas)
+        opts = dict(
+            max_iter=self.max_iter,
+            tol_gap_abs=self.tol_gap_abs,
+            tol_gap_rel=self.tol_gap_rel,
+            tol_feas=self.tol_feas,
+        )
         if math.isfinite(self.time_limit):
             opts["time_limit"] = self.time_limit
         return opts

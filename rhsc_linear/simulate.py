@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from invsets.errors import DimensionError
 
 from . import _validate as V
@@ -94,11 +95,16 @@ def _signal(name, value, steps, n, scale_name, scale):
         return np.zeros((steps, n))
     if isinstance(value, np.random.Generator):
         if scale is None:
-            raise TypeError(f"{name} is a numpy Generator: give {scale_name}= (bound of the uniform distribution)")
+            raise TypeError(
+                f"{name} is a numpy Generator: give {scale_name}= "
+                "(bound of the uniform distribution)"
+            )
         try:
             s = np.broadcast_to(np.asarray(scale, dtype=float), (n,))
         except (TypeError, ValueError):
-            raise DimensionError(f"{scale_name} must be a number or a vector of length {n}") from None
+            raise DimensionError(
+                f"{scale_name} must be a number or a vector of length {n}"
+            ) from None
         s = V.vector(scale_name, s, n)
         if np.any(s < 0):
             raise ValueError(f"{scale_name} must be >= 0, got {scale!r}")
@@ -107,12 +113,25 @@ def _signal(name, value, steps, n, scale_name, scale):
     if n == 1 and arr.shape == (1, steps):
         arr = arr.T
     if arr.shape != (steps, n):
-        raise DimensionError(f"{name} must have one row per step, shape {(steps, n)}, got {arr.shape}")
+        raise DimensionError(
+            f"{name} must have one row per step, shape {(steps, n)}, got {arr.shape}"
+        )
     return arr
 
 
-def simulate(controller, A, B, x0, r, *, C=None, disturbance=None, disturbance_scale=None,
-             noise=None, noise_scale=None) -> ClosedLoopResult:
+def simulate(
+    controller,
+    A,
+    B,
+    x0,
+    r,
+    *,
+    C=None,
+    disturbance=None,
+    disturbance_scale=None,
+    noise=None,
+    noise_scale=None,
+) -> ClosedLoopResult:
     """Run algorithm 4: at each step ``k`` measure, call ``controller.step``, apply ``u(k)``.
 
     The plant is ``x(k+1) = A x(k) + B u(k) + w(k)`` and the controller sees
@@ -188,5 +207,13 @@ def simulate(controller, A, B, x0, r, *, C=None, disturbance=None, disturbance_s
         xs.append(x)
         prev = res
     X = np.array(xs)
-    return ClosedLoopResult(x=X, u=np.array(us), y=X[:-1] @ C.T, r=R, r_tilde=np.array(rt), w=W, v=Vn,
-                            results=tuple(results))
+    return ClosedLoopResult(
+        x=X,
+        u=np.array(us),
+        y=X[:-1] @ C.T,
+        r=R,
+        r_tilde=np.array(rt),
+        w=W,
+        v=Vn,
+        results=tuple(results),
+    )

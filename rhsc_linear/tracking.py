@@ -23,6 +23,7 @@ only the measured state, which no decision can change, and is not imposed;
 from __future__ import annotations
 
 import numpy as np
+
 from invsets import (
     Polytope,
     SlidingDesign,
@@ -43,7 +44,7 @@ FORMULATIONS = ("reduced", "augmented")
 
 
 def offset_weight_matrix(offset_weight, design: SlidingDesign) -> np.ndarray:
-    """The offset weight ``T`` of (4.22)/(4.23) from ``"H"``, ``"I"``, a scalar or a matrix (remark 4.2).
+    """Offset weight ``T`` of (4.22)/(4.23): ``"H"``, ``"I"``, a number or a matrix (remark 4.2).
 
     ``"H"`` makes the offset cost of (4.23) ``||G x_{k+N} - H r_k||_1``: the
     distance of the terminal state from the intersection of the sliding
@@ -60,13 +61,17 @@ def offset_weight_matrix(offset_weight, design: SlidingDesign) -> np.ndarray:
             return np.array(design.H, dtype=float)
         if offset_weight == "I":
             return np.eye(m)
-        raise ConfigurationError(f'offset_weight must be "H", "I", a number or an {m}x{m} matrix, got {offset_weight!r}')
+        raise ConfigurationError(
+            f'offset_weight must be "H", "I", a number or an {m}x{m} matrix, got {offset_weight!r}'
+        )
     T = np.asarray(offset_weight, dtype=float)
     if T.ndim == 0:
         T = float(T) * np.eye(m)
     T = V.matrix("offset_weight", T, (m, m))
     if abs(np.linalg.det(T)) <= 1e-12 * max(1.0, np.abs(T).max()) ** m:
-        raise AssumptionError(f"the offset weight T must be non-singular (section 2.3, remark 4.2), got {T.tolist()}")
+        raise AssumptionError(
+            f"the offset weight T must be non-singular (section 2.3, remark 4.2), got {T.tolist()}"
+        )
     return T
 
 
@@ -121,8 +126,18 @@ class TrackingRHSC(RecedingHorizonController):
     '16 variables, 44 constraints (10 eq + 34 ineq)'
     """
 
-    def __init__(self, design, X, U, N, formulation: str = "reduced", *, offset_weight="H",
-                 terminal_set: Polytope | None = None, settings: SolverSettings | None = None):
+    def __init__(
+        self,
+        design,
+        X,
+        U,
+        N,
+        formulation: str = "reduced",
+        *,
+        offset_weight="H",
+        terminal_set: Polytope | None = None,
+        settings: SolverSettings | None = None,
+    ):
         if not isinstance(design, SlidingDesign):
             raise TypeError(f"design must be an invsets.SlidingDesign, got {type(design).__name__}")
         n, m = design.n, design.m
@@ -133,7 +148,9 @@ class TrackingRHSC(RecedingHorizonController):
         self.U = V.polytope("U", U, m)
         self.N = V.horizon(N)
         if formulation not in FORMULATIONS:
-            raise ConfigurationError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
+            raise ConfigurationError(
+                f"formulation must be one of {FORMULATIONS}, got {formulation!r}"
+            )
         self.formulation = formulation
         self.T = offset_weight_matrix(offset_weight, design)
         self.W = np.linalg.solve(design.H, design.G)  # r~ = W x on the surface, (4.12)
@@ -145,14 +162,19 @@ class TrackingRHSC(RecedingHorizonController):
             else:
                 terminal_set = invariant_sliding_domain(design, self.X, self.U, warn=False)
             if terminal_set.is_empty:
-                raise EmptySetError(f"the terminal set of {self._eq} is empty for these constraints")
+                raise EmptySetError(
+                    f"the terminal set of {self._eq} is empty for these constraints"
+                )
         else:
             if not isinstance(terminal_set, Polytope):
-                raise TypeError(f"terminal_set must be an invsets.Polytope, got {type(terminal_set).__name__}")
+                raise TypeError(
+                    f"terminal_set must be an invsets.Polytope, got {type(terminal_set).__name__}"
+                )
             if terminal_set.n != dim:
                 what = "𝒮̄ in R^n (x)" if formulation == "reduced" else "𝒯 in R^(n+m) (w = [x; r~])"
                 raise DimensionError(
-                    f"terminal_set for formulation={formulation!r} must be {what}, i.e. R^{dim}; got R^{terminal_set.n}"
+                    f"terminal_set for formulation={formulation!r} must be {what}, i.e. R^{dim}; "
+                    f"got R^{terminal_set.n}"
                 )
             V.polytope("terminal_set", terminal_set, dim)
             V.origin_interior("X", self.X)
@@ -165,8 +187,10 @@ class TrackingRHSC(RecedingHorizonController):
         return "(4.23)" if self.formulation == "reduced" else "(4.22)"
 
     def __repr__(self) -> str:
-        return (f"TrackingRHSC({self._eq}, n={self.n}, m={self.m}, N={self.N}, "
-                f"terminal set {self.terminal_set.n_facets} facets, backend={self.settings.backend!r})")
+        return (
+            f"TrackingRHSC({self._eq}, n={self.n}, m={self.m}, N={self.N}, "
+            f"terminal set {self.terminal_set.n_facets} facets, backend={self.settings.backend!r})"
+        )
 
     def with_settings(self, settings: SolverSettings | None = None, **changes) -> TrackingRHSC:
         """The same controller (same terminal set) with other solver settings.
@@ -178,8 +202,16 @@ class TrackingRHSC(RecedingHorizonController):
         True
         """
         s = (settings or self.settings).replace(**changes)
-        return TrackingRHSC(self.design, self.X, self.U, self.N, self.formulation, offset_weight=self.T,
-                            terminal_set=self.terminal_set, settings=s)
+        return TrackingRHSC(
+            self.design,
+            self.X,
+            self.U,
+            self.N,
+            self.formulation,
+            offset_weight=self.T,
+            terminal_set=self.terminal_set,
+            settings=s,
+        )
 
     # -- the QP ------------------------------------------------------------------------------------
     def _param(self, x, r):
@@ -189,7 +221,9 @@ class TrackingRHSC(RecedingHorizonController):
         n, m, N = self.n, self.m, self.N
         G, H, T = np.asarray(self.design.G), np.asarray(self.design.H), self.T
         reduced = self.formulation == "reduced"
-        qa = QPAssembler([("x", n * N), ("u", m * N), ("aux", 0 if reduced else m), ("t", m)], n + m)
+        qa = QPAssembler(
+            [("x", n * N), ("u", m * N), ("aux", 0 if reduced else m), ("t", m)], n + m
+        )
         ox, ou = qa.blocks["x"].start, qa.blocks["u"].start
 
         def xs(i):  # x_{k+i}, i = 1..N
@@ -225,8 +259,16 @@ class TrackingRHSC(RecedingHorizonController):
         if reduced:
             qa.add_polytope([(xs(N), In)], Tr.F, Tr.f, Tr.Fe, Tr.fe)
         else:
-            qa.add_polytope([(xs(N), np.vstack([In, np.zeros((m, n))])),
-                             ("aux", np.vstack([np.zeros((n, m)), np.eye(m)]))], Tr.F, Tr.f, Tr.Fe, Tr.fe)
+            qa.add_polytope(
+                [
+                    (xs(N), np.vstack([In, np.zeros((m, n))])),
+                    ("aux", np.vstack([np.zeros((n, m)), np.eye(m)])),
+                ],
+                Tr.F,
+                Tr.f,
+                Tr.Fe,
+                Tr.fe,
+            )
         return qa.build()
 
     def _cvxpy_model(self, x0, r) -> CvxpyModel:
@@ -244,14 +286,20 @@ class TrackingRHSC(RecedingHorizonController):
         if self.formulation == "reduced":
             aux = None
             xN = X[:, N]
-            S = G @ X[:, 1:N] - cp.reshape(G @ xN, (m, 1), order="F") @ ones(N - 1) if N > 1 else None
+            S = (
+                G @ X[:, 1:N] - cp.reshape(G @ xN, (m, 1), order="F") @ ones(N - 1)
+                if N > 1
+                else None
+            )
             offset = cp.norm1(T @ (self.W @ xN - r))
             cons += _polytope_constraints(self._Trows, cp.reshape(xN, (n, 1), order="F"))
         else:
             aux = cp.Variable(m, name="r_tilde")
             S = G @ X[:, 1:] - cp.reshape(H @ aux, (m, 1), order="F") @ ones(N)
             offset = cp.norm1(T @ (aux - r))
-            cons += _polytope_constraints(self._Trows, cp.reshape(cp.hstack([X[:, N], aux]), (n + m, 1), order="F"))
+            cons += _polytope_constraints(
+                self._Trows, cp.reshape(cp.hstack([X[:, N], aux]), (n + m, 1), order="F")
+            )
         cost = offset if S is None else cp.sum_squares(S) + offset
         return CvxpyModel(cp.Problem(cp.Minimize(cost), cons), x0, r, X, U, aux)
 
@@ -280,7 +328,9 @@ class TrackingRHSC(RecedingHorizonController):
         if self.formulation == "reduced":
             return np.zeros(0)
         if previous.r_tilde is None:
-            raise DimensionError("previous has no artificial reference; it was not produced by a (4.22) controller")
+            raise DimensionError(
+                "previous has no artificial reference; it was not produced by a (4.22) controller"
+            )
         return np.asarray(previous.r_tilde, dtype=float)
 
     def _r_tilde(self, xs, aux):

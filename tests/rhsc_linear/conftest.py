@@ -1,4 +1,4 @@
-"""Shared fixtures of the rhsc_linear tests: the thesis' examples (section 4.4), their controllers, references.
+"""Fixtures of the rhsc_linear tests: the thesis' examples (section 4.4) and their controllers.
 
 Controllers compute their terminal sets (𝒮̄, 𝒯, the set for tracking of
 (2.27)) at construction, so they are built once per module.
@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from invsets import examples
 
+from invsets import examples
 from rhsc_linear import TrackingMPC, TrackingRHSC
 
 
@@ -54,7 +54,9 @@ def mimo_mpc(mimo):
 
 
 def _piecewise(*segments) -> np.ndarray:
-    return np.vstack([np.tile(np.atleast_1d(np.asarray(v, dtype=float)), (k, 1)) for v, k in segments])
+    return np.vstack(
+        [np.tile(np.atleast_1d(np.asarray(v, dtype=float)), (k, 1)) for v, k in segments]
+    )
 
 
 @pytest.fixture(scope="session")

@@ -1,4 +1,4 @@
-"""The theory of section 4.3 on the examples of section 4.4, along whole closed loops of algorithm 4.
+"""The theory of section 4.3 on the examples of section 4.4, along closed loops of algorithm 4.
 
 * theorem 4.1: every QP feasible (solved to optimality), all constraints met;
 * theorem 4.2: y -> r for feasible setpoints, y -> the best feasible setpoint
@@ -13,9 +13,9 @@ written here with scipy over invsets' 𝒴ˢˢ, checked against the hand value.
 
 import numpy as np
 import pytest
-from invsets import steady_state_sets
 from scipy.optimize import linprog
 
+from invsets import steady_state_sets
 from rhsc_linear import SolverSettings, TrackingRHSC, simulate
 
 TOL = 1e-6
@@ -30,16 +30,26 @@ def _check_feasible(cl, ctrl):
     assert all(ctrl.U.contains(u, tol=TOL) for u in cl.u)
     for res in cl.results:
         assert res.max_violation <= TOL
-        w = res.x_pred[-1] if ctrl.formulation == "reduced" else np.concatenate([res.x_pred[-1], res.r_tilde])
+        w = (
+            res.x_pred[-1]
+            if ctrl.formulation == "reduced"
+            else np.concatenate([res.x_pred[-1], res.r_tilde])
+        )
         assert ctrl.terminal_set.contains(w, tol=TOL)
-        np.testing.assert_allclose(res.x_pred[1:], res.x_pred[:-1] @ ctrl.A.T + res.u_pred @ ctrl.B.T, atol=1e-8)
+        np.testing.assert_allclose(
+            res.x_pred[1:], res.x_pred[:-1] @ ctrl.A.T + res.u_pred @ ctrl.B.T, atol=1e-8
+        )
 
 
 @pytest.fixture(scope="module")
 def siso_loops(siso, siso_reduced, siso_augmented):
-    # the reference of figure 4.3 (values of figures 4.1, 4.2): 0.5, -0.5, 0, 25 steps each, from x(0) = 0
+    # the reference of figure 4.3 (values of figures 4.1, 4.2): 0.5, -0.5, 0, 25 steps each, from
+    # x(0) = 0
     r = np.concatenate([np.full(25, 0.5), np.full(25, -0.5), np.full(25, 0.0)])
-    return r, {c.formulation: simulate(c, siso.A, siso.B, [0.0, 0.0], r) for c in (siso_reduced, siso_augmented)}
+    return r, {
+        c.formulation: simulate(c, siso.A, siso.B, [0.0, 0.0], r)
+        for c in (siso_reduced, siso_augmented)
+    }
 
 
 def test_siso_persistently_feasible(siso_loops, siso_reduced, siso_augmented):
@@ -58,7 +68,8 @@ def test_siso_formulations_virtually_identical(siso_loops):
 
 
 def test_siso_input_saturates_at_the_big_jump(siso_loops):
-    # the jump 0.5 -> -0.5 at k = 25 needs the full input range: u(26) = +1 (bound of (4.32)), figure 4.4
+    # the jump 0.5 -> -0.5 at k = 25 needs the full input range: u(26) = +1 (bound of (4.32)),
+    # figure 4.4
     _, loops = siso_loops
     u = loops["reduced"].u[:, 0]
     assert u[26] == pytest.approx(1.0, abs=1e-6)
@@ -66,8 +77,9 @@ def test_siso_input_saturates_at_the_big_jump(siso_loops):
 
 
 @pytest.mark.parametrize("formulation", ["reduced", "augmented"])
-def test_siso_converges_to_every_feasible_setpoint_at_rate_rho(siso, siso_reduced, siso_augmented, formulation,
-                                                               piecewise):
+def test_siso_converges_to_every_feasible_setpoint_at_rate_rho(
+    siso, siso_reduced, siso_augmented, formulation, piecewise
+):
     ctrl = siso_reduced if formulation == "reduced" else siso_augmented
     setpoints = (0.5, -0.5, 0.0, 0.9, -0.9)
     r = piecewise(*[(v, 60) for v in setpoints])
@@ -75,12 +87,12 @@ def test_siso_converges_to_every_feasible_setpoint_at_rate_rho(siso, siso_reduce
     _check_feasible(cl, ctrl)
     rho = 0.6
     for j, v in enumerate(setpoints):
-        e = cl.y[60 * j:60 * (j + 1), 0] - v
+        e = cl.y[60 * j : 60 * (j + 1), 0] - v
         assert abs(e[-1]) < 1e-7, (v, e[-1])
         # on the sliding surface the error obeys (4.33) with s = 0: e_{k+1} = ρ e_k
         tail = np.flatnonzero(np.abs(e) > 1e-5)
         k0, k1 = tail[len(tail) // 2], tail[-1]
-        ratios = e[k0 + 1:k1 + 1] / e[k0:k1]
+        ratios = e[k0 + 1 : k1 + 1] / e[k0:k1]
         np.testing.assert_allclose(ratios, rho, atol=2e-3)
 
 
@@ -88,13 +100,17 @@ def _cost_decrease(ctrl, A, B, x0, r, steps):
     """Check (4.25) along a closed loop with constant r; return the costs."""
     cl = simulate(ctrl, A, B, x0, np.tile(np.atleast_1d(r), (steps, 1)))
     assert cl.all_optimal
-    fail = ctrl.with_settings(max_iter=1)  # forces the candidate of the proof: shifted plan + terminal law
+    fail = ctrl.with_settings(
+        max_iter=1
+    )  # forces the candidate of the proof: shifted plan + terminal law
     G, H = np.asarray(ctrl.design.G), np.asarray(ctrl.design.H)
     V = cl.cost
     for k in range(steps - 1):
         res = cl.results[k]
         x1 = res.x_pred[1]
-        s1 = G @ (x1 - res.x_pred[-1]) if ctrl.formulation == "reduced" else G @ x1 - H @ res.r_tilde
+        s1 = (
+            G @ (x1 - res.x_pred[-1]) if ctrl.formulation == "reduced" else G @ x1 - H @ res.r_tilde
+        )
         cand = fail.step(cl.x[k + 1], r, previous=res)
         assert cand.fallback and cand.admissible
         # (4.25): V(x(k+1), r, U°, r~°) = V*(x(k), r) - ||s_{k+1}||² exactly for the candidate ...
@@ -121,12 +137,14 @@ def test_cost_decreases_mimo_with_infeasible_reference(mimo, mimo_reduced):
 
 
 def _best_feasible_lp(design, X, U, r, T):
-    """argmin_{y in 𝒴ˢˢ} ||T (y - r)||_1 with variables (y, t), written independently of rhsc_linear."""
+    """argmin_{y in 𝒴ˢˢ} ||T (y - r)||_1, variables (y, t); written independently of rhsc_linear."""
     Y = steady_state_sets(design, X, U).Y.minimal()
     m = len(r)
     A_ub = np.block([[T, -np.eye(m)], [-T, -np.eye(m)], [np.asarray(Y.A), np.zeros((len(Y.b), m))]])
     b_ub = np.concatenate([T @ r, -T @ r, Y.b])
-    res = linprog(np.r_[np.zeros(m), np.ones(m)], A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * (2 * m))
+    res = linprog(
+        np.r_[np.zeros(m), np.ones(m)], A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * (2 * m)
+    )
     assert res.status == 0
     return res.x[:m]
 
@@ -153,25 +171,32 @@ def test_mimo_converges_to_feasible_setpoints(mimo_loop):
 def test_mimo_infeasible_reference_goes_to_best_feasible_setpoint(mimo, mimo_loop, mimo_reduced):
     r, cl = mimo_loop
     r_inf = r[50]
-    # (0.8, 0.3) is not a steady output: the steady input is u = M y with u1 = 1.7 y1 - 0.3 y2 = 1.27 > 1
+    # (0.8, 0.3) is not a steady output: the steady input is u = M y with u1 = 1.7 y1 - 0.3 y2 =
+    # 1.27 > 1
     assert (np.asarray(mimo.design.M) @ r_inf)[0] == pytest.approx(1.27)
     y_star = _best_feasible_lp(mimo.design, mimo.X, mimo.U, r_inf, np.asarray(mimo_reduced.T))
-    # by hand: with T = H = diag(0.7, 1) lowering y1 is cheaper (0.7 / 1.7 per unit of u1) than raising y2
+    # by hand: with T = H = diag(0.7, 1) lowering y1 is cheaper (0.7 / 1.7 per unit of u1) than
+    # raising y2
     # (1 / 0.3), so y* = ((1 + 0.3 * 0.3) / 1.7, 0.3)
     np.testing.assert_allclose(y_star, [1.09 / 1.7, 0.3], atol=1e-9)
     # the artificial reference converges to the argmin (4.28) ...
     np.testing.assert_allclose(cl.r_tilde[60:75], np.tile(y_star, (15, 1)), atol=1e-6)
-    # ... and the output to it, up to a floor of about sqrt(solver tolerance) (the cost is flat there)
+    # ... and the output to it, up to a floor of about sqrt(solver tolerance) (the cost is flat
+    # there)
     assert np.max(np.abs(cl.y[74] - y_star)) < 5e-5
     assert cl.u[74, 0] == pytest.approx(1.0, abs=5e-5)  # the input constraint u1 <= 1 is active
 
 
-def test_mimo_infeasible_reference_floor_shrinks_with_solver_tolerance(mimo, mimo_reduced, piecewise):
+def test_mimo_infeasible_reference_floor_shrinks_with_solver_tolerance(
+    mimo, mimo_reduced, piecewise
+):
     r = piecewise(([-0.3, 0.6], 10), ([0.8, 0.3], 40))
     y_star = np.array([1.09 / 1.7, 0.3])
     gaps = []
     for tol in (1e-8, 1e-12):
-        ctrl = mimo_reduced.with_settings(SolverSettings(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol))
+        ctrl = mimo_reduced.with_settings(
+            SolverSettings(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
+        )
         cl = simulate(ctrl, mimo.A, mimo.B, [-0.3, -0.3, 0.6], r)
         assert cl.all_optimal
         gaps.append(np.max(np.abs(cl.y[-1] - y_star)))
@@ -188,10 +213,13 @@ def test_augmented_mimo_also_converges(mimo, mimo_augmented, mimo_loop):
 
 
 def test_larger_feasible_set_of_422(siso, siso_reduced, siso_augmented):
-    # remark 4.3: 𝒮̄ ⊆ 𝒮, so (4.22) is feasible wherever (4.23) is and, with N + 1, (4.23) catches up.
+    # remark 4.3: 𝒮̄ ⊆ 𝒮, so (4.22) is feasible wherever (4.23) is and, with N + 1, (4.23) catches
+    # up.
     # A state from which (4.22) with N = 1 is feasible but (4.23) with N = 1 is not:
     red1 = TrackingRHSC(siso.design, siso.X, siso.U, 1, terminal_set=siso_reduced.terminal_set)
-    aug1 = TrackingRHSC(siso.design, siso.X, siso.U, 1, "augmented", terminal_set=siso_augmented.terminal_set)
+    aug1 = TrackingRHSC(
+        siso.design, siso.X, siso.U, 1, "augmented", terminal_set=siso_augmented.terminal_set
+    )
     red2 = TrackingRHSC(siso.design, siso.X, siso.U, 2, terminal_set=siso_reduced.terminal_set)
     found = 0
     for x in np.array(np.meshgrid(np.linspace(-1, 1, 9), np.linspace(-1, 1, 9))).reshape(2, -1).T:

@@ -1,5 +1,7 @@
-"""Docstring examples of rhsc_linear (run as doctests here: pyproject's doctest paths cover invsets/ only),
-and the main job's rows and figures (rhsc_linear/thesis.py)."""
+"""Docstring examples of rhsc_linear, and the main job's rows and figures (rhsc_linear/thesis.py).
+
+The docstrings run as doctests here because pyproject's doctest paths cover invsets/ only.
+"""
 
 import doctest
 import importlib
@@ -8,17 +10,20 @@ import numpy as np
 import pytest
 
 
-@pytest.mark.parametrize("module", ["rhsc_linear.settings", "rhsc_linear.tracking", "rhsc_linear.mpc",
-                                    "rhsc_linear.simulate"])
+@pytest.mark.parametrize(
+    "module",
+    ["rhsc_linear.settings", "rhsc_linear.tracking", "rhsc_linear.mpc", "rhsc_linear.simulate"],
+)
 def test_docstring_examples(module):
-    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.NORMALIZE_WHITESPACE)
+    result = doctest.testmod(
+        importlib.import_module(module), optionflags=doctest.NORMALIZE_WHITESPACE
+    )
     assert result.attempted > 0
     assert result.failed == 0
 
 
 def test_thesis_rows_and_figures(tmp_path):
     from invsets.report import Row
-
     from rhsc_linear.thesis import best_feasible_output, thesis_rows
 
     rows = thesis_rows(tmp_path)
@@ -35,8 +40,11 @@ def test_thesis_rows_and_figures(tmp_path):
 
     ex = examples.mimo()
     # the helper's LP against the hand value ((1 + 0.3 * 0.3) / 1.7, 0.3) for r = (0.8, 0.3), T = H
-    np.testing.assert_allclose(best_feasible_output(ex.design, ex.X, ex.U, [0.8, 0.3], np.diag([0.7, 1.0])),
-                               [1.09 / 1.7, 0.3], atol=1e-9)
+    np.testing.assert_allclose(
+        best_feasible_output(ex.design, ex.X, ex.U, [0.8, 0.3], np.diag([0.7, 1.0])),
+        [1.09 / 1.7, 0.3],
+        atol=1e-9,
+    )
 
 
 def test_figure_script_missing_is_a_clear_error():

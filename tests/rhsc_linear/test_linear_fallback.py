@@ -1,4 +1,4 @@
-"""The fallback of a failed solve: shifted previous plan + terminal law (proof of theorems 4.1, 4.2).
+"""Fallback of a failed solve: shifted previous plan + terminal law (proofs of theorems 4.1, 4.2).
 
 Failures are forced with ``SolverSettings(max_iter=1)`` (Clarabel stops
 after one iteration), by monkeypatching the solvers, and by infeasible states.
@@ -13,7 +13,7 @@ from rhsc_linear.qp import ClarabelQP
 
 
 class FailAt:
-    """A controller that delegates to ``ok`` except at the steps in ``fail``, where it uses ``bad``."""
+    """Delegates to ``ok`` except at the steps in ``fail``, where it uses ``bad``."""
 
     def __init__(self, ok, bad, fail):
         self.ok, self.bad, self.fail, self.k = ok, bad, set(fail), 0
@@ -51,7 +51,8 @@ def test_single_failure_uses_the_shifted_plan(name, request, siso):
 
 def test_failures_in_a_closed_loop(siso, siso_reduced):
     r = np.concatenate([np.full(25, 0.5), np.full(25, -0.5)])
-    # five in a row (N = 5: the whole shifted plan is used up) and two when the reference jumps at k = 25
+    # five in a row (N = 5: the whole shifted plan is used up) and two when the reference jumps at k
+    # = 25
     fail = list(range(3, 8)) + [25, 26]
     ctrl = FailAt(siso_reduced, siso_reduced.with_settings(max_iter=1), fail)
     cl = simulate(ctrl, siso.A, siso.B, [0.0, 0.0], r)
@@ -69,7 +70,8 @@ def test_failures_in_a_closed_loop(siso, siso_reduced):
 
 
 def test_always_failing_is_the_sliding_controller(siso, siso_reduced):
-    # No plan ever: every step applies the terminal law u = K̄ x (4.13), which keeps s = G x constant,
+    # No plan ever: every step applies the terminal law u = K̄ x (4.13), which keeps s = G x
+    # constant,
     # and from a state of 𝒮̄ stays feasible for ever (invariance of 𝒮̄).
     always = siso_reduced.with_settings(max_iter=1)
     x0 = 0.95 * np.asarray(siso_reduced.terminal_set.vertices)[0]
@@ -84,7 +86,9 @@ def test_always_failing_is_the_sliding_controller(siso, siso_reduced):
 
 def test_monkeypatched_clarabel_failure(monkeypatch, siso_reduced):
     res0 = siso_reduced.step([0.0, 0.0], 0.5)
-    monkeypatch.setattr(ClarabelQP, "solve", lambda self, p: (None, "NumericalError", 3, 1e-4, 1e-4))
+    monkeypatch.setattr(
+        ClarabelQP, "solve", lambda self, p: (None, "NumericalError", 3, 1e-4, 1e-4)
+    )
     res1 = siso_reduced.step(res0.x_pred[1], 0.5, previous=res0)
     assert (res1.status, res1.fallback, res1.iterations) == ("NumericalError", True, 3)
     np.testing.assert_allclose(res1.u, res0.u_pred[1])

@@ -1,4 +1,4 @@
-"""The tracking MPC baseline (2.27) (rhsc_linear/mpc.py): LQR, θ-parametrisation, invariant set for tracking.
+"""Tracking MPC baseline (2.27) (rhsc_linear/mpc.py): LQR, θ-parametrisation, set for tracking.
 
 References: the scalar Riccati equation solved by hand, (2.18) and (2.22)
 as residuals, invsets' N, M of (4.18), theorem 2.3 with the argmin (2.28)
@@ -7,15 +7,16 @@ computed here by an LP, and the decrease of the cost for the candidate of the pr
 
 import numpy as np
 import pytest
-from invsets import Polytope, steady_state_sets
-from invsets.errors import AssumptionError, DimensionError
 from scipy.optimize import linprog
 
+from invsets import Polytope, steady_state_sets
+from invsets.errors import AssumptionError, DimensionError
 from rhsc_linear import TrackingMPC, dlqr, simulate, steady_state_parametrisation
 
 
 def test_dlqr_scalar_by_hand():
-    # x+ = x + u, Q = R = 1: P = 1 + P - P^2/(1 + P)  =>  P^2 - P - 1 = 0,  P = (1 + √5)/2,  K = -P/(1 + P)
+    # x+ = x + u, Q = R = 1: P = 1 + P - P^2/(1 + P)  =>  P^2 - P - 1 = 0,  P = (1 + √5)/2,  K =
+    # -P/(1 + P)
     K, P = dlqr([[1.0]], [[1.0]], [[1.0]], [[1.0]])
     phi = (1 + 5**0.5) / 2
     assert P[0, 0] == pytest.approx(phi, abs=1e-12)
@@ -25,7 +26,9 @@ def test_dlqr_scalar_by_hand():
 def test_dlqr_satisfies_riccati_and_stabilises(mimo):
     A, B, Q, R = mimo.A, mimo.B, np.diag([1.0, 2.0, 3.0]), np.diag([0.5, 4.0])
     K, P = dlqr(A, B, Q, R)
-    res = A.T @ P @ A + Q - A.T @ P @ B @ np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A) - P  # (2.22)
+    res = (
+        A.T @ P @ A + Q - A.T @ P @ B @ np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A) - P
+    )  # (2.22)
     assert np.max(np.abs(res)) < 1e-9
     assert np.max(np.abs(np.linalg.eigvals(A + B @ K))) < 1  # u = K x stabilises
 
@@ -36,7 +39,9 @@ def test_dlqr_errors():
     with pytest.raises(AssumptionError, match="symmetric"):
         dlqr(np.eye(2), np.eye(2), [[1.0, 1.0], [0.0, 1.0]], np.eye(2))
     with pytest.raises(AssumptionError, match="stabilis"):
-        dlqr(np.diag([2.0, 0.5]), [[0.0], [1.0]], np.eye(2), np.eye(1))  # unstable mode 2 uncontrollable
+        dlqr(
+            np.diag([2.0, 0.5]), [[0.0], [1.0]], np.eye(2), np.eye(1)
+        )  # unstable mode 2 uncontrollable
     with pytest.raises(DimensionError):
         dlqr(np.eye(2), np.ones((3, 1)), np.eye(2), np.eye(1))
 
@@ -56,7 +61,8 @@ def test_theta_parametrisation(name, request):
 
 
 def test_theta_parametrisation_of_a_non_square_system():
-    # two inputs, one output: the steady states form a 2-D subspace, θ in R^2 with an orthonormal basis
+    # two inputs, one output: the steady states form a 2-D subspace, θ in R^2 with an orthonormal
+    # basis
     A, B, C = np.array([[0.5, 0.0], [0.0, 0.5]]), np.eye(2), np.array([[1.0, 1.0]])
     Nt, Mt, Gt = steady_state_parametrisation(A, B, C)
     assert Nt.shape == (2, 2) and Gt.shape == (1, 2)
@@ -72,13 +78,15 @@ def test_invariant_set_for_tracking(siso_mpc, mimo_mpc):
         T = mpc.terminal_set
         F, g = np.asarray(T.A), np.asarray(T.b)
         nrm = np.linalg.norm(F, axis=1)
-        slack = [(T.support(mpc.A_aug.T @ f) - gi) / ni for f, gi, ni in zip(F, g, nrm)]
+        slack = [
+            (T.support(mpc.A_aug.T @ f) - gi) / ni for f, gi, ni in zip(F, g, nrm, strict=True)
+        ]
         assert max(slack) <= 1e-5  # invariant up to the tolerance stop of the MPI iteration (1e-6)
-        n, l = mpc.n, mpc.l
-        Mx = np.hstack([np.eye(n), np.zeros((n, l))])
+        n, nl = mpc.n, mpc.l
+        Mx = np.hstack([np.eye(n), np.zeros((n, nl))])
         Mu = np.hstack([mpc.K, mpc.L])
         for P, M in ((mpc.X, Mx), (mpc.U, Mu)):
-            for h, e in zip(np.asarray(P.A), np.asarray(P.b)):
+            for h, e in zip(np.asarray(P.A), np.asarray(P.b), strict=True):
                 assert T.support(M.T @ h) <= e + 1e-9
     assert (siso_mpc.terminal_set.n_facets, mimo_mpc.terminal_set.n_facets) == (28, 72)
 
@@ -100,7 +108,10 @@ def test_cvxpy_problem_is_dpp(siso_mpc, mimo_mpc):
 
 
 def test_backends_agree(mimo_mpc):
-    dpp, rebuild = mimo_mpc.with_settings(backend="cvxpy"), mimo_mpc.with_settings(backend="cvxpy-rebuild")
+    dpp, rebuild = (
+        mimo_mpc.with_settings(backend="cvxpy"),
+        mimo_mpc.with_settings(backend="cvxpy-rebuild"),
+    )
     for x, r in (([0.1, -0.2, 0.3], [0.4, -0.5]), ([0.0, 0.0, 0.0], [0.8, 0.3])):
         a, b, c = mimo_mpc.step(x, r), dpp.step(x, r), rebuild.step(x, r)
         assert a.optimal and b.optimal and c.optimal
@@ -119,7 +130,8 @@ def test_first_step_value(siso_mpc):
 
 
 def test_cost_decrease_of_the_candidate(siso, siso_mpc):
-    # V(candidate at k+1) = V*(k) - ||x_k - x~||_Q^2 - ||u_k - u~||_R^2 (LQR terminal cost, P from (2.22))
+    # V(candidate at k+1) = V*(k) - ||x_k - x~||_Q^2 - ||u_k - u~||_R^2 (LQR terminal cost, P from
+    # (2.22))
     cl = simulate(siso_mpc, siso.A, siso.B, [0.9, 0.54], np.full(10, -0.9))
     assert cl.all_optimal
     fail = siso_mpc.with_settings(max_iter=1)
@@ -139,11 +151,17 @@ def test_infeasible_reference_goes_to_the_argmin_of_theorem_2_3(mimo, mimo_mpc):
     assert cl.all_optimal and cl.constraint_violation(mimo.X, mimo.U) <= 1e-6
     # (2.28) with O ≈ 𝒴ˢˢ: min ||100 (θ - (0.8, 0.3))||_∞, by an LP in (θ, t) over invsets' 𝒴ˢˢ
     Y = steady_state_sets(mimo.design, mimo.X, mimo.U).Y.minimal()
-    A_ub = np.block([[np.eye(2), -np.ones((2, 1))], [-np.eye(2), -np.ones((2, 1))],
-                     [np.asarray(Y.A), np.zeros((len(Y.b), 1))]])
+    A_ub = np.block(
+        [
+            [np.eye(2), -np.ones((2, 1))],
+            [-np.eye(2), -np.ones((2, 1))],
+            [np.asarray(Y.A), np.zeros((len(Y.b), 1))],
+        ]
+    )
     b_ub = np.concatenate([[0.8, 0.3], [-0.8, -0.3], Y.b])
     lp = linprog([0, 0, 1], A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * 3)
-    # by hand: equal deviations δ in both components, 1.7 (0.8 - δ) - 0.3 (0.3 + δ) = 1  =>  δ = 0.135
+    # by hand: equal deviations δ in both components, 1.7 (0.8 - δ) - 0.3 (0.3 + δ) = 1  =>  δ =
+    # 0.135
     np.testing.assert_allclose(lp.x[:2], [0.665, 0.435], atol=1e-9)
     np.testing.assert_allclose(cl.r_tilde[-1], lp.x[:2], atol=1e-6)
     assert np.max(np.abs(cl.y[-1] - lp.x[:2])) < 5e-5

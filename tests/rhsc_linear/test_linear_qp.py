@@ -1,4 +1,4 @@
-"""QP assembly and the persistent Clarabel solver (rhsc_linear/qp.py) against hand-solved problems."""
+"""QP assembly and the persistent Clarabel solver (rhsc_linear/qp.py) on hand-solved problems."""
 
 import numpy as np
 import pytest
@@ -27,13 +27,17 @@ def test_assembled_data():
     assert qp.size.variables == 2 and qp.size.constraints == 2
 
 
-@pytest.mark.parametrize("p, q, expected", [
-    # hand solutions (KKT): z1 - z2 = q; if the unconstrained point (with the equality) has z1 + z2 > 1,
-    # the inequality is active.
-    (1.0, 0.0, (0.5, 0.5)),      # (1, 1) projected on the line z1 = z2 with z1 + z2 <= 1
-    (-1.0, 0.0, (0.0, 0.0)),     # min (z-1)^2 + (z+1)^2 on z1 = z2 = z: z = 0, z1 + z2 = 0 <= 1
-    (-1.0, 2.0, (1.0, -1.0)),    # the unconstrained minimiser (1, -1) satisfies both
-])
+@pytest.mark.parametrize(
+    "p, q, expected",
+    [
+        # hand solutions (KKT): z1 - z2 = q; if the unconstrained point (with the equality) has z1 +
+        # z2 > 1,
+        # the inequality is active.
+        (1.0, 0.0, (0.5, 0.5)),  # (1, 1) projected on the line z1 = z2 with z1 + z2 <= 1
+        (-1.0, 0.0, (0.0, 0.0)),  # min (z-1)^2 + (z+1)^2 on z1 = z2 = z: z = 0, z1 + z2 = 0 <= 1
+        (-1.0, 2.0, (1.0, -1.0)),  # the unconstrained minimiser (1, -1) satisfies both
+    ],
+)
 def test_persistent_solver_updates_q_and_b(p, q, expected):
     solver = ClarabelQP(_projection_qp(), SolverSettings())
     for _ in range(2):  # repeated solves with updated data give the same answer
@@ -44,14 +48,16 @@ def test_persistent_solver_updates_q_and_b(p, q, expected):
 
 
 def test_max_iter_one_does_not_solve():
-    z, status, iters, *_ = ClarabelQP(_projection_qp(), SolverSettings(max_iter=1)).solve(np.array([1.0, 0.0]))
+    z, status, iters, *_ = ClarabelQP(_projection_qp(), SolverSettings(max_iter=1)).solve(
+        np.array([1.0, 0.0])
+    )
     assert (z, status, iters) == (None, "MaxIterations", 1)
 
 
 def test_infeasible_is_a_status():
     qa = QPAssembler([("a", 1)], 1)
     qa.add_squares([("a", [[1.0]])])
-    qa.add_rows("ineq", [("a", [[1.0]])], e=[-1.0])   # a <= -1
+    qa.add_rows("ineq", [("a", [[1.0]])], e=[-1.0])  # a <= -1
     qa.add_rows("ineq", [("a", [[-1.0]])], e=[-1.0])  # a >= 1
     z, status, *_ = ClarabelQP(qa.build(), SolverSettings()).solve(np.zeros(1))
     assert z is None and status == "PrimalInfeasible"

@@ -3,15 +3,20 @@
 import math
 
 import pytest
-from invsets.errors import InvsetsError, NonFiniteError
 
+from invsets.errors import InvsetsError, NonFiniteError
 from rhsc_linear import BACKENDS, ConfigurationError, SolverSettings
 
 
 def test_defaults_are_clarabel_defaults():
     s = SolverSettings()
     assert s.backend == "clarabel"
-    assert (s.max_iter, s.tol_gap_abs, s.tol_gap_rel, s.tol_feas) == (200, 1e-8, 1e-8, 1e-8)  # Clarabel's defaults
+    assert (s.max_iter, s.tol_gap_abs, s.tol_gap_rel, s.tol_feas) == (
+        200,
+        1e-8,
+        1e-8,
+        1e-8,
+    )  # Clarabel's defaults
     cs = s.clarabel()
     assert cs.presolve_enable is False  # required by DefaultSolver.update
     assert cs.verbose is False
@@ -24,25 +29,35 @@ def test_frozen_and_replace():
         s.max_iter = 3
     t = s.replace(max_iter=1, backend="cvxpy")
     assert (t.max_iter, t.backend, s.max_iter) == (1, "cvxpy", 200)
-    assert t.cvxpy_options() == {"max_iter": 1, "tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8}
+    assert t.cvxpy_options() == {
+        "max_iter": 1,
+        "tol_gap_abs": 1e-8,
+        "tol_gap_rel": 1e-8,
+        "tol_feas": 1e-8,
+    }
     assert SolverSettings(time_limit=0.5).cvxpy_options()["time_limit"] == 0.5
 
 
-@pytest.mark.parametrize("kw, exc", [
-    ({"backend": "osqp"}, ConfigurationError),
-    ({"max_iter": 0}, ConfigurationError),
-    ({"max_iter": 2.5}, ConfigurationError),
-    ({"max_iter": True}, ConfigurationError),
-    ({"tol_feas": -1e-8}, ConfigurationError),
-    ({"tol_gap_abs": "small"}, ConfigurationError),
-    ({"check_tol": math.nan}, NonFiniteError),
-    ({"time_limit": 0.0}, ConfigurationError),
-])
+@pytest.mark.parametrize(
+    "kw, exc",
+    [
+        ({"backend": "osqp"}, ConfigurationError),
+        ({"max_iter": 0}, ConfigurationError),
+        ({"max_iter": 2.5}, ConfigurationError),
+        ({"max_iter": True}, ConfigurationError),
+        ({"tol_feas": -1e-8}, ConfigurationError),
+        ({"tol_gap_abs": "small"}, ConfigurationError),
+        ({"check_tol": math.nan}, NonFiniteError),
+        ({"time_limit": 0.0}, ConfigurationError),
+    ],
+)
 def test_bad_settings(kw, exc):
     with pytest.raises(exc):
         SolverSettings(**kw)
 
 
 def test_error_hierarchy():
-    assert issubclass(ConfigurationError, InvsetsError) and issubclass(ConfigurationError, ValueError)
+    assert issubclass(ConfigurationError, InvsetsError) and issubclass(
+        ConfigurationError, ValueError
+    )
     assert BACKENDS == ("clarabel", "cvxpy", "cvxpy-rebuild")

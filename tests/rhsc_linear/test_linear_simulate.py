@@ -1,11 +1,11 @@
-"""The closed-loop simulator of algorithm 4 (rhsc_linear/simulate.py), and a property test of theorem 4.1."""
+"""Closed-loop simulator of algorithm 4 (rhsc_linear/simulate.py); property test of theorem 4.1."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from invsets.errors import DimensionError, NonFiniteError
 
+from invsets.errors import DimensionError, NonFiniteError
 from rhsc_linear import ClosedLoopResult, simulate
 
 
@@ -13,7 +13,13 @@ def test_shapes_and_alignment(siso, siso_reduced):
     r = np.linspace(-0.5, 0.5, 12)
     cl = simulate(siso_reduced, siso.A, siso.B, [0.1, 0.0], r)
     assert isinstance(cl, ClosedLoopResult)
-    assert (cl.x.shape, cl.u.shape, cl.y.shape, cl.r.shape, cl.steps) == ((13, 2), (12, 1), (12, 1), (12, 1), 12)
+    assert (cl.x.shape, cl.u.shape, cl.y.shape, cl.r.shape, cl.steps) == (
+        (13, 2),
+        (12, 1),
+        (12, 1),
+        (12, 1),
+        12,
+    )
     np.testing.assert_allclose(cl.y, cl.x[:-1] @ siso.C.T)
     np.testing.assert_allclose(cl.x[1:], cl.x[:-1] @ siso.A.T + cl.u @ siso.B.T)  # nominal plant
     assert [res.reference[0] for res in cl.results] == pytest.approx(list(r))
@@ -27,10 +33,14 @@ def test_disturbance_and_noise_arrays(siso, siso_reduced):
     steps = 15
     w = np.tile([0.01, -0.01], (steps, 1))
     v = np.tile([0.0, 0.002], (steps, 1))
-    cl = simulate(siso_reduced, siso.A, siso.B, [0.0, 0.0], np.full(steps, 0.3), disturbance=w, noise=v)
+    cl = simulate(
+        siso_reduced, siso.A, siso.B, [0.0, 0.0], np.full(steps, 0.3), disturbance=w, noise=v
+    )
     np.testing.assert_allclose(cl.x[1:], cl.x[:-1] @ siso.A.T + cl.u @ siso.B.T + w, atol=1e-15)
     for k, res in enumerate(cl.results):
-        np.testing.assert_allclose(res.x_pred[0], cl.x[k] + v[k])  # the controller sees the measurement
+        np.testing.assert_allclose(
+            res.x_pred[0], cl.x[k] + v[k]
+        )  # the controller sees the measurement
     np.testing.assert_array_equal(cl.w, w)
     np.testing.assert_array_equal(cl.v, v)
 
@@ -38,12 +48,28 @@ def test_disturbance_and_noise_arrays(siso, siso_reduced):
 def test_random_disturbance_is_bounded_and_reproducible(siso, siso_reduced):
     seed = 20170512
     print("seed", seed)
-    a = simulate(siso_reduced, siso.A, siso.B, [0.0, 0.0], np.full(20, 0.4),
-                 disturbance=np.random.default_rng(seed), disturbance_scale=[0.01, 0.02],
-                 noise=np.random.default_rng(seed + 1), noise_scale=0.001)
-    b = simulate(siso_reduced, siso.A, siso.B, [0.0, 0.0], np.full(20, 0.4),
-                 disturbance=np.random.default_rng(seed), disturbance_scale=[0.01, 0.02],
-                 noise=np.random.default_rng(seed + 1), noise_scale=0.001)
+    a = simulate(
+        siso_reduced,
+        siso.A,
+        siso.B,
+        [0.0, 0.0],
+        np.full(20, 0.4),
+        disturbance=np.random.default_rng(seed),
+        disturbance_scale=[0.01, 0.02],
+        noise=np.random.default_rng(seed + 1),
+        noise_scale=0.001,
+    )
+    b = simulate(
+        siso_reduced,
+        siso.A,
+        siso.B,
+        [0.0, 0.0],
+        np.full(20, 0.4),
+        disturbance=np.random.default_rng(seed),
+        disturbance_scale=[0.01, 0.02],
+        noise=np.random.default_rng(seed + 1),
+        noise_scale=0.001,
+    )
     np.testing.assert_array_equal(a.x, b.x)
     assert np.all(np.abs(a.w) <= [0.01, 0.02]) and np.any(a.w != 0)
     assert np.all(np.abs(a.v) <= 0.001)
@@ -56,8 +82,15 @@ def test_large_noise_never_crashes(siso, siso_reduced):
     # measurements far outside 𝒳 make the QP infeasible: statuses, fallbacks, inputs still in 𝒰
     seed = 3
     print("seed", seed)
-    cl = simulate(siso_reduced, siso.A, siso.B, [0.0, 0.0], np.full(40, 0.5),
-                  noise=np.random.default_rng(seed), noise_scale=1.5)
+    cl = simulate(
+        siso_reduced,
+        siso.A,
+        siso.B,
+        [0.0, 0.0],
+        np.full(40, 0.5),
+        noise=np.random.default_rng(seed),
+        noise_scale=1.5,
+    )
     assert cl.n_fallbacks > 0
     assert {"Solved", "PrimalInfeasible"} >= set(cl.statuses)
     assert all(res.fallback == (not res.optimal) for res in cl.results)
@@ -94,12 +127,16 @@ def test_bad_arguments(siso, siso_reduced):
         simulate(c, A, B, [0.0, 0.0], [["a"], ["b"]])
 
 
-# -- property test of theorem 4.1: persistent feasibility for ANY piecewise constant reference ---------------
+# -- property test of theorem 4.1: persistent feasibility for ANY piecewise constant reference -----
 @settings(max_examples=25, deadline=None, print_blob=True)
-@given(st.lists(st.tuples(st.floats(-2.0, 2.0), st.integers(1, 12)), min_size=1, max_size=5),
-       st.floats(0.0, 1.0), st.integers(0, 2**32 - 1))
+@given(
+    st.lists(st.tuples(st.floats(-2.0, 2.0), st.integers(1, 12)), min_size=1, max_size=5),
+    st.floats(0.0, 1.0),
+    st.integers(0, 2**32 - 1),
+)
 def test_persistently_feasible_for_any_reference(siso, siso_reduced, segments, scale, seed):
-    # the initial state is a random point of 𝒮̄ (feasible for (4.23)); the reference may be infeasible
+    # the initial state is a random point of 𝒮̄ (feasible for (4.23)); the reference may be
+    # infeasible
     rng = np.random.default_rng(seed)
     V = np.asarray(siso_reduced.terminal_set.vertices)
     x0 = scale * (rng.dirichlet(np.ones(len(V))) @ V)

@@ -9,13 +9,24 @@ import dataclasses
 
 import numpy as np
 import pytest
+
 from invsets import Polytope
-from invsets.errors import AssumptionError, DimensionError, EmptySetError, InvsetsError, NonFiniteError
+from invsets.errors import (
+    AssumptionError,
+    DimensionError,
+    EmptySetError,
+    InvsetsError,
+    NonFiniteError,
+)
+from rhsc_linear import (
+    ConfigurationError,
+    StepResult,
+    TrackingRHSC,
+    offset_weight_matrix,
+)
 
-from rhsc_linear import ConfigurationError, SolverSettings, StepResult, TrackingRHSC, offset_weight_matrix
 
-
-# -- hand-derived steps ---------------------------------------------------------------------------------
+# -- hand-derived steps ----------------------------------------------------------------------------
 def test_first_step_reaches_the_surface(siso_reduced, siso_augmented):
     # From x = 0 the equivalent control (4.8) puts x_{k+1} on the surface of r = 0.5:
     # s_1 = G B u - H r = 0.35 u - 0.2 = 0  =>  u = 4/7, and S = 0, r~ = r: the optimal cost is 0.
@@ -39,7 +50,8 @@ def test_steady_state_is_kept(siso_reduced):
 
 def test_offset_cost_when_reference_is_infeasible(siso_reduced):
     # SISO 𝒴ˢˢ = [-1, 1] (steady input 0.6286 r in [-1, 1], steady state (r, 0.6 r) in X):
-    # from the steady state x = (1, 0.6) and r = 2 the best plan stays there, cost ||T (1 - 2)||_1 = H = 0.4
+    # from the steady state x = (1, 0.6) and r = 2 the best plan stays there, cost ||T (1 - 2)||_1 =
+    # H = 0.4
     res = siso_reduced.step([1.0, 0.6], 2.0)
     assert res.optimal
     assert res.r_tilde[0] == pytest.approx(1.0, abs=1e-6)
@@ -62,13 +74,17 @@ def test_qp_sizes_counted_by_hand(siso_reduced, siso_augmented, mimo_reduced, mi
     assert str(siso_reduced.qp_size) == "16 variables, 44 constraints (10 eq + 34 ineq)"
 
 
-def test_terminal_sets_have_the_thesis_counts(siso_reduced, siso_augmented, mimo_reduced, mimo_augmented):
+def test_terminal_sets_have_the_thesis_counts(
+    siso_reduced, siso_augmented, mimo_reduced, mimo_augmented
+):
     assert siso_reduced.terminal_set.n_facets == 6 and siso_augmented.terminal_set.n_facets == 12
     assert mimo_reduced.terminal_set.n_facets == 8 and mimo_augmented.terminal_set.n_facets == 16
 
 
-# -- the cvxpy formulation and the back ends --------------------------------------------------------------
-@pytest.mark.parametrize("name", ["siso_reduced", "siso_augmented", "mimo_reduced", "mimo_augmented"])
+# -- the cvxpy formulation and the back ends -------------------------------------------------------
+@pytest.mark.parametrize(
+    "name", ["siso_reduced", "siso_augmented", "mimo_reduced", "mimo_augmented"]
+)
 def test_cvxpy_problem_is_dpp(name, request):
     model = request.getfixturevalue(name).cvxpy_problem
     assert model.problem.is_dpp()
@@ -76,7 +92,7 @@ def test_cvxpy_problem_is_dpp(name, request):
 
 
 def _states(ctrl, k, seed):
-    """k states inside the terminal set scaled by 0.9 (feasible for the QP: the terminal law keeps them)."""
+    """k states in 0.9 x the terminal set (feasible for the QP: the terminal law keeps them)."""
     rng = np.random.default_rng(seed)
     V = np.asarray(ctrl.terminal_set.vertices)[:, : ctrl.n]
     w = rng.dirichlet(np.ones(len(V)), size=k)
@@ -95,7 +111,8 @@ def test_backends_solve_the_same_problem(name, request):
         r = rng.uniform(-0.6, 0.6, ctrl.m)
         a, b, c = ctrl.step(x, r), dpp.step(x, r), rebuild.step(x, r)
         assert a.status == "Solved" and b.status == "optimal" and c.status == "optimal"
-        # the optimal value is unique: compare it with cvxpy's objective (the thesis' cost, built separately)
+        # the optimal value is unique: compare it with cvxpy's objective (the thesis' cost, built
+        # separately)
         assert a.cost == pytest.approx(dpp.cvxpy_problem.problem.value, abs=1e-7)
         assert a.cost == pytest.approx(c.cost, abs=1e-7)
         np.testing.assert_allclose(a.u, b.u, atol=1e-5)
@@ -107,11 +124,13 @@ def test_cost_is_the_thesis_cost(siso_augmented):
     res = siso_augmented.step([0.2, -0.1], -0.4)
     d = siso_augmented.design
     S = res.x_pred[1:] @ np.asarray(d.G).T - np.asarray(d.H) @ res.r_tilde
-    assert res.cost == pytest.approx(float(np.sum(S**2) + 0.4 * abs(res.r_tilde[0] + 0.4)), abs=1e-12)
+    assert res.cost == pytest.approx(
+        float(np.sum(S**2) + 0.4 * abs(res.r_tilde[0] + 0.4)), abs=1e-12
+    )
     assert res.optimal
 
 
-# -- offset weight (remark 4.2) ----------------------------------------------------------------------------
+# -- offset weight (remark 4.2) --------------------------------------------------------------------
 def test_offset_weight_choices(mimo):
     d = mimo.design
     np.testing.assert_array_equal(offset_weight_matrix("H", d), np.diag([0.7, 1.0]))
@@ -128,12 +147,15 @@ def test_offset_weight_choices(mimo):
 
 
 def test_identity_offset_weight_changes_the_cost(siso, siso_reduced):
-    ctrl_I = TrackingRHSC(siso.design, siso.X, siso.U, 5, offset_weight="I", terminal_set=siso_reduced.terminal_set)
-    # from the steady state (1, 0.6) with r = 2: offset cost 1 * |1 - 2| = 1 with T = I (0.4 with T = H)
+    ctrl_I = TrackingRHSC(
+        siso.design, siso.X, siso.U, 5, offset_weight="I", terminal_set=siso_reduced.terminal_set
+    )
+    # from the steady state (1, 0.6) with r = 2: offset cost 1 * |1 - 2| = 1 with T = I (0.4 with T
+    # = H)
     assert ctrl_I.step([1.0, 0.6], 2.0).cost == pytest.approx(1.0, abs=1e-6)
 
 
-# -- immutability ------------------------------------------------------------------------------------------
+# -- immutability ----------------------------------------------------------------------------------
 def test_controller_and_result_are_immutable(siso_reduced):
     with pytest.raises(AttributeError):
         siso_reduced.N = 3
@@ -147,7 +169,7 @@ def test_controller_and_result_are_immutable(siso_reduced):
         res.x_pred[0, 0] = 1.0
 
 
-# -- bad input -----------------------------------------------------------------------------------------------
+# -- bad input -------------------------------------------------------------------------------------
 def test_bad_constructor_arguments(siso, siso_reduced):
     d, X, U = siso.design, siso.X, siso.U
     with pytest.raises(TypeError):
@@ -165,7 +187,9 @@ def test_bad_constructor_arguments(siso, siso_reduced):
     with pytest.raises(AssumptionError, match="origin"):
         TrackingRHSC(d, Polytope.box([0.1, -1], [1, 1]), U, 5)
     with pytest.raises(AssumptionError, match="origin"):
-        TrackingRHSC(d, Polytope.box([0.1, -1], [1, 1]), U, 5, terminal_set=siso_reduced.terminal_set)
+        TrackingRHSC(
+            d, Polytope.box([0.1, -1], [1, 1]), U, 5, terminal_set=siso_reduced.terminal_set
+        )
     with pytest.raises(DimensionError, match="R\\^3"):
         TrackingRHSC(d, X, U, 5, formulation="augmented", terminal_set=siso_reduced.terminal_set)
     with pytest.raises(EmptySetError):
