@@ -301,8 +301,10 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     Ar = A @ Z
     br = b - A @ x0
     norms = np.linalg.norm(Ar, axis=1)
-    scale = max(1.0, float(np.abs(A).max(initial=0.0)))
-    const = norms <= 1e-12 * scale
+    # a row is constant on the affine hull when its part along the hull is negligible *relative
+    # to the row itself*; comparing with the largest entry of A dropped genuine rows such as
+    # 1e-6 x <= 1e-6 next to a row scaled by 1e6
+    const = norms <= 1e-12 * np.linalg.norm(A, axis=1)
     if np.any(br[const] < -tol.bound(br[const]) * np.maximum(np.linalg.norm(A[const], axis=1), 1)):
         return _empty(n)
     Ar, br, rows = Ar[~const] / norms[~const, None], br[~const] / norms[~const], np.flatnonzero(~const)

@@ -1,0 +1,186 @@
+"""Degenerate inputs of the kind reported against other polytope toolkits.
+
+* many nearly parallel tangent lines of a circle (every line is a facet; the
+  depth by which each one cuts the polygon of its neighbours is computed in
+  closed form, see ``geom_helpers.tangent_line_depths``);
+* many points on a circle (every point is a vertex);
+* tangent planes of a sphere in 3-D;
+* a polytope that is a single point, given by inequalities only;
+* P ⊖ P;
+* projections where the kept coordinates are unconstrained;
+* a shifted cone in R^4 (cddlib leaves rounding noise in its rays);
+* rows with wildly different scales.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from geom_helpers import assert_same_rows, cdd_irredundant_count, rng_for, tangent_line_depths
+
+from invsets import Polytope, Tolerance
+from invsets.geometry.redundancy import naive_redundant_rows
+
+
+def test_400_random_tangent_lines_are_all_facets():
+    rng = rng_for(7)
+    theta = np.sort(rng.uniform(0, 2 * np.pi, 400))
+    depth = tangent_line_depths(theta)
+    assert depth.min() > 1e-7  # every line cuts its neighbours' corner well above tolerance
+    A = np.c_[np.cos(theta), np.sin(theta)]
+    P = Polytope(A, np.ones(400))
+    assert P.n_facets == 400
+    assert P.n_vertices == 400  # a polygon has as many vertices as edges
+    # the vertices: consecutive lines meet at distance 1/cos(gap/2) in the middle direction
+    gap = np.diff(np.r_[theta, theta[0] + 2 * np.pi])
+    mid = theta + gap / 2
+    ref = np.c_[np.cos(mid), np.sin(mid)] / np.cos(gap / 2)[:, None]
+    assert_same_rows(P.vertices, ref, atol=1e-9)
+    # area of the tangential polygon: sum over edges of tan(gap/2) (unit inradius)
+    assert P.volume() == pytest.approx(np.sum(np.tan(gap / 2)), rel=1e-12)
+
+
+def test_1000_random_tangent_lines_with_closely_spaced_pairs():
+    # with 1000 random angles some neighbours are 4e-6 apart; lines deeper than 1e-7 must stay,
+    # lines shallower than the 1e-9 tolerance may go; facets and vertices must agree
+    rng = rng_for(7)
+    rng.uniform(0, 2 * np.pi, 400)  # the same stream as the 400-line case, then 1000 angles
+    theta = np.sort(rng.uniform(0, 2 * np.pi, 1000))
+    depth = tangent_line_depths(theta)
+    deep = int(np.sum(depth > 1e-7))
+    A = np.c_[np.cos(theta), np.sin(theta)]
+    P = Polytope(A, np.ones(1000))
+    assert deep <= P.n_facets <= 1000
+    assert P.n_vertices == P.n_facets
+    # the vertices are on the polygon: each on two lines, none outside any line
+    V = P.vertices
+    assert np.max(V @ A.T - 1) <= 1e-9
+    assert np.all(np.sum(np.abs(V @ A.T - 1) <= 1e-9, axis=1) >= 2)
+
+
+def test_evenly_spaced_tangent_lines_against_cddlib_and_naive_lp():
+    n = 360
+    theta = np.arange(n) * 2 * np.pi / n
+    A = np.c_[np.cos(theta), np.sin(theta)]
+    b = np.ones(n)
+    P = Polytope(A, b)
+    assert P.n_facets == n == P.n_vertices
+    assert cdd_irredundant_count(A, b) == n
+    assert len(naive_redundant_rows(A, b, Tolerance(), backend="highs")) == n
+    # area of the regular n-gon with inradius 1: n tan(pi/n)
+    assert P.volume() == pytest.approx(n * np.tan(np.pi / n), rel=1e-12)
+
+
+def test_points_on_a_circle_are_all_vertices():
+    rng = rng_for(3)
+    theta = rng.uniform(0, 2 * np.pi, 200)
+    X = np.c_[np.cos(theta), np.sin(theta)]
+    s = np.sort(theta)
+    gaps = np.diff(np.r_[s, s[0] + 2 * np.pi])
+    # a point on the circle is at depth about gap_left * gap_right / 2 beyond its neighbours' chord
+    assert np.min(gaps * np.roll(gaps, 1)) / 2 > 1e-8
+    P = Polytope.from_vertices(X)
+    assert P.n_vertices == 200
+    assert P.n_facets == 200
+    assert_same_rows(P.vertices, X, atol=0)
+    # the H-form's vertices, through cddlib
+    H = Polytope(P.A, P.b)
+    assert H.n_vertices == 200
+    assert_same_rows(H.vertices, X, atol=1e-8)
+
+
+def test_tangent_planes_of_a_sphere():
+    rng = rng_for(11)
+    N = rng.standard_normal((300, 3))
+    N /= np.linalg.norm(N, axis=1)[:, None]
+    P = Polytope(N, np.ones(300))
+    assert P.n_facets == 300 == cdd_irredundant_count(N, np.ones(300))
+    assert P.is_bounded
+    # Euler for a simple 3-polytope (random tangent planes are in general position): V = 2F - 4
+    assert P.n_vertices == 2 * 300 - 4
+    V = P.vertices
+    assert np.max(V @ N.T - 1) <= 1e-9
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_a_single_point_given_by_inequalities(n):
+    # x_i >= 0 for all i and sum x <= 0: only the origin; plus the same shifted by c
+    c = np.arange(1, n + 1, dtype=float)
+    A = np.vstack([-np.eye(n), np.ones((1, n))])
+    b = np.concatenate([-c, [c.sum()]])
+    P = Polytope(A, b)
+    assert P.dim == 0 and P.n_facets == 0 and P.n_equalities == n
+    assert_same_rows(P.vertices, [c], atol=1e-9)
+    assert P.contains(c) and not P.contains(c + 1e-6)
+    assert P.volume() == 0.0 and P.chebyshev_center()[1] == 0.0
+    # as a V-set: the same point; P ⊖ P = {0}; P ⊕ P = {2c}
+    assert (P - P).equals(Polytope.from_vertices([np.zeros(n)]))
+    assert_same_rows((P + P).vertices, [2 * c], atol=1e-9)
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_p_minus_p_for_boxes_simplices_and_flat_sets(d):
+    for P in (Polytope.box(-np.arange(1, d + 1), np.ones(d)),
+              Polytope.from_vertices(np.vstack([np.zeros(d), np.eye(d)]) + 3.0)):
+        D = P - P
+        assert D.dim == 0 and np.allclose(D.vertices, 0, atol=1e-9)
+    # a flat set: a segment minus itself is also the origin
+    S = Polytope.from_vertices([np.zeros(d), np.ones(d)])
+    D = S - S
+    assert D.dim == 0 and np.allclose(D.vertices, 0, atol=1e-9)
+
+
+def test_projection_onto_unconstrained_coordinates_of_a_high_dimensional_slab():
+    # constraints only on x4, x5 (a box in those): projection onto (x1, x2, x3) is R^3
+    A = np.zeros((4, 5))
+    A[0, 3], A[1, 3], A[2, 4], A[3, 4] = 1, -1, 1, -1
+    S = Polytope(A, np.ones(4))
+    for method in ("fourier", "cdd", "auto"):
+        Q = S.project([0, 1, 2], method=method)
+        assert Q.equals(Polytope.full(3)) and Q.n_facets == 0
+    # and onto (x1, x4): a strip in x4 only
+    Q = S.project([0, 3], method="fourier")
+    assert Q.equals(Polytope([[0, 1], [0, -1]], [1, 1]))
+
+
+def test_shifted_cone_in_four_dimensions_has_its_apex_as_only_vertex():
+    t = np.array([1.0, -2.0, 0.5, 3.0])
+    rows = []
+    for i in range(1, 4):
+        for s in (1, -1):
+            r = np.zeros(4)
+            r[0], r[i] = -1, s
+            rows.append(r)
+    A = np.array(rows)
+    K = Polytope(A, A @ t)
+    V, R, L = K.generators()
+    assert_same_rows(V, [t], atol=1e-9)
+    assert R.shape[0] == 8 and L.shape[0] == 0
+    # the 8 rays are (1, +-1, +-1, +-1) up to scale
+    Rn = R / R[:, :1]
+    assert_same_rows(Rn, [[1, a, b, c] for a in (1, -1) for b in (1, -1) for c in (1, -1)], atol=1e-9)
+
+
+def test_rows_with_very_different_scales():
+    # the same square written with rows scaled by 1e-6 .. 1e6: one set, 4 facets, same vertices
+    base = np.array([[1.0, 0], [-1, 0], [0, 1], [0, -1]])
+    scales = np.array([1e-6, 1e6, 3.0, 1e3])
+    P = Polytope(base * scales[:, None], np.ones(4) * scales)
+    assert P.n_facets == 4
+    assert_same_rows(P.vertices, [[1, 1], [1, -1], [-1, 1], [-1, -1]], atol=1e-9)
+    assert P.volume() == pytest.approx(4.0)
+
+
+def test_nearly_degenerate_vertex_with_many_planes_through_it():
+    # 50 planes through the apex (0, 0, 1) of a pyramid over [-1,1]^2, all supporting it:
+    # the apex is one vertex, only the 4 planes through base edges are facets
+    angles = np.linspace(0, 2 * np.pi, 50, endpoint=False)
+    planes = np.c_[np.cos(angles), np.sin(angles), np.ones(50)]  # c.x + z <= 1 through the apex
+    # keep only planes that contain the whole pyramid: |cos| + |sin| <= 1 fails except at axes
+    pyramid = Polytope.from_vertices([[1, 1, 0], [1, -1, 0], [-1, 1, 0], [-1, -1, 0], [0, 0, 1]])
+    ok = np.abs(np.cos(angles)) + np.abs(np.sin(angles)) <= 1 + 1e-12
+    A = np.vstack([pyramid.A, planes[~ok] * 0 + pyramid.A[:1], planes[ok]])
+    b = np.concatenate([pyramid.b, pyramid.b[:1].repeat((~ok).sum()), np.ones(ok.sum())])
+    P = Polytope(A, b)
+    assert P.n_facets == 5 and P.n_vertices == 5
+    assert P.equals(pyramid)
