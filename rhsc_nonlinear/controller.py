@@ -689,7 +689,10 @@ class RHSC(_HorizonController):
             return X, U
         except NonFiniteError:
             U = np.tile(self._u_center, (M, 1))
-            return self.model.rollout(x, U), U
+            try:
+                return self.model.rollout(x, U), U
+            except NonFiniteError:  # the model fails along every guess: let the solver report it
+                return np.tile(x, (M + 1, 1)), U
 
     def _shifted(self, x, R, Uprev):
         """The plan (3.33): previous inputs shifted by one, then the equivalent control."""

@@ -162,7 +162,10 @@ class DeltaInputMPC(_HorizonController):
         if not self.U.contains(u0):
             u0 = self._u_center
         U = np.tile(u0, (self.N, 1))
-        return self.model.rollout(x, U), U
+        try:
+            return self.model.rollout(x, U), U
+        except NonFiniteError:  # the model fails along the guess: let the solver report it
+            return np.tile(x, (self.N + 1, 1)), U
 
     def _shifted(self, x, Rref, Uprev):
         U = np.vstack([Uprev[1:], Uprev[-1:]])

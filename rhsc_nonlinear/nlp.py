@@ -31,6 +31,7 @@ import numpy as np
 from scipy.optimize import BFGS, Bounds, LinearConstraint, NonlinearConstraint, minimize
 
 from invsets import Polytope
+from invsets.errors import NonFiniteError
 
 from .model import NonlinearModel
 
@@ -343,6 +344,39 @@ class HorizonNLP:
         z0 = np.clip(self.pack(X_guess, U_guess), self._lo, self._hi)
         bounds = Bounds(self._lo, self._hi)
         t0 = time.perf_counter()
+        try:
+            res, iterations = self._minimize(
+                fun, grad, z0, bounds, G, g, nl_eq, nl_eq_jac, nl_ineq, nl_ineq_jac, sim
+            )
+        except NonFiniteError as exc:  # the model returned NaN/inf at a trial point: a status
+            return NLPOutcome(
+                U=np.asarray(U_guess, dtype=float).reshape(M, m).copy(),
+                X=None,
+                success=False,
+                status=-1,
+                message=f"model evaluation failed during the solve: {exc}",
+                iterations=0,
+                evaluations=0,
+                solve_time=time.perf_counter() - t0,
+            )
+        elapsed = time.perf_counter() - t0
+        z = np.asarray(res.x, dtype=float)
+        U = z[:nu].reshape(M, m).copy()
+        Xs = np.vstack([x0, z[nu:].reshape(M, n)]) if sim else None
+        return NLPOutcome(
+            U=U,
+            X=Xs,
+            success=bool(res.success),
+            status=int(res.status),
+            message=str(res.message),
+            iterations=iterations,
+            evaluations=int(getattr(res, "nfev", 0)),
+            solve_time=elapsed,
+        )
+
+    def _minimize(self, fun, grad, z0, bounds, G, g, nl_eq, nl_eq_jac, nl_ineq, nl_ineq_jac, sim):
+        """Call scipy with the constraints in the form the chosen method takes."""
+        M, n = self.M, self.model.n
         if self.solver == "slsqp":
             cons = []
             if G.shape[0]:
@@ -400,17 +434,4 @@ class HorizonNLP:
                     options={"gtol": self.tol, "xtol": self.tol, "maxiter": self.max_iterations},
                 )
             iterations = int(res.nit)
-        elapsed = time.perf_counter() - t0
-        z = np.asarray(res.x, dtype=float)
-        U = z[:nu].reshape(M, m).copy()
-        Xs = np.vstack([x0, z[nu:].reshape(M, n)]) if sim else None
-        return NLPOutcome(
-            U=U,
-            X=Xs,
-            success=bool(res.success),
-            status=int(res.status),
-            message=str(res.message),
-            iterations=iterations,
-            evaluations=int(getattr(res, "nfev", 0)),
-            solve_time=elapsed,
-        )
+        return res, iterations

@@ -193,3 +193,18 @@ def test_mimo_model_fixture_is_consistent():
     a, b = mimo_model(True), mimo_model(False)
     x, u = np.array([0.3, -0.2, 0.1]), np.array([0.5, -0.4])
     np.testing.assert_allclose(a.jacobians(x, u)[0], b.jacobians(x, u)[0], atol=1e-8)
+
+
+def test_model_nan_during_solve_is_a_status(osc):
+    """A model that starts failing after construction (a region the checks never saw): a status."""
+    broken = {"on": False}
+
+    def f(x, u):
+        return np.array([np.nan, np.nan]) if broken["on"] and x[1] > 0.5 else osc.f(x, u)
+
+    ctrl = _rhsc(osc, NonlinearModel(f, osc.h, 2, 1, 1))
+    broken["on"] = True
+    res = ctrl.step([0.0, 0.9])
+    assert res.status == "infeasible" and not res.ok and not res.fallback
+    assert "model evaluation failed" in res.solver_message and "NaN" in res.solver_message
+    assert np.isnan(res.cost) and np.all(np.isnan(res.X))
