@@ -36,6 +36,13 @@ Part 2 -- projection onto two coordinates
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+# this folder holds benchmarks/invsets.py, which would shadow the package: drop it from sys.path
+_HERE = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+
 import argparse
 import datetime
 import os
@@ -198,8 +205,8 @@ def bench_projection():
             for method in ("fourier", "vertex", "auto"):
                 resolved = method
                 if method == "auto":
-                    # the rule of invsets.geometry.projection.project for a fresh H-polytope
-                    resolved = "vertex" if n <= 4 else "fourier"
+                    # the rule of invsets.geometry.projection.project: bounded sets use the vertex route
+                    resolved = "vertex"
                 if resolved == "fourier" and (n, m) in FOURIER_SKIP:
                     row[method] = None
                     continue

@@ -30,6 +30,11 @@ from ..errors import SolverError
 __all__ = ["LPResult", "solve_lp", "max_linear", "count_lps", "BACKENDS"]
 
 BACKENDS = ("cdd", "highs")
+# cddlib's default dual simplex corrupts the heap on some small LPs (pycddlib 3.0.2 with
+# Debian's libcdd 094m: "munmap_chunk(): invalid pointer", the process aborts; reproduced on a
+# 39x9 LP from a sliding-domain iteration).  The criss-cross method solves the same LPs at the
+# same speed without the crash, so it is used throughout.
+_CDD_SOLVER = cdd.LPSolverType.CRISS_CROSS
 _DEFAULT_BACKEND = "cdd"
 
 
@@ -125,7 +130,7 @@ def _solve_cdd(c, A_ub, b_ub, A_eq, b_eq):
         lp = cdd.linprog_from_matrix(mat)
     else:
         lp = cdd.linprog_from_array(rows.tolist(), obj_type=cdd.LPObjType.MIN)
-    cdd.linprog_solve(lp)
+    cdd.linprog_solve(lp, solver=_CDD_SOLVER)
     status = _CDD_STATUS.get(lp.status)
     if status == "optimal":
         x = np.array(lp.primal_solution, dtype=float)
@@ -184,7 +189,7 @@ def max_linear(a, A_ub, b_ub):
     rows[-1, 1:] = a
     try:
         lp = cdd.linprog_from_array(rows.tolist(), obj_type=cdd.LPObjType.MAX)
-        cdd.linprog_solve(lp)
+        cdd.linprog_solve(lp, solver=_CDD_SOLVER)
         status = _CDD_STATUS.get(lp.status)
     except (RuntimeError, ValueError):
         status = None

@@ -46,7 +46,7 @@ import numpy as np
 from ..errors import AssumptionError, DimensionError, NonFiniteError
 from ..geometry.lp import count_lps, max_linear
 from ..geometry.polytope import Polytope
-from ..geometry.redundancy import minimal_hrep
+from ..geometry.redundancy import _chebyshev, _irredundant_by_vertices, _qhull_vertices, minimal_hrep
 from ..tolerance import as_tolerance
 from . import rational as Q
 
@@ -307,6 +307,7 @@ def max_positive_invariant(
 
 def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
     n = A.shape[0]
+    ev_all = np.linalg.eigvals(A)
     F, f = _constraint_rows(X)
     if F is None:
         return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), tol, contraction)
@@ -327,6 +328,10 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
     ck = np.zeros(n)
     history = []
     lp_tol = as_tolerance(None)
+    # in low dimension the candidate rows of a step are all checked on the vertices of the current
+    # set (one Qhull call) instead of one LP each; LPs are used where Qhull cannot be trusted
+    use_vertices = 2 <= n <= _VERTEX_MAX_DIM
+    center = None
     reason, k, maxviol = "max_iter", 0, np.inf
     with count_lps() as counter:
         for k in range(1, max_iter + 1):
@@ -343,32 +348,65 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
             maxviol = -np.inf
             added = 0
             empty = False
-            for a, bi in zip(cand, off):
-                val, x = max_linear(a, G, g)
-                if val == -np.inf:
-                    empty = True
-                    break
-                viol = val - bi
-                maxviol = max(maxviol, viol)
-                if viol > tol:
-                    G = np.vstack([G, a])
-                    g = np.append(g, bi)
-                    added += 1
+            V = None
+            if use_vertices:
+                # all candidate rows at once on the vertices of the current set (Qhull), no LP
+                if center is None or np.any(g - G @ center <= 1e-9):
+                    center, _ = _chebyshev(G, g)
+                V = None if center is None else _qhull_vertices(G, g, center)
+                if V is not None and (V.shape[0] > _MAX_VERTICES or not _on_enough_rows(V, G, g)):
+                    V, use_vertices = None, False
+            if V is not None:
+                viol = np.max(V @ cand.T, axis=0) - off
+                maxviol = float(viol.max())
+                add = viol > tol
+                added = int(add.sum())
+                G = np.vstack([G, cand[add]])
+                g = np.concatenate([g, off[add]])
+            else:
+                for a, bi in zip(cand, off):
+                    val, x = max_linear(a, G, g)
+                    if val == -np.inf:
+                        empty = True
+                        break
+                    viol = val - bi
+                    maxviol = max(maxviol, viol)
+                    if viol > tol:
+                        G = np.vstack([G, a])
+                        g = np.append(g, bi)
+                        added += 1
             if empty:
                 reason = "empty"
                 break
             if added:
-                red = minimal_hrep(G, g, np.zeros((0, n)), np.zeros(0), lp_tol)
-                if red.empty:
-                    reason = "empty"
-                    break
-                G, g = red.A, red.b
-                if red.Ae.shape[0]:
-                    G = np.vstack([G, red.Ae, -red.Ae])
-                    g = np.concatenate([g, red.be, -red.be])
+                keep = None
+                if use_vertices:
+                    if center is None or np.any(g - G @ center <= 1e-9):
+                        center, _ = _chebyshev(G, g)
+                    if center is not None and n >= 2:
+                        keep = _irredundant_by_vertices(G, g, lp_tol, center)
+                if keep is not None:
+                    G, g = G[keep], g[keep]
+                else:
+                    red = minimal_hrep(G, g, np.zeros((0, n)), np.zeros(0), lp_tol)
+                    if red.empty:
+                        reason = "empty"
+                        break
+                    G, g = red.A, red.b
+                    if red.Ae.shape[0]:
+                        G = np.vstack([G, red.Ae, -red.Ae])
+                        g = np.concatenate([g, red.be, -red.be])
             history.append(G.shape[0])
             if not added:
-                reason = "finitely determined" if maxviol <= 1e-10 else "tolerance"
+                # an exact stop is claimed only where the theory allows one: with a unit-modulus
+                # eigenvalue and no contraction the set is in general not finitely determined, and a
+                # last step that cuts "nothing" in floating point is an artefact of nearly parallel rows
+                exact_possible = not unit or (contraction is not None and np.all(
+                    (np.abs(np.abs(ev_all) - 1) > 1e-9) | (np.abs(ev_all - 1) <= 1e-7)))
+                if maxviol <= 1e-10 and not exact_possible and n <= 6:
+                    # the set may still be exactly invariant (e.g. X itself): check its vertices
+                    exact_possible = _vertex_violation(A, c, G, g) <= 1e-12
+                reason = "finitely determined" if maxviol <= 1e-10 and exact_possible else "tolerance"
                 break
         n_lps = counter.total
     if reason == "empty":
@@ -378,6 +416,28 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
     inf = InvariantSetInfo(reason != "max_iter", reason, k, float(maxviol), unit, n_lps, tuple(history),
                            tol, contraction)
     return O, inf
+
+
+_VERTEX_MAX_DIM = 7
+_MAX_VERTICES = 20_000
+
+
+def _on_enough_rows(V, G, g) -> bool:
+    """Every point of ``V`` is a vertex of ``{G x <= g}``: on at least ``n`` rows (a Qhull sanity check)."""
+    on = np.abs(V @ G.T - g) <= 1e-9 * (1.0 + np.abs(V).max())
+    return bool(np.all(on.sum(axis=1) >= V.shape[1]))
+
+
+def _vertex_violation(A, c, G, g) -> float:
+    """Largest ``G (A v + c) - g`` over the vertices ``v`` of ``{G x <= g}`` (inf if unbounded)."""
+    P = Polytope._from_h(G, g)
+    try:
+        V = P.vertices
+    except Exception:  # noqa: BLE001 - unbounded or enumeration failure: no exactness claim
+        return np.inf
+    if V.shape[0] == 0:
+        return np.inf
+    return float(np.max((V @ A.T + c) @ G.T - g))
 
 
 def _check_not_spuriously_empty(A, c, F, f, G, g, k):
@@ -401,7 +461,7 @@ def _exact_max(a, G, g):
     rows = [[gi] + [-v for v in Gi] for Gi, gi in zip(G, g)]
     rows.append([Fraction(0)] + list(a))
     lp = cdd.gmp.linprog_from_array(rows, obj_type=cdd.LPObjType.MAX)
-    cdd.gmp.linprog_solve(lp)
+    cdd.gmp.linprog_solve(lp, solver=cdd.LPSolverType.CRISS_CROSS)  # see invsets.geometry.lp
     st = lp.status
     if st == cdd.LPStatusType.OPTIMAL:
         return lp.obj_value

@@ -79,21 +79,42 @@ def relative_degrees(A, B, C, atol: float = 1e-10) -> tuple[int, ...]:
 
 
 def transmission_zeros(A, B, C) -> np.ndarray:
-    """Finite transmission zeros of the square system ``(A, B, C, 0)``.
+    """Transmission zeros of the square system ``(A, B, C, 0)`` with a vector relative degree.
 
-    The finite generalised eigenvalues of the Rosenbrock pencil
-    ``[[A, B], [C, 0]] - z [[I, 0], [0, 0]]``.
+    They are the eigenvalues of the zero dynamics: with the decoupling matrix
+    ``D = [c_i A^(d_i-1) B]`` and ``Γ = [c_i A^(d_i)]``, the output-zeroing feedback
+    ``u = -D^-1 Γ x`` leaves the subspace ``N = {x : c_i A^j x = 0, j < d_i}`` of dimension
+    ``n - sum(d_i)`` invariant, and the zeros are the eigenvalues of the closed loop restricted
+    to ``N`` (Isidori, *Nonlinear Control Systems*, 1995, sec. 4.3 and 5.1, for the linear case).
+    Unlike the finite generalised eigenvalues of the Rosenbrock pencil, this never reports the
+    infinite zeros as huge finite ones.
+
+    >>> import numpy as np
+    >>> A = np.array([[0.0, 1.0], [-0.18, 1.1]])   # (z - 0.5) / ((z - 0.2)(z - 0.9))
+    >>> transmission_zeros(A, [[0.0], [1.0]], [[-0.5, 1.0]]).round(12).tolist()
+    [0.5]
     """
-    from scipy.linalg import eig
+    from scipy.linalg import null_space
 
     A, B, C = _mat("A", A), _mat("B", B), _mat("C", C)
-    n, m = B.shape
-    M = np.block([[A, B], [C, np.zeros((C.shape[0], m))]])
-    Nn = np.block([[np.eye(n), np.zeros((n, m))], [np.zeros((C.shape[0], n + m))]])
-    w = eig(M, Nn, right=False, homogeneous_eigvals=True)
-    alpha, beta = w
-    finite = np.abs(beta) > 1e-9 * np.maximum(1.0, np.abs(alpha))
-    return alpha[finite] / beta[finite]
+    n = A.shape[0]
+    degs = relative_degrees(A, B, C)
+    rows, D, Gam = [], [], []
+    for ci, d in zip(C, degs):
+        v = ci.copy()
+        for _ in range(d):
+            rows.append(v)
+            v = v @ A
+        D.append(rows[-1] @ B)
+        Gam.append(v)
+    D, Gam = np.array(D), np.array(Gam)
+    if D.shape[0] != D.shape[1]:
+        raise AssumptionError("transmission_zeros needs a square system")
+    Z = null_space(np.array(rows), rcond=1e-10)
+    if Z.shape[1] == 0:
+        return np.zeros(0, dtype=complex)
+    Astar = A - B @ np.linalg.solve(D, Gam)
+    return np.linalg.eigvals(Z.T @ Astar @ Z)
 
 
 def _poly_from_roots(roots) -> list[float]:
