@@ -205,7 +205,7 @@ def _unique_points(P, eps):
     return P[~drop]
 
 
-def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None):
+def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=False):
     """Facets of a full-dimensional set in dimension <= 3 from its generators (one cddlib call).
 
     A row is a facet when the generators on its hyperplane span a face of
@@ -224,11 +224,11 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None):
         try:
             V, R, L = h_to_v(Ar, br, np.zeros((0, d)), np.zeros(0), verify=False)
         except SolverError:
-            return None
+            return (None, None) if return_vertices else None
     if V.shape[0] == 0:
-        return None
+        return (None, None) if return_vertices else None
     if not from_qhull and R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, Ar, br):
-        return None  # cddlib lost vertices (nearly parallel rows): conv(V) is too small
+        return (None, None) if return_vertices else None  # cddlib lost vertices (nearly parallel rows): conv(V) is too small
     scale = 1.0 + np.abs(V).max()
     eps = tol.bound(1.0) * scale  # the LP route's threshold
     clear = 1e3 * eps  # a face narrower than this is decided by an LP
@@ -267,7 +267,7 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None):
     # a row that looks redundant but passes within 1e-6 of a vertex is decided by an LP too
     ambiguous |= ~facet & (np.min(br - V @ Ar.T, axis=0) <= 1e-6 * scale)
     if from_qhull and np.any(cnt_v := onV.sum(axis=1)) and cnt_v.min() < d:
-        return None  # a Qhull "vertex" on fewer than d rows is not a vertex: use cddlib instead
+        return (None, None) if return_vertices else None  # a Qhull "vertex" on fewer than d rows is not a vertex: use cddlib instead
     # rows that support the same wide face are one facet: keep the first
     idx = np.flatnonzero(facet)
     if idx.size:
@@ -283,7 +283,8 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None):
         value, _ = max_linear(Ar[j], Ar[alive], bb[alive])
         if value <= br[j] + tol.bound(br[j]):
             alive[j] = False
-    return np.flatnonzero(alive)
+    keep = np.flatnonzero(alive)
+    return (keep, V) if return_vertices else keep
 
 
 def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:

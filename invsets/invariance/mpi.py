@@ -331,7 +331,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
     # in low dimension the candidate rows of a step are all checked on the vertices of the current
     # set (one Qhull call) instead of one LP each; LPs are used where Qhull cannot be trusted
     use_vertices = 2 <= n <= _VERTEX_MAX_DIM
-    center = None
+    center, Vnext = None, None
+    last_reduced = G.shape[0]
     reason, k, maxviol = "max_iter", 0, np.inf
     with count_lps() as counter:
         for k in range(1, max_iter + 1):
@@ -348,12 +349,15 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
             maxviol = -np.inf
             added = 0
             empty = False
-            V = None
+            V, Vnext = None, Vnext if use_vertices else None
             if use_vertices:
                 # all candidate rows at once on the vertices of the current set (Qhull), no LP
-                if center is None or np.any(g - G @ center <= 1e-9):
-                    center, _ = _chebyshev(G, g)
-                V = None if center is None else _qhull_vertices(G, g, center)
+                if Vnext is not None:
+                    V = Vnext  # vertices of the current set, from the previous step's reduction
+                else:
+                    if center is None or np.any(g - G @ center <= 1e-9):
+                        center, _ = _chebyshev(G, g)
+                    V = None if center is None else _qhull_vertices(G, g, center)
                 if V is not None and (V.shape[0] > _MAX_VERTICES or not _on_enough_rows(V, G, g)):
                     V, use_vertices = None, False
             if V is not None:
@@ -379,14 +383,16 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
                 reason = "empty"
                 break
             if added:
-                keep = None
+                keep, Vnext = None, None
                 if use_vertices:
                     if center is None or np.any(g - G @ center <= 1e-9):
                         center, _ = _chebyshev(G, g)
                     if center is not None and n >= 2:
-                        keep = _irredundant_by_vertices(G, g, lp_tol, center)
+                        keep, Vnext = _irredundant_by_vertices(G, g, lp_tol, center, return_vertices=True)
                 if keep is not None:
                     G, g = G[keep], g[keep]
+                elif not use_vertices and G.shape[0] <= 2 * last_reduced + 16:
+                    pass  # LP mode: redundant rows only enlarge the LPs a little; reduce occasionally
                 else:
                     red = minimal_hrep(G, g, np.zeros((0, n)), np.zeros(0), lp_tol)
                     if red.empty:
@@ -396,6 +402,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
                     if red.Ae.shape[0]:
                         G = np.vstack([G, red.Ae, -red.Ae])
                         g = np.concatenate([g, red.be, -red.be])
+                    last_reduced = G.shape[0]
             history.append(G.shape[0])
             if not added:
                 # an exact stop is claimed only where the theory allows one: with a unit-modulus
@@ -419,7 +426,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
 
 
 _VERTEX_MAX_DIM = 7
-_MAX_VERTICES = 20_000
+_MAX_VERTICES = 1_500  # beyond this Qhull costs more than the LPs it saves (measured in 5-D and 6-D)
 
 
 def _on_enough_rows(V, G, g) -> bool:
