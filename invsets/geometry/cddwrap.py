@@ -67,6 +67,9 @@ def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM) -
     if Ae is not None and Ae.shape[0]:
         from scipy.linalg import null_space
 
+        ne = np.linalg.norm(Ae, axis=1)
+        if np.max(np.abs(V @ Ae.T - be) / ne) > 1e-8 * (1.0 + np.abs(V).max()):
+            return False  # points off the claimed affine hull (cddlib took a thin set for a flat one)
         Z = null_space(Ae)
         x0 = np.linalg.lstsq(Ae, be, rcond=None)[0]
         V, A, b = (V - x0) @ Z, A @ Z, b - A @ x0
@@ -128,13 +131,40 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         # a homogeneous system is a cone: cddlib lists only its rays and lines and
         # leaves the apex (the origin) implicit; P = conv(V) + ... needs it explicitly
         V = np.zeros((1, n))
-    if verify and V.shape[0] and not R.shape[0] and not L.shape[0] and not vertices_complete(V, A, b, Ae, be):
+    bounded = not R.shape[0] and not L.shape[0]
+    if verify and (
+        (bounded and V.shape[0] and not vertices_complete(V, A, b, Ae, be))
+        or (not bounded and not _recession_directions_valid(A, Ae, R, L))
+    ):
         Vx, Rx, Lx = exact_h_to_v(A, b, Ae, be)
         z = np.zeros((0, n))
         V = np.array(Vx, dtype=float).reshape(-1, n)
         R = np.array(Rx, dtype=float).reshape(-1, n) if Rx else z
         L = np.array(Lx, dtype=float).reshape(-1, n) if Lx else z
+        if V.shape[0] == 0 and (R.shape[0] or L.shape[0]) and not np.any(b) and not np.any(be):
+            V = np.zeros((1, n))  # the apex of a cone, as above
     return V, R, L
+
+
+def _recession_directions_valid(A, Ae, R, L, eps: float = 1e-10) -> bool:
+    """Whether cddlib's rays ``R`` and lines ``L`` are recession directions of ``{A x <= b, Ae x = be}``.
+
+    A genuine ray satisfies ``a_i r <= 0`` for every (unit) row up to rounding; cddlib's
+    floating-point tolerance (about 1e-7) also reports "rays" along thin slivers of a bounded
+    set (a triangle 2 long and 2e-7 wide became unbounded), which violate some rows by more.
+    """
+    def unit(M):
+        nm = np.linalg.norm(M, axis=1)
+        return M[nm > 0] / nm[nm > 0, None]
+
+    An, En, Ru, Lu = unit(A), unit(Ae), unit(R), unit(L)
+    if Ru.shape[0] and ((An.shape[0] and np.max(Ru @ An.T) > eps) or (En.shape[0] and np.max(np.abs(Ru @ En.T)) > eps)):
+        return False
+    if Lu.shape[0]:
+        M = np.vstack([An, En])
+        if M.shape[0] and np.max(np.abs(Lu @ M.T)) > eps:
+            return False
+    return True
 
 
 def v_to_h(V, R=None, L=None):
@@ -157,6 +187,10 @@ def v_to_h(V, R=None, L=None):
         poly = cdd.polyhedron_from_matrix(mat)
         ineq = cdd.copy_inequalities(poly)
     except RuntimeError as exc:
+        if R.shape[0] == 0 and L.shape[0] == 0:
+            # "numerical inconsistency" in cddlib's float run (seen on 4 points of a thin
+            # quadrilateral): Qhull computes the facets of a bounded point set just as well
+            return _qhull_hrep(V)
         raise SolverError(f"cddlib failed to compute facets ({exc})") from exc
     H = np.asarray(ineq.array, dtype=float).reshape(-1, n + 1)
     lin = np.zeros(H.shape[0], dtype=bool)

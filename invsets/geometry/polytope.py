@@ -411,7 +411,12 @@ class Polytope:
                 c[k] = -s
                 res = solve_lp(c, A_ub, b_ub, can.Ae, np.zeros(can.Ae.shape[0]))
                 if res.optimal and -res.fun > 1e-9:
-                    return False
+                    if np.max(can.A @ res.x, initial=0.0) <= 1e-12:
+                        return False  # a genuine recession direction
+                    # the LP's feasibility tolerance (1e-7 for HiGHS) admits "directions" along
+                    # thin slivers of bounded sets: let the (verified) generators decide
+                    _, R, L = self._gens
+                    return R.shape[0] == 0 and L.shape[0] == 0
         return True
 
     @property
