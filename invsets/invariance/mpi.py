@@ -35,6 +35,7 @@ exactly by :func:`invsets.certify_invariance`.
 
 from __future__ import annotations
 
+import time
 import warnings
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -349,7 +350,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
             maxviol = -np.inf
             added = 0
             empty = False
-            V, Vnext = None, Vnext if use_vertices else None
+            V, Vnext, slow = None, Vnext if use_vertices else None, False
             if use_vertices:
                 # all candidate rows at once on the vertices of the current set (Qhull), no LP
                 if Vnext is not None:
@@ -357,8 +358,11 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
                 else:
                     if center is None or np.any(g - G @ center <= 1e-9):
                         center, _ = _chebyshev(G, g)
+                    t_q = time.perf_counter()
                     V = None if center is None else _qhull_vertices(G, g, center)
-                if V is not None and (V.shape[0] > _MAX_VERTICES or not _on_enough_rows(V, G, g)):
+                    # switch to LPs for good when Qhull costs more than the LPs it replaces
+                    slow = time.perf_counter() - t_q > _LP_COST * 3 * max(cand.shape[0], 1)
+                if V is not None and (V.shape[0] > _MAX_VERTICES or slow or not _on_enough_rows(V, G, g)):
                     V, use_vertices = None, False
             if V is not None:
                 viol = np.max(V @ cand.T, axis=0) - off
@@ -427,6 +431,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
 
 _VERTEX_MAX_DIM = 7
 _MAX_VERTICES = 1_500  # beyond this Qhull costs more than the LPs it saves (measured in 5-D and 6-D)
+_LP_COST = 1e-4  # seconds: a typical small cddlib LP on this machine class
 
 
 def _on_enough_rows(V, G, g) -> bool:
