@@ -55,8 +55,8 @@ def _map_args(P: Polytope, M, t, op: str):
 def affine_map(P: Polytope, M, t=None) -> Polytope:
     """Image ``{M x + t : x in P}`` for ``M`` of shape ``(k, n)`` (any rank).
 
-    * ``M`` square and invertible: exact transformation of the H-representation
-      (works for unbounded sets);
+    * ``M`` square and well conditioned (``cond(M) < 1e6``, or ``< 1e10`` for unbounded
+      sets): exact transformation of the H-representation (works for unbounded sets);
     * ``P`` bounded: the vertices are mapped and their convex hull is taken;
     * otherwise (unbounded set, singular or non-square map): the lifted set
       ``{(y, x) : y = M x + t, x in P}`` is projected onto ``y`` by
@@ -79,7 +79,9 @@ def affine_map(P: Polytope, M, t=None) -> Polytope:
             cond = np.linalg.cond(M)
         except np.linalg.LinAlgError:
             cond = np.inf
-        if cond < 1e10:
+        # the rows of A M^-1 carry relative errors of about cond(M) * 1e-16: beyond 1e6 the
+        # image (a thin sliver) is better computed from the mapped vertices when P is bounded
+        if cond < 1e10 and (cond < 1e6 or not (P._H is None or P.is_bounded)):
             Minv = np.linalg.inv(M)
             A, b, Ae, be = P._hrep
             AM, AeM = A @ Minv, Ae @ Minv

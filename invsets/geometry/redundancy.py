@@ -287,6 +287,31 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=Fa
     return (keep, V) if return_vertices else keep
 
 
+def _thin_directions(Ar, br, imp, flat_tol):
+    """Directions along which the set ``{y : Ar y <= br}`` is flat, from candidate rows ``imp``.
+
+    The candidate rows (implicit equalities, or rows through the Chebyshev centre) may be
+    nearly parallel -- the two long sides of a thin sliver -- and taking them all as
+    equalities would shrink the sliver to a point (or to nothing).  Instead the row space of
+    the candidates is spanned by its singular vectors, in order of decreasing singular value,
+    and a direction is kept only while the set's width along it (two LPs) is within the flatness
+    tolerance.  Returns rows ``[v, c]``: unit directions ``v`` and the mid-values ``c`` of ``v @ y``.
+    """
+    if not len(imp):
+        return np.zeros((0, Ar.shape[1] + 1))
+    d = Ar.shape[1]
+    _, s, Vt = np.linalg.svd(Ar[imp], full_matrices=False)
+    thr = 2 * (d + 1) * flat_tol
+    out = []
+    for v in Vt[s > 1e-12 * max(1.0, s.max(initial=0.0))]:
+        hi, _ = max_linear(v, Ar, br)
+        lo, _ = max_linear(-v, Ar, br)
+        if not (np.isfinite(hi) and np.isfinite(lo)) or hi + lo > thr:
+            break
+        out.append(np.r_[v, 0.5 * (hi - lo)])
+    return np.array(out).reshape(-1, d + 1)
+
+
 def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     """Canonical irredundant H-representation of ``{x : A x <= b, Ae x = be}``.
 
@@ -338,11 +363,16 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
                               f"(Chebyshev radius {radius:.3g}); the data may be badly scaled")
         slack = br - Ar @ y0
         imp = implicit_equalities(Ar, br)
-        if not imp:
-            imp = list(np.flatnonzero(slack <= flat_tol))
-        A_eq = np.vstack([Ae, A[rows[imp]]])
-        b_eq = np.concatenate([be, b[rows[imp]]])
-        return minimal_hrep(A, b, A_eq, b_eq, tol, _depth + 1)
+        thin = _thin_directions(Ar, br, imp, flat_tol) if imp else np.zeros((0, d))
+        if thin.shape[0] == 0:
+            thin = _thin_directions(Ar, br, list(np.flatnonzero(slack <= flat_tol)), flat_tol)
+        if thin.shape[0]:
+            # new equalities: the thin directions, through the middle of the set's extent
+            G = thin[:, :d] @ Z.T
+            A_eq = np.vstack([E, G])
+            b_eq = np.concatenate([e, thin[:, d] + G @ x0])
+            return minimal_hrep(A, b, A_eq, b_eq, tol, _depth + 1)
+        # no direction of the candidate rows is thin after all: treat the set as full-dimensional
     if d <= 3:
         keep = _irredundant_by_vertices(Ar, br, tol, y0)
     else:
