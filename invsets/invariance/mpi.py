@@ -414,9 +414,9 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
                 # last step that cuts "nothing" in floating point is an artefact of nearly parallel rows
                 exact_possible = not unit or (contraction is not None and np.all(
                     (np.abs(np.abs(ev_all) - 1) > 1e-9) | (np.abs(ev_all - 1) <= 1e-7)))
-                if maxviol <= 1e-10 and not exact_possible and n <= 6:
+                if maxviol <= 1e-10 and not exact_possible and (V is not None or n <= 4):
                     # the set may still be exactly invariant (e.g. X itself): check its vertices
-                    exact_possible = _vertex_violation(A, c, G, g) <= 1e-12
+                    exact_possible = _vertex_violation(A, c, G, g, V) <= 1e-12
                 reason = "finitely determined" if maxviol <= 1e-10 and exact_possible else "tolerance"
                 break
         n_lps = counter.total
@@ -440,13 +440,13 @@ def _on_enough_rows(V, G, g) -> bool:
     return bool(np.all(on.sum(axis=1) >= V.shape[1]))
 
 
-def _vertex_violation(A, c, G, g) -> float:
+def _vertex_violation(A, c, G, g, V=None) -> float:
     """Largest ``G (A v + c) - g`` over the vertices ``v`` of ``{G x <= g}`` (inf if unbounded)."""
-    P = Polytope._from_h(G, g)
-    try:
-        V = P.vertices
-    except Exception:  # noqa: BLE001 - unbounded or enumeration failure: no exactness claim
-        return np.inf
+    if V is None:
+        try:
+            V = Polytope._from_h(G, g).vertices
+        except Exception:  # noqa: BLE001 - unbounded or enumeration failure: no exactness claim
+            return np.inf
     if V.shape[0] == 0:
         return np.inf
     return float(np.max((V @ A.T + c) @ G.T - g))
