@@ -192,6 +192,36 @@ def _qhull_vertices(Ar, br, y0):
     return _unique_points(P, 1e-10 * (1 + np.abs(P).max()))
 
 
+_BRUTE_MAX = 4000  # combinations of d rows; below this, enumerating them beats Qhull's start-up cost
+
+
+def _brute_vertices(Ar, br):
+    """Vertices of a small bounded ``{y : Ar y <= br}`` by solving every d x d subsystem (batched).
+
+    Exact enumeration (no lost vertices); used when there are at most ``_BRUTE_MAX`` row
+    combinations, else ``None``.  Unit-norm rows are assumed.
+    """
+    from itertools import combinations
+    from math import comb
+
+    m, d = Ar.shape
+    if m < d or comb(m, d) > _BRUTE_MAX:
+        return None
+    idx = np.array(list(combinations(range(m), d)))
+    M = Ar[idx]  # (K, d, d)
+    det = np.linalg.det(M)
+    ok = np.abs(det) > 1e-10
+    if not np.any(ok):
+        return None
+    P = np.linalg.solve(M[ok], br[idx[ok]][:, :, None])[:, :, 0]
+    scale = 1.0 + np.abs(br).max()
+    feas = np.all(P @ Ar.T - br <= 1e-10 * scale, axis=1)
+    P = P[feas]
+    if P.shape[0] == 0:
+        return None
+    return _unique_points(P, 1e-10 * (1 + np.abs(P).max()))
+
+
 def _unique_points(P, eps):
     from scipy.spatial import cKDTree
 
@@ -205,7 +235,7 @@ def _unique_points(P, eps):
     return P[~drop]
 
 
-def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=False):
+def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=False, V=None):
     """Facets of a full-dimensional set in dimension <= 3 from its generators (one cddlib call).
 
     A row is a facet when the generators on its hyperplane span a face of
@@ -216,7 +246,8 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=Fa
     from .cddwrap import h_to_v, vertices_complete
 
     d = Ar.shape[1]
-    V = _qhull_vertices(Ar, br, y0) if d >= 2 else None
+    if V is None:
+        V = _qhull_vertices(Ar, br, y0) if d >= 2 else None
     from_qhull = V is not None
     if from_qhull:
         R = L = np.zeros((0, d))
@@ -295,10 +326,11 @@ def _thin_directions(Ar, br, imp, flat_tol):
     equalities would shrink the sliver to a point (or to nothing).  Instead the row space of
     the candidates is spanned by its singular vectors, in order of decreasing singular value,
     and a direction is kept only while the set's width along it (two LPs) is within the flatness
-    tolerance.  Returns rows ``[v, c]``: unit directions ``v`` and the mid-values ``c`` of ``v @ y``.
+    tolerance.  Returns rows ``[v, c, w]``: unit directions ``v``, the mid-values ``c`` of ``v @ y``
+    and the widths ``w`` of the set along ``v``.
     """
     if not len(imp):
-        return np.zeros((0, Ar.shape[1] + 1))
+        return np.zeros((0, Ar.shape[1] + 2))
     d = Ar.shape[1]
     _, s, Vt = np.linalg.svd(Ar[imp], full_matrices=False)
     thr = 2 * (d + 1) * flat_tol
@@ -308,8 +340,33 @@ def _thin_directions(Ar, br, imp, flat_tol):
         lo, _ = max_linear(-v, Ar, br)
         if not (np.isfinite(hi) and np.isfinite(lo)) or hi + lo > thr:
             break
-        out.append(np.r_[v, 0.5 * (hi - lo)])
-    return np.array(out).reshape(-1, d + 1)
+        out.append(np.r_[v, 0.5 * (hi - lo), max(hi + lo, 0.0)])
+    return np.array(out).reshape(-1, d + 2)
+
+
+def _project_thin(Ar, br, thin, d):
+    """Inequalities ``(Ay, by)`` of the projection of the bounded set ``{y : Ar y <= br}`` onto the
+    mid-planes ``v @ y = c`` of its thin directions (rows ``[v, c, w]`` of ``thin``), computed from
+    its vertices; ``None`` for unbounded sets or when the conversion fails."""
+    from ..errors import SolverError
+    from .cddwrap import h_to_v, v_to_h
+
+    try:
+        V, R, L = h_to_v(Ar, br, np.zeros((0, d)), np.zeros(0))
+        if R.shape[0] or L.shape[0] or V.shape[0] == 0:
+            return None
+        for row in thin:
+            v, c = row[:d], row[d]
+            V = V - np.outer(V @ v - c, v)
+        Ay, by, _, _ = v_to_h(V)
+    except SolverError:
+        return None
+    # v_to_h also returns the equalities of the projected (flat) point set; the caller adds the
+    # mid-planes V y = c as equalities itself, so only the inequalities are kept, made
+    # orthogonal to the thin directions (on the planes, a y = a' y + (a V^T) c)
+    Vt, c = thin[:, :d], thin[:, d]
+    AV = Ay @ Vt.T
+    return Ay - AV @ Vt, by - AV @ c
 
 
 def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
@@ -363,7 +420,7 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
                               f"(Chebyshev radius {radius:.3g}); the data may be badly scaled")
         slack = br - Ar @ y0
         imp = implicit_equalities(Ar, br)
-        thin = _thin_directions(Ar, br, imp, flat_tol) if imp else np.zeros((0, d))
+        thin = _thin_directions(Ar, br, imp, flat_tol) if imp else np.zeros((0, d + 2))
         if thin.shape[0] == 0:
             thin = _thin_directions(Ar, br, list(np.flatnonzero(slack <= flat_tol)), flat_tol)
         if thin.shape[0]:
@@ -371,6 +428,15 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
             G = thin[:, :d] @ Z.T
             A_eq = np.vstack([E, G])
             b_eq = np.concatenate([e, thin[:, d] + G @ x0])
+            if thin[:, d + 1].max() > 1e-12 * (1.0 + float(np.abs(y0).max(initial=0.0))):
+                # thin, not exactly flat: intersecting with the mid-plane can cut a long sliver
+                # short (the plane leaves it through its nearly parallel sides); the set is
+                # projected onto the plane instead, through its vertices
+                proj = _project_thin(Ar, br, thin, d)
+                if proj is not None:
+                    Ay, by = proj
+                    Ax = Ay @ Z.T
+                    return minimal_hrep(Ax, by + Ax @ x0, A_eq, b_eq, tol, _depth + 1)
             return minimal_hrep(A, b, A_eq, b_eq, tol, _depth + 1)
         # no direction of the candidate rows is thin after all: treat the set as full-dimensional
     if d <= 3:

@@ -184,3 +184,79 @@ def test_nearly_degenerate_vertex_with_many_planes_through_it():
     P = Polytope(A, b)
     assert P.n_facets == 5 and P.n_vertices == 5
     assert P.equals(pyramid)
+
+
+# --- thin slivers: width 1e-7 to 1e-8 against the tolerance 1e-9 ---------------------------------
+# A set whose Chebyshev radius is below 10 * tol.bound(1 + |centre|) (5e-8 here) is flat by the
+# tolerance policy of minimal(); its support function may then be off by up to its width, which
+# is why the support checks of flattened slivers use 1e-7.
+def _sliver_support_ok(P, X, atol):
+    rng = np.random.default_rng(1)
+    for u in rng.standard_normal((8, X.shape[1])):
+        assert abs(P.support(u) - np.max(X @ u)) <= atol
+
+
+@pytest.mark.parametrize("w", [1e-3, 1e-6, 1e-7])
+def test_thin_triangle_in_h_form_is_bounded(w):
+    # the triangle (0,0), (2, w), (2, -w) by its three facets: bounded with three vertices.
+    # cddlib's float run reported a ray along the sliver for w = 1e-7, and the LP test of
+    # boundedness (HiGHS feasibility tolerance 1e-7) agreed
+    X = np.array([[0, 0], [2, w], [2, -w]])
+    A = np.array([[-w, 2], [-w, -2], [1, 0]])
+    b = np.array([0, 0, 2.0])
+    assert np.allclose(X @ A.T - b, np.array([[0, 0, -2], [0, -4 * w, 0], [-4 * w, 0, 0]]) * [1, 1, 1], atol=1e-15)
+    P = Polytope(A, b)
+    assert P.is_bounded
+    assert_same_rows(P.vertices, X, atol=1e-9)
+    Q = Polytope(A, b)
+    Q.generators()  # enumeration first, then boundedness from the generators
+    assert Q.is_bounded and Q.n_vertices == 3
+    _sliver_support_ok(P, X, 1e-9)
+
+
+def test_thin_triangle_from_points_keeps_all_points_inside():
+    # cddlib's V->H took this 6e-8-wide triangle for a segment (an equality through two of
+    # the points), which excluded the third point
+    X = np.array([[0, 0], [2, 3e-8], [2, -3e-8]])
+    P = Polytope.from_vertices(X)
+    H = Polytope(P.A, P.b, P.Ae, P.be)
+    assert P.contains(X).all() and H.contains(X).all()
+    _sliver_support_ok(H, X, 1e-7)  # flat by the policy: half-width 3e-8
+
+
+def test_four_points_on_which_cddlib_reports_numerical_inconsistency():
+    X = np.array([[-2.7578125, 2.65957634e-08], [-2.0, 0.0], [0.0, 0.0], [-2.75, 0.5]])
+    P = Polytope.from_vertices(X)
+    assert P.A.shape[0] >= 3  # an H-representation exists
+    assert P.contains(X).all()
+    assert (P & Polytope.box([-3, -1], [1, 1])).equals(P)
+    _sliver_support_ok(Polytope(P.A, P.b, P.Ae, P.be), X, 1e-9)
+
+
+def test_long_sliver_in_h_form_is_neither_empty_nor_a_point():
+    # three nearly collinear points from (2,2) to (3,3), 1.2e-7 apart from the diagonal; the H-form
+    # has rows scaled by 4e6 next to unit rows.  Flattening it took both long sides as equalities:
+    # the set became empty (unscaled rows) or the single point (2,2) (scaled rows)
+    X = np.array([[3.0, 2.99999988], [2.99999988, 2.99999988], [2.0, 2.0]])
+    P = Polytope.from_vertices(X)
+    H = Polytope(P.A, P.b, P.Ae, P.be)
+    assert not H.is_empty
+    assert H.dim >= 1
+    V = H.vertices
+    assert np.max(np.linalg.norm(V[:, None] - V[None], axis=2)) == pytest.approx(np.sqrt(2) * 0.99999988, rel=1e-6)
+    _sliver_support_ok(H, X, 1e-7)  # within the flatness tolerance (10 tol x scale)
+
+
+@pytest.mark.parametrize("t", [[0.0, 0.0], [2.0, 2.0]])
+def test_image_under_an_ill_conditioned_map_is_bounded_and_complete(t):
+    # M has cond 3e7: the inverse-map H-representation of the image is a sliver whose rows carry
+    # errors of 3e-9 relative, enough to make it unbounded or to cut it in half
+    M = np.array([[1.0, 0.99999988], [0.99999988, 0.99999988]])
+    for X in (np.array([[1.0, 0], [0, 1], [0, 0]]), np.array([[-1.0, 0], [0, 1], [0, 0]])):
+        T = Polytope.from_vertices(X)
+        for S in (T, Polytope(T.A, T.b)):
+            img = S.affine_map(M, t)
+            mapped = X @ M.T + np.asarray(t)
+            assert img.is_bounded
+            assert img.contains(mapped).all()
+            _sliver_support_ok(img, mapped, 1e-7)  # width 1.2e-7: flat by the policy
