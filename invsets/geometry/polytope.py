@@ -590,14 +590,6 @@ def _dedupe(V: np.ndarray, rel: float = 1e-9) -> np.ndarray:
     """Merge points closer than ``rel * (1 + max|V|)`` (cddlib can repeat degenerate vertices)."""
     if V.shape[0] <= 1:
         return V
-    from scipy.spatial import cKDTree
+    from .redundancy import _unique_points
 
-    eps = rel * (1.0 + np.abs(V).max())
-    pairs = cKDTree(V).query_pairs(eps, output_type="ndarray")
-    if pairs.size == 0:
-        return V
-    drop = np.zeros(V.shape[0], dtype=bool)
-    for i, j in pairs:
-        if not drop[i]:
-            drop[j] = True
-    return V[~drop]
+    return _unique_points(V, rel * (1.0 + np.abs(V).max()))

@@ -223,6 +223,7 @@ def _brute_vertices(Ar, br):
 
 
 def _unique_points(P, eps):
+    """The points of ``P`` (rows) with every cluster closer than ``eps`` merged into its first point."""
     from scipy.spatial import cKDTree
 
     pairs = cKDTree(P).query_pairs(eps, output_type="ndarray")
