@@ -17,6 +17,7 @@ A subclass provides the problem through a handful of hooks:
 
 from __future__ import annotations
 
+import abc
 import time
 import warnings
 from dataclasses import dataclass
@@ -58,7 +59,7 @@ class CvxpyModel:
     aux: object
 
 
-class RecedingHorizonController:
+class RecedingHorizonController(abc.ABC):
     """Base class of :class:`~rhsc_linear.TrackingRHSC` and :class:`~rhsc_linear.TrackingMPC`."""
 
     _frozen = False
@@ -280,11 +281,13 @@ class RecedingHorizonController:
         return z
 
     # -- per-controller hooks (overridden) ---------------------------------------------------------
+    @abc.abstractmethod
     def _r_tilde(self, xs, aux):
-        raise NotImplementedError
+        """The artificial reference of a prediction (formulation-specific)."""
 
     def _theta(self, aux):
         return None
 
+    @abc.abstractmethod
     def _aux_of(self, previous: StepResult) -> np.ndarray:
-        raise NotImplementedError
+        """The auxiliary decision variables of a previous step's solution (formulation-specific)."""
