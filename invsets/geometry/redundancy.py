@@ -192,36 +192,6 @@ def _qhull_vertices(Ar, br, y0):
     return _unique_points(P, 1e-10 * (1 + np.abs(P).max()))
 
 
-_BRUTE_MAX = 4000  # combinations of d rows; below this, enumerating them beats Qhull's start-up cost
-
-
-def _brute_vertices(Ar, br):
-    """Vertices of a small bounded ``{y : Ar y <= br}`` by solving every d x d subsystem (batched).
-
-    Exact enumeration (no lost vertices); used when there are at most ``_BRUTE_MAX`` row
-    combinations, else ``None``.  Unit-norm rows are assumed.
-    """
-    from itertools import combinations
-    from math import comb
-
-    m, d = Ar.shape
-    if m < d or comb(m, d) > _BRUTE_MAX:
-        return None
-    idx = np.array(list(combinations(range(m), d)))
-    M = Ar[idx]  # (K, d, d)
-    det = np.linalg.det(M)
-    ok = np.abs(det) > 1e-10
-    if not np.any(ok):
-        return None
-    P = np.linalg.solve(M[ok], br[idx[ok]][:, :, None])[:, :, 0]
-    scale = 1.0 + np.abs(br).max()
-    feas = np.all(P @ Ar.T - br <= 1e-10 * scale, axis=1)
-    P = P[feas]
-    if P.shape[0] == 0:
-        return None
-    return _unique_points(P, 1e-10 * (1 + np.abs(P).max()))
-
-
 def _unique_points(P, eps):
     """The points of ``P`` (rows) with every cluster closer than ``eps`` merged into its first point."""
     from scipy.spatial import cKDTree

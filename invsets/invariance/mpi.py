@@ -48,7 +48,6 @@ from ..errors import AssumptionError, DimensionError, NonFiniteError
 from ..geometry.lp import count_lps, max_linear
 from ..geometry.polytope import Polytope
 from ..geometry.redundancy import (
-    _brute_vertices,
     _chebyshev,
     _irredundant_by_vertices,
     _qhull_vertices,
@@ -365,9 +364,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
                     if center is None or np.any(g - G @ center <= 1e-9):
                         center, _ = _chebyshev(G, g)
                     t_q = time.perf_counter()
-                    V = _brute_vertices(G, g)
-                    if V is None and center is not None:
-                        V = _qhull_vertices(G, g, center)
+                    V = None if center is None else _qhull_vertices(G, g, center)
                     # switch to LPs for good when Qhull costs more than the LPs it replaces
                     slow = time.perf_counter() - t_q > _LP_COST * 3 * max(cand.shape[0], 1)
                 if V is not None and (V.shape[0] > _MAX_VERTICES or slow or not _on_enough_rows(V, G, g)):
@@ -400,8 +397,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
                     if center is None or np.any(g - G @ center <= 1e-9):
                         center, _ = _chebyshev(G, g)
                     if center is not None and n >= 2:
-                        keep, Vnext = _irredundant_by_vertices(G, g, lp_tol, center, return_vertices=True,
-                                                               V=_brute_vertices(G, g))
+                        keep, Vnext = _irredundant_by_vertices(G, g, lp_tol, center, return_vertices=True)
                 if keep is not None:
                     G, g = G[keep], g[keep]
                 elif not use_vertices and G.shape[0] <= 2 * last_reduced + 16:
