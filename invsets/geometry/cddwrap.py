@@ -51,7 +51,7 @@ def _split_generators(gen, n):
     return V, R, L
 
 
-def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM) -> bool:
+def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM, feas: float = 1e-8) -> bool:
     """Whether ``conv(V)`` is the polytope ``P = {x : A x <= b, Ae x = be}``.
 
     Checks first that ``V`` lies in ``P``, so ``conv(V) ⊆ P``.  When every facet of ``conv(V)`` (computed by Qhull,
@@ -64,12 +64,16 @@ def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM) -
     n = V.shape[1]
     if V.shape[0] == 0:
         return False
+    # every point must satisfy the rows within feas * (1 + |b|) (rows of unit norm).  For facets
+    # computed from given points (V -> H) this is half the default tolerance, so that contains()
+    # accepts every point: cddlib's own tolerance is coarser (~1e-7), and facets 7e-9 off a vertex
+    # of near-duplicate points made P.issubset(P) False.  Computed vertices (H -> V) of
+    # ill-conditioned vertices are only accurate to about 1e-8.
+    if not _rows_hold(V, A, b, True, feas) or (Ae is not None and not _rows_hold(V, Ae, be, False, feas)):
+        return False
     if Ae is not None and Ae.shape[0]:
         from scipy.linalg import null_space
 
-        ne = np.linalg.norm(Ae, axis=1)
-        if np.max(np.abs(V @ Ae.T - be) / ne) > 1e-8 * (1.0 + np.abs(V).max()):
-            return False  # points off the claimed affine hull (cddlib took a thin set for a flat one)
         Z = null_space(Ae)
         x0 = np.linalg.lstsq(Ae, be, rcond=None)[0]
         V, A, b = (V - x0) @ Z, A @ Z, b - A @ x0
@@ -86,8 +90,6 @@ def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM) -
     live = norms > 1e-12
     A, b = A[live] / norms[live, None], b[live] / norms[live]
     eps = 1e-8 * (1.0 + np.abs(V).max())
-    if A.shape[0] and np.max(V @ A.T - b) > eps:
-        return False  # a point outside the set
     onV = np.abs(V @ A.T - b) <= eps  # (nv, m): which rows pass through which points
     if n == 1:
         ends = [int(np.argmin(V[:, 0])), int(np.argmax(V[:, 0]))]
@@ -103,6 +105,17 @@ def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM) -
         if not np.all(np.any(on, axis=1)):
             return False
     return True
+
+
+def _rows_hold(V, A, b, inequality: bool, feas: float) -> bool:
+    """``a_i v <= b_i`` (or ``= b_i``) for all points, within ``feas * (1 + |b_i|)`` (unit rows)."""
+    if A.shape[0] == 0:
+        return True
+    na = np.linalg.norm(A, axis=1)
+    live = na > 0
+    r = (V @ A[live].T - b[live]) / na[live]
+    bound = feas * (1.0 + np.abs(b[live]) / na[live])
+    return bool(np.all((r if inequality else np.abs(r)) <= bound))
 
 
 def h_to_v(A, b, Ae, be, verify: bool = True):
@@ -200,7 +213,7 @@ def v_to_h(V, R=None, L=None):
     H, lin = H[keep], lin[keep]
     A, b = -H[~lin, 1:], H[~lin, 0]
     Ae, be = -H[lin, 1:], H[lin, 0]
-    if R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, A, b, Ae, be):
+    if R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, A, b, Ae, be, feas=0.5e-9):
         # cddlib's floating-point conversion lost facets (or misplaced some): use Qhull
         return _qhull_hrep(V)
     return A, b, Ae, be

@@ -260,3 +260,26 @@ def test_image_under_an_ill_conditioned_map_is_bounded_and_complete(t):
             assert img.is_bounded
             assert img.contains(mapped).all()
             _sliver_support_ok(img, mapped, 1e-7)  # width 1.2e-7: flat by the policy
+
+
+@pytest.mark.parametrize(
+    "X",
+    [
+        [[1, 0], [1.00000001, 0], [0, 1], [0, 0]],  # two vertices 1e-8 apart
+        [[1, 0], [1e-8, 0], [0, 1], [0, 0], [0, 0]],  # a point 1e-8 from a vertex, on an edge
+        [[1, 1.00000001], [1, 0], [0, 0]],
+    ],
+    ids=["near-duplicate-vertex", "near-vertex-on-edge", "near-corner"],
+)
+def test_near_duplicate_points_keep_every_point_inside(X):
+    # cddlib's V->H with its ~1e-7 tolerance put a facet 7e-9 (> the 1e-9 tolerance) inside a
+    # vertex, so that P.issubset(P) was False; every input point must satisfy the facets
+    X = np.asarray(X, float)
+    P = Polytope.from_vertices(X)
+    M = P.minimal()
+    assert np.all((X @ M.A.T - M.b) <= 1e-9)
+    assert P.issubset(P) and P.equals(P)
+    assert P.contains(X).all()
+    hull = P.convex_hull(Polytope.from_vertices([[1.0, 1.0]]))
+    assert hull.equals(Polytope.from_vertices(np.vstack([X, [[1.0, 1.0]]])))
+    assert P.issubset(hull)
