@@ -107,6 +107,38 @@ def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM, f
     return True
 
 
+def _polish_vertices(V, A, b, Ae, be):
+    """One least-squares refinement of cddlib's float vertices on their active rows.
+
+    cddlib's vertices of ill-conditioned (nearly degenerate) vertices can violate their own
+    rows by 1e-9 to 1e-8, more than the default tolerance, so that a computed vertex of
+    ``P ∩ Q`` was "not in P".  Each vertex is moved to the least-squares solution of its
+    active rows (those within 1e-7) and the equalities; the move is kept only when it reduces
+    the largest violation of all rows and stays below 1e-6 (relative).
+    """
+    if V.shape[0] == 0 or A.shape[0] == 0:
+        return V
+    na = np.linalg.norm(A, axis=1)
+    na = np.where(na > 0, na, 1.0)
+    An, bn = A / na[:, None], b / na
+    ne = np.linalg.norm(Ae, axis=1) if Ae.shape[0] else np.zeros(0)
+    En, en = (Ae / ne[:, None], be / ne) if Ae.shape[0] else (Ae, be)
+    R = V @ An.T - bn
+    out = V.copy()
+    for k in np.flatnonzero(np.max(R, axis=1) > 1e-13 * (1.0 + np.abs(bn).max())):
+        v = V[k]
+        act = np.abs(R[k]) <= 1e-7 * (1.0 + np.abs(v).max())
+        M = np.vstack([An[act], En])
+        rhs = np.concatenate([bn[act] - An[act] @ v, en - En @ v])
+        if M.shape[0] < V.shape[1]:
+            continue
+        dv = np.linalg.lstsq(M, rhs, rcond=None)[0]
+        w = v + dv
+        if np.linalg.norm(dv) <= 1e-6 * (1.0 + np.abs(v).max()) and np.max(An @ w - bn) < np.max(R[k]):
+            out[k] = w
+    return out
+
+
 def _rows_hold(V, A, b, inequality: bool, feas: float) -> bool:
     """``a_i v <= b_i`` (or ``= b_i``) for all points, within ``feas * (1 + |b_i|)`` (unit rows)."""
     if A.shape[0] == 0:
@@ -144,6 +176,7 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         # a homogeneous system is a cone: cddlib lists only its rays and lines and
         # leaves the apex (the origin) implicit; P = conv(V) + ... needs it explicitly
         V = np.zeros((1, n))
+    V = _polish_vertices(V, A, b, Ae, be)
     bounded = not R.shape[0] and not L.shape[0]
     if verify and (
         (bounded and V.shape[0] and not vertices_complete(V, A, b, Ae, be))

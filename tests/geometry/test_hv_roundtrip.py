@@ -70,11 +70,11 @@ def test_v_to_h_to_v_random(d):
         # reference vertex list: Qhull's extreme points of the cloud
         ref = X[ConvexHull(X).vertices]
         assert_same_rows(P.vertices, ref, atol=1e-12)  # V-form: rows of X, exactly
-        # from the facets, through cddlib; a vertex where nearly parallel facets meet is
-        # ill-conditioned (errors up to ~1e-8 seen in 5-D), hence 1e-7
-        assert_same_rows(H.vertices, ref, atol=1e-7)
-        assert_polytopes_equal(P, H, atol=1e-7)
-        assert H.equals(P, tol=1e-7) and P.equals(H, tol=1e-7)
+        # from the facets, through cddlib: its float vertices were off by up to 1.7e-8 in 5-D
+        # (seed 805) before they were refined on their active rows
+        assert_same_rows(H.vertices, ref, atol=1e-9)
+        assert_polytopes_equal(P, H, atol=1e-9)
+        assert H.equals(P) and P.equals(H)
         assert H.n_facets == P.n_facets
 
 
