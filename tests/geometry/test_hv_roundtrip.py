@@ -51,13 +51,13 @@ def test_h_to_v_to_h_random(d):
         P = Polytope(A, rng.uniform(0.5, 1.5, m))
         P = P & Polytope.box(-3 * np.ones(d), 3 * np.ones(d))  # bounded for sure
         Q, R = _h_to_v_to_h(P)
-        # random polytopes have nearly coincident vertices now and then: a facet through them is
-        # ill-conditioned, so the round trip is compared at 1e-7 rather than machine precision
-        assert_polytopes_equal(P, Q, atol=1e-7)
-        assert_polytopes_equal(P, R, atol=1e-7)
-        assert P.equals(R, tol=1e-7) and R.equals(P, tol=1e-7)
+        # at the default tolerance: seed 704 once gave facets 3.8e-9 inside a vertex (cddlib's
+        # V->H with its coarser tolerance), so that P.equals(R) was False
+        assert_polytopes_equal(P, Q, atol=1e-9)
+        assert_polytopes_equal(P, R, atol=1e-9)
+        assert P.equals(R) and R.equals(P)
         assert R.n_facets == P.n_facets
-        assert_same_rows(R.vertices, P.vertices, atol=1e-7)
+        assert_same_rows(R.vertices, P.vertices, atol=1e-9)
 
 
 @pytest.mark.parametrize("d", [2, 3, 4, 5])
