@@ -14,8 +14,10 @@ Three algorithms, chosen automatically or by ``method=``:
     next is the one producing the fewest new rows.  Works for unbounded sets.
 ``"cdd"``
     cddlib's block elimination followed by redundancy removal.  Offered for
-    comparison; in floating point it has been observed to return wrong
-    projections on lifted sets, so it is never chosen automatically.
+    comparison (its output is very redundant, tens of thousands of rows for a
+    5-D polytope projected to 2-D), so it is never chosen automatically.  The
+    wrong projections once observed with it came from reading cddlib's output
+    with the eliminated columns still assumed present (fixed).
 
 ``"auto"`` uses ``"vertex"`` for bounded sets and ``"fourier"`` for unbounded
 ones.  Measured on random polytopes (``benchmarks/results/geometry.md``): even in
