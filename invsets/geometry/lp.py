@@ -11,6 +11,13 @@ dominated by per-call overhead, so the back end matters:
   is re-solved with HiGHS, so a fast answer is never a wrong one.
 * ``"highs"``: scipy's HiGHS, about 2-5 ms per call on this machine class.
 
+cddlib runs its criss-cross method (its default dual simplex corrupts the heap on
+some LPs, see ``_CDD_SOLVER``).  On degenerate LPs in 7 or more variables the
+criss-cross method can stall; cddlib then prints "max number ... of pivots
+performed by the criss-cross method" on standard error and the LP is re-solved
+by HiGHS.  The message is cddlib's own, the answer is HiGHS's, and the cost is
+the wasted pivots (see ``benchmarks/results/invsets.md`` for n >= 7).
+
 All problems are ``minimize c @ x`` subject to ``A_ub @ x <= b_ub`` and
 ``A_eq @ x = b_eq`` with free variables.  :func:`count_lps` counts calls, which
 the benchmarks report.
@@ -35,6 +42,9 @@ BACKENDS = ("cdd", "highs")
 # 39x9 LP from a sliding-domain iteration).  The criss-cross method solves the same LPs at the
 # same speed without the crash, so it is used throughout.
 _CDD_SOLVER = cdd.LPSolverType.CRISS_CROSS
+# above this many rows HiGHS beats the criss-cross method (measured: 500 rows x 7 variables,
+# criss-cross 18 ms, HiGHS about 4 ms)
+_CDD_MAX_ROWS = 150
 _DEFAULT_BACKEND = "cdd"
 
 
@@ -182,6 +192,11 @@ def max_linear(a, A_ub, b_ub):
     per-call overhead (about 40 us for 30 rows in 6 variables).
     """
     n = a.shape[0]
+    if A_ub.shape[0] > _CDD_MAX_ROWS:
+        res = solve_lp(-a, A_ub, b_ub, backend="highs")
+        if res.optimal:
+            return -res.fun, res.x
+        return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
     rows = np.empty((A_ub.shape[0] + 1, n + 1))
     rows[:-1, 0] = b_ub
     rows[:-1, 1:] = -A_ub
@@ -235,6 +250,8 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
         if np.any(c != 0):
             return LPResult("unbounded", None, -np.inf, backend)
         return LPResult("optimal", np.zeros(n), 0.0, backend)
+    if backend == "cdd" and A_ub.shape[0] + A_eq.shape[0] > _CDD_MAX_ROWS:
+        backend = "highs"  # criss-cross pivots grow fast with the row count; HiGHS is faster there
     if backend == "cdd":
         try:
             res = _solve_cdd(c, A_ub, b_ub, A_eq, b_eq)
