@@ -165,8 +165,19 @@ def known_sets() -> list[Known]:
         Known("hexagon V", make_hexagon(1.0, "V"), 2, 2, 6, 0, 6, 3 * s3 / 2),
         Known("hexagon H r=2", make_hexagon(2.0, "H"), 2, 2, 6, 0, 6, 3 * s3 / 2 * 4),
         Known("segment R2", Polytope.from_vertices([[0, 0], [1, 1]]), 2, 1, 2, 1, 2, 0.0),
-        Known("segment R2 H", Polytope([[1, 0], [-1, 0]], [1, 0], [[1, -1]], [0]), 2, 1, 2, 1, 2, 0.0),
-        Known("triangle R3", Polytope.from_vertices([[0, 0, 1], [1, 0, 1], [0, 1, 1]]), 3, 2, 3, 1, 3, 0.0),
+        Known(
+            "segment R2 H", Polytope([[1, 0], [-1, 0]], [1, 0], [[1, -1]], [0]), 2, 1, 2, 1, 2, 0.0
+        ),
+        Known(
+            "triangle R3",
+            Polytope.from_vertices([[0, 0, 1], [1, 0, 1], [0, 1, 1]]),
+            3,
+            2,
+            3,
+            1,
+            3,
+            0.0,
+        ),
         Known("single point", Polytope.from_vertices([[0.5, -2.0]]), 2, 0, 0, 2, 1, 0.0),
         Known("point as box", Polytope.box([1, 2, 3], [1, 2, 3]), 3, 0, 0, 3, 1, 0.0),
         Known("empty (rows)", Polytope([[1, 0], [-1, 0]], [0, -1]), 2, -1, 0, 0, 0, 0.0),
@@ -176,10 +187,29 @@ def known_sets() -> list[Known]:
     ]
     for d in (2, 3, 4, 5):
         for rep in ("H", "V"):
-            out.append(Known(f"{d}-simplex {rep}", make_simplex(d, rep), d, d, **simplex_facts(d), n_equalities=0))
-            out.append(Known(f"{d}-cube {rep}", make_cube(d, rep), d, d, **cube_facts(d), n_equalities=0))
-            out.append(Known(f"{d}-cross {rep}", make_cross_polytope(d, rep), d, d, **cross_facts(d),
-                             n_equalities=0))
+            out.append(
+                Known(
+                    f"{d}-simplex {rep}",
+                    make_simplex(d, rep),
+                    d,
+                    d,
+                    **simplex_facts(d),
+                    n_equalities=0,
+                )
+            )
+            out.append(
+                Known(f"{d}-cube {rep}", make_cube(d, rep), d, d, **cube_facts(d), n_equalities=0)
+            )
+            out.append(
+                Known(
+                    f"{d}-cross {rep}",
+                    make_cross_polytope(d, rep),
+                    d,
+                    d,
+                    **cross_facts(d),
+                    n_equalities=0,
+                )
+            )
     return out
 
 

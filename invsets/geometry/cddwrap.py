@@ -51,15 +51,19 @@ def _split_generators(gen, n):
     return V, R, L
 
 
-def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM, feas: float = 1e-8) -> bool:
+def vertices_complete(
+    V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM, feas: float = 1e-8
+) -> bool:
     """Whether ``conv(V)`` is the polytope ``P = {x : A x <= b, Ae x = be}``.
 
-    Checks first that ``V`` lies in ``P``, so ``conv(V) ⊆ P``.  When every facet of ``conv(V)`` (computed by Qhull,
-    an independent code, within the affine hull given by ``Ae x = be``) lies on the hyperplane
+    Checks first that ``V`` lies in ``P``, so ``conv(V) ⊆ P``.  When every facet of ``conv(V)``
+    (computed by Qhull, an independent code, within the affine hull given by ``Ae x = be``) lies
+    on the hyperplane
     of a row of ``A x <= b``, also ``P ⊆ conv(V)``: nothing is missing.  cddlib's floating-point
     double description can silently drop vertices between nearly parallel rows (e.g. many
-    tangent lines of a circle), and its V-to-H conversion can drop facets; this detects both.  Sets of dimension above ``max_dim`` are not
-    checked (Qhull's triangulation grows too fast) and reported complete.
+    tangent lines of a circle), and its V-to-H conversion can drop facets; this detects both.
+    Sets of dimension above ``max_dim`` are only checked for feasibility (Qhull's triangulation
+    grows too fast).
     """
     n = V.shape[1]
     if V.shape[0] == 0:
@@ -69,7 +73,9 @@ def vertices_complete(V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM, f
     # accepts every point: cddlib's own tolerance is coarser (~1e-7), and facets 7e-9 off a vertex
     # of near-duplicate points made P.issubset(P) False.  Computed vertices (H -> V) of
     # ill-conditioned vertices are only accurate to about 1e-8.
-    if not _rows_hold(V, A, b, True, feas) or (Ae is not None and not _rows_hold(V, Ae, be, False, feas)):
+    if not _rows_hold(V, A, b, True, feas):
+        return False
+    if Ae is not None and not _rows_hold(V, Ae, be, False, feas):
         return False
     if Ae is not None and Ae.shape[0]:
         from scipy.linalg import null_space
@@ -134,7 +140,8 @@ def _polish_vertices(V, A, b, Ae, be):
             continue
         dv = np.linalg.lstsq(M, rhs, rcond=None)[0]
         w = v + dv
-        if np.linalg.norm(dv) <= 1e-6 * (1.0 + np.abs(v).max()) and np.max(An @ w - bn) < np.max(R[k]):
+        small = np.linalg.norm(dv) <= 1e-6 * (1.0 + np.abs(v).max())
+        if small and np.max(An @ w - bn) < np.max(R[k]):
             out[k] = w
     return out
 
@@ -193,7 +200,8 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
 
 
 def _recession_directions_valid(A, Ae, R, L, eps: float = 1e-10) -> bool:
-    """Whether cddlib's rays ``R`` and lines ``L`` are recession directions of ``{A x <= b, Ae x = be}``.
+    """Whether cddlib's rays ``R`` and lines ``L`` are recession directions (up to rounding) of
+    ``{A x <= b, Ae x = be}``.
 
     A genuine ray satisfies ``a_i r <= 0`` for every (unit) row up to rounding; cddlib's
     floating-point tolerance (about 1e-7) also reports "rays" along thin slivers of a bounded
@@ -204,8 +212,11 @@ def _recession_directions_valid(A, Ae, R, L, eps: float = 1e-10) -> bool:
         return M[nm > 0] / nm[nm > 0, None]
 
     An, En, Ru, Lu = unit(A), unit(Ae), unit(R), unit(L)
-    if Ru.shape[0] and ((An.shape[0] and np.max(Ru @ An.T) > eps) or (En.shape[0] and np.max(np.abs(Ru @ En.T)) > eps)):
-        return False
+    if Ru.shape[0]:
+        if An.shape[0] and np.max(Ru @ An.T) > eps:
+            return False
+        if En.shape[0] and np.max(np.abs(Ru @ En.T)) > eps:
+            return False
     if Lu.shape[0]:
         M = np.vstack([An, En])
         if M.shape[0] and np.max(np.abs(Lu @ M.T)) > eps:
@@ -268,7 +279,6 @@ def _qhull_hrep(V):
     """H-representation ``(A, b, Ae, be)`` of ``conv(V)`` from Qhull (within the affine hull)."""
     from scipy.spatial import ConvexHull
 
-    n = V.shape[1]
     x0, Z, N = _affine_frame(V)
     k = Z.shape[1]
     Y = (V - x0) @ Z
@@ -280,7 +290,8 @@ def _qhull_hrep(V):
         try:
             eq = np.unique(ConvexHull(Y).equations, axis=0)  # rows n @ y + c <= 0, |n| = 1
         except Exception as exc:  # QhullError
-            raise SolverError(f"cddlib and Qhull both failed to compute the facets ({exc})") from exc
+            msg = f"cddlib and Qhull both failed to compute the facets ({exc})"
+            raise SolverError(msg) from exc
         G, g = eq[:, :k], -eq[:, k]
     A = G @ Z.T
     return A, g + A @ x0, N, N @ x0

@@ -23,7 +23,9 @@ def rng_for(seed: int) -> np.random.Generator:
 def assert_same_rows(X, Y, atol=1e-7):
     """``X`` and ``Y`` hold the same points up to a permutation of the rows (and ``atol``)."""
     X, Y = np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(Y, float))
-    assert X.shape == Y.shape, f"{X.shape[0]} points vs {Y.shape[0]} points (shapes {X.shape}, {Y.shape})"
+    assert X.shape == Y.shape, (
+        f"{X.shape[0]} points vs {Y.shape[0]} points (shapes {X.shape}, {Y.shape})"
+    )
     if X.shape[0] == 0:
         return
     D = np.linalg.norm(X[:, None, :] - Y[None, :, :], axis=2)
@@ -34,8 +36,9 @@ def assert_same_rows(X, Y, atol=1e-7):
 
 def cdd_matrix(A, b, lin=()):
     A, b = np.asarray(A, float), np.asarray(b, float)
-    return cdd.matrix_from_array(np.hstack([b[:, None], -A]), rep_type=cdd.RepType.INEQUALITY,
-                                 lin_set=lin)
+    return cdd.matrix_from_array(
+        np.hstack([b[:, None], -A]), rep_type=cdd.RepType.INEQUALITY, lin_set=lin
+    )
 
 
 def cdd_irredundant_count(A, b) -> int:
@@ -54,7 +57,7 @@ def cdd_canonical(A, b):
 
 
 def hull_hrep(V):
-    """Qhull facets of a full-dimensional ``conv(V)``: unit rows ``(A, b)``, coplanar simplices merged."""
+    """Qhull facets of a full-dimensional ``conv(V)``: unit rows ``(A, b)``, coplanar merged."""
     eq = ConvexHull(V).equations
     A, b = eq[:, :-1], -eq[:, -1]
     # triangulated facets of one face share (up to rounding) one hyperplane
@@ -93,8 +96,13 @@ def lp_inradius(A, b):
     n = A.shape[1]
     c = np.zeros(n + 1)
     c[-1] = -1.0
-    res = linprog(c, A_ub=np.hstack([A, norms[:, None]]), b_ub=b, bounds=[(None, None)] * n + [(0, None)],
-                  method="highs")
+    res = linprog(
+        c,
+        A_ub=np.hstack([A, norms[:, None]]),
+        b_ub=b,
+        bounds=[(None, None)] * n + [(0, None)],
+        method="highs",
+    )
     assert res.status == 0, res.message
     return res.x[:n], res.x[-1]
 

@@ -126,8 +126,13 @@ def test_non_finite_arguments_raise_non_finite_error(call):
 
 def test_error_hierarchy():
     # every error is an InvsetsError and the built-in a user expects
-    for exc in (DimensionError, NonFiniteError, invsets.EmptySetError, invsets.UnboundedSetError,
-                invsets.FormatError):
+    for exc in (
+        DimensionError,
+        NonFiniteError,
+        invsets.EmptySetError,
+        invsets.UnboundedSetError,
+        invsets.FormatError,
+    ):
         assert issubclass(exc, InvsetsError) and issubclass(exc, ValueError)
     with pytest.raises(TypeError):
         B2.contains([0, 0], tol="loose")
@@ -193,8 +198,15 @@ def test_input_arrays_are_copied():
 def test_operations_leave_operands_unchanged():
     P = Polytope.box([0, 0], [2, 2])
     A0, b0 = P.A.copy(), P.b.copy()
-    for op in (lambda: P & Polytope.box([1, 1], [3, 3]), lambda: P + P, lambda: P - 0.5 * P,
-               lambda: P.affine_map([[1, 1]]), lambda: P.translate([1, 1]), lambda: P.minimal(),
-               lambda: P.project([0]), lambda: P.slice([0], [1])):
+    for op in (
+        lambda: P & Polytope.box([1, 1], [3, 3]),
+        lambda: P + P,
+        lambda: P - 0.5 * P,
+        lambda: P.affine_map([[1, 1]]),
+        lambda: P.translate([1, 1]),
+        lambda: P.minimal(),
+        lambda: P.project([0]),
+        lambda: P.slice([0], [1]),
+    ):
         op()
         assert np.array_equal(P.A, A0) and np.array_equal(P.b, b0)

@@ -146,7 +146,16 @@ def test_single_point(P, point):
         Polytope([[0, 0]], [-1]),  # 0 <= -1
         Polytope.box([0, 0], [1, 1]) & Polytope.box([2, 2], [3, 3]),
     ],
-    ids=["empty()", "rows", "triangle-below", "box-lo>hi", "no-points", "equalities", "zero-row", "disjoint"],
+    ids=[
+        "empty()",
+        "rows",
+        "triangle-below",
+        "box-lo>hi",
+        "no-points",
+        "equalities",
+        "zero-row",
+        "disjoint",
+    ],
 )
 def test_empty_sets(E):
     assert E.is_empty

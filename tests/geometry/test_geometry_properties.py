@@ -201,7 +201,9 @@ def test_random_halfspace_systems(system):
     assert P.n_facets == cdd_irredundant_count(A, b)
     V = P.vertices
     assert np.all(V @ A.T - b <= 1e-9)  # every vertex satisfies the defining rows
-    assert np.all(np.sum(np.abs(V @ A.T - b) <= 1e-9, axis=1) >= A.shape[1])  # and is on >= d of them
+    assert np.all(
+        np.sum(np.abs(V @ A.T - b) <= 1e-9, axis=1) >= A.shape[1]
+    )  # and is on >= d of them
     assert P.contains(c) and P.contains(V).all()
     W = c + 1.01 * (V - c)
     assert not P.contains(W).any()

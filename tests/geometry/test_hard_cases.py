@@ -120,8 +120,10 @@ def test_a_single_point_given_by_inequalities(n):
 
 @pytest.mark.parametrize("d", [2, 3, 4])
 def test_p_minus_p_for_boxes_simplices_and_flat_sets(d):
-    for P in (Polytope.box(-np.arange(1, d + 1), np.ones(d)),
-              Polytope.from_vertices(np.vstack([np.zeros(d), np.eye(d)]) + 3.0)):
+    for P in (
+        Polytope.box(-np.arange(1, d + 1), np.ones(d)),
+        Polytope.from_vertices(np.vstack([np.zeros(d), np.eye(d)]) + 3.0),
+    ):
         D = P - P
         assert D.dim == 0 and np.allclose(D.vertices, 0, atol=1e-9)
     # a flat set: a segment minus itself is also the origin
@@ -158,7 +160,9 @@ def test_shifted_cone_in_four_dimensions_has_its_apex_as_only_vertex():
     assert R.shape[0] == 8 and L.shape[0] == 0
     # the 8 rays are (1, +-1, +-1, +-1) up to scale
     Rn = R / R[:, :1]
-    assert_same_rows(Rn, [[1, a, b, c] for a in (1, -1) for b in (1, -1) for c in (1, -1)], atol=1e-9)
+    assert_same_rows(
+        Rn, [[1, a, b, c] for a in (1, -1) for b in (1, -1) for c in (1, -1)], atol=1e-9
+    )
 
 
 def test_rows_with_very_different_scales():
@@ -204,7 +208,9 @@ def test_thin_triangle_in_h_form_is_bounded(w):
     X = np.array([[0, 0], [2, w], [2, -w]])
     A = np.array([[-w, 2], [-w, -2], [1, 0]])
     b = np.array([0, 0, 2.0])
-    assert np.allclose(X @ A.T - b, np.array([[0, 0, -2], [0, -4 * w, 0], [-4 * w, 0, 0]]) * [1, 1, 1], atol=1e-15)
+    assert np.allclose(
+        X @ A.T - b, np.array([[0, 0, -2], [0, -4 * w, 0], [-4 * w, 0, 0]]) * [1, 1, 1], atol=1e-15
+    )
     P = Polytope(A, b)
     assert P.is_bounded
     assert_same_rows(P.vertices, X, atol=1e-9)
@@ -243,7 +249,9 @@ def test_long_sliver_in_h_form_is_neither_empty_nor_a_point():
     assert not H.is_empty
     assert H.dim >= 1
     V = H.vertices
-    assert np.max(np.linalg.norm(V[:, None] - V[None], axis=2)) == pytest.approx(np.sqrt(2) * 0.99999988, rel=1e-6)
+    assert np.max(np.linalg.norm(V[:, None] - V[None], axis=2)) == pytest.approx(
+        np.sqrt(2) * 0.99999988, rel=1e-6
+    )
     _sliver_support_ok(H, X, 1e-7)  # within the flatness tolerance (10 tol x scale)
 
 

@@ -28,9 +28,14 @@ def _h_to_v_to_h(P):
 
 @pytest.mark.parametrize(
     "P",
-    [make_simplex(3, "H"), make_cube(4, "H"), make_cross_polytope(3, "H"), make_hexagon(2.0, "H"),
-     Polytope([[1, 0], [-1, 0], [0, 1], [0, -1]], [1, 0, 1, -1]),  # segment y = 1 (implicit)
-     Polytope([[-1, 0, 0], [0, -1, 0], [1, 1, 0]], [0, 0, 1], [[0, 0, 1]], [2])],
+    [
+        make_simplex(3, "H"),
+        make_cube(4, "H"),
+        make_cross_polytope(3, "H"),
+        make_hexagon(2.0, "H"),
+        Polytope([[1, 0], [-1, 0], [0, 1], [0, -1]], [1, 0, 1, -1]),  # segment y = 1 (implicit)
+        Polytope([[-1, 0, 0], [0, -1, 0], [1, 1, 0]], [0, 0, 1], [[0, 0, 1]], [2]),
+    ],
     ids=["simplex3", "cube4", "cross3", "hexagon", "segment", "triangle-R3"],
 )
 def test_h_to_v_to_h_known_sets(P):

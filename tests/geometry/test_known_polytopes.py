@@ -57,7 +57,9 @@ def test_vertex_lists_match_the_definitions(d, simplex, cube, cross_polytope):
 
     # H-forms must enumerate exactly the points used to define the V-forms
     assert_same_rows(simplex(d, "H").vertices, np.vstack([np.zeros(d), np.eye(d)]), atol=1e-9)
-    assert_same_rows(cube(d, "H").vertices, np.array(list(itertools.product([-1, 1], repeat=d))), atol=1e-9)
+    assert_same_rows(
+        cube(d, "H").vertices, np.array(list(itertools.product([-1, 1], repeat=d))), atol=1e-9
+    )
     assert_same_rows(cross_polytope(d, "H").vertices, np.vstack([np.eye(d), -np.eye(d)]), atol=1e-9)
 
 
@@ -70,9 +72,13 @@ def test_facets_of_v_forms_are_the_defining_rows(d, simplex, cube, cross_polytop
         M = P.minimal()
         return np.hstack([M.A, M.b[:, None]])
 
-    S = np.vstack([np.hstack([-np.eye(d), np.zeros((d, 1))]), np.r_[np.ones(d), 1.0] / math.sqrt(d)])
+    S = np.vstack(
+        [np.hstack([-np.eye(d), np.zeros((d, 1))]), np.r_[np.ones(d), 1.0] / math.sqrt(d)]
+    )
     assert_same_rows(unit_rows(simplex(d, "V")), S, atol=1e-9)
-    C = np.vstack([np.hstack([np.eye(d), np.ones((d, 1))]), np.hstack([-np.eye(d), np.ones((d, 1))])])
+    C = np.vstack(
+        [np.hstack([np.eye(d), np.ones((d, 1))]), np.hstack([-np.eye(d), np.ones((d, 1))])]
+    )
     assert_same_rows(unit_rows(cube(d, "V")), C, atol=1e-9)
     signs = np.array(list(itertools.product([-1.0, 1.0], repeat=d)))
     X = np.hstack([signs, np.ones((2**d, 1))]) / math.sqrt(d)
@@ -95,8 +101,11 @@ def test_regular_hexagon(r, rep, hexagon):
 
 @pytest.mark.parametrize("d", [6])
 def test_six_dimensional_families(d, simplex, cube, cross_polytope):
-    for P, facts in ((simplex(d, "H"), simplex_facts(d)), (cube(d, "V"), cube_facts(d)),
-                     (cross_polytope(d, "V"), cross_facts(d))):
+    for P, facts in (
+        (simplex(d, "H"), simplex_facts(d)),
+        (cube(d, "V"), cube_facts(d)),
+        (cross_polytope(d, "V"), cross_facts(d)),
+    ):
         assert (P.n_facets, P.n_vertices) == (facts["n_facets"], facts["n_vertices"])
         assert P.volume() == pytest.approx(facts["volume"], rel=1e-9)
     # the cone route recurses over faces of faces; the simplex keeps it cheap in 6-D

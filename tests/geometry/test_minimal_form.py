@@ -77,7 +77,9 @@ def test_counts_against_cddlib_on_a_hand_built_system():
     A, b = SQUARE
     A2 = np.vstack([A, [[1, 0], [2, 0], [0, 0], [1, 1]]])
     b2 = np.concatenate([b, [1, 2, 5, 10]])
-    assert Polytope(A2, b2).n_facets == cdd_irredundant_count(A2, b2) == cdd_canonical(A2, b2)[0] == 4
+    assert (
+        Polytope(A2, b2).n_facets == cdd_irredundant_count(A2, b2) == cdd_canonical(A2, b2)[0] == 4
+    )
 
 
 @pytest.mark.parametrize("d", [2, 3, 4, 5, 6])
@@ -143,8 +145,12 @@ def test_minimal_with_explicit_tolerance():
 
 def test_minimal_keeps_equalities_orthonormal():
     # three copies of one equality (scaled), plus inequalities
-    P = Polytope([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], [1, 1, 1, 1],
-                 [[0, 0, 1], [0, 0, 2], [0, 0, -0.5]], [1, 2, -0.5])
+    P = Polytope(
+        [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]],
+        [1, 1, 1, 1],
+        [[0, 0, 1], [0, 0, 2], [0, 0, -0.5]],
+        [1, 2, -0.5],
+    )
     M = P.minimal()
     assert M.Ae.shape == (1, 3)
     assert np.allclose(M.Ae @ M.Ae.T, np.eye(1))

@@ -62,7 +62,9 @@ def test_plot_2d_polygon_vertices_are_ordered_around_the_boundary():
     ax = H.plot()
     xy = _patch_xy(ax.patches[0])
     # shoelace area of the drawn polygon = the hexagon's area 3 sqrt(3) / 2
-    area = 0.5 * abs(np.dot(xy[:, 0], np.roll(xy[:, 1], -1)) - np.dot(xy[:, 1], np.roll(xy[:, 0], -1)))
+    area = 0.5 * abs(
+        np.dot(xy[:, 0], np.roll(xy[:, 1], -1)) - np.dot(xy[:, 1], np.roll(xy[:, 0], -1))
+    )
     assert area == pytest.approx(3 * np.sqrt(3) / 2)
 
 
@@ -95,7 +97,9 @@ def test_plot_lower_dimensional_2d_sets_as_lines_and_markers():
     fig, ax = plt.subplots()
     Polytope.from_vertices([[0, 0], [1, 1]]).plot(ax=ax)
     assert len(ax.lines) == 1 and len(ax.patches) == 0
-    assert_same_rows(np.c_[ax.lines[0].get_xdata(), ax.lines[0].get_ydata()], [[0, 0], [1, 1]], atol=1e-12)
+    assert_same_rows(
+        np.c_[ax.lines[0].get_xdata(), ax.lines[0].get_ydata()], [[0, 0], [1, 1]], atol=1e-12
+    )
     Polytope.from_vertices([[0.5, -1]]).plot(ax=ax)
     assert len(ax.lines) == 2 and ax.lines[1].get_marker() == "o"
     # a set in R^1 is a thick segment
@@ -127,7 +131,9 @@ def test_plot_unbounded_needs_clip(half_plane):
     half_plane.plot(ax=ax, clip=Polytope.box([-2, -2], [2, 2]))
     assert len(ax.patches) == 1
     # x1 + x2 <= 1 inside [-2,2]^2: the pentagon (-2,-2), (2,-2), (2,-1), (-1,2), (-2,2)
-    assert_same_rows(_patch_xy(ax.patches[0]), [[-2, -2], [2, -2], [2, -1], [-1, 2], [-2, 2]], atol=1e-9)
+    assert_same_rows(
+        _patch_xy(ax.patches[0]), [[-2, -2], [2, -2], [2, -1], [-1, 2], [-2, 2]], atol=1e-9
+    )
     # 3-D, clipped
     ax3 = Polytope([[1, 0, 0]], [0]).plot(clip=Polytope.box([-1, -1, -1], [1, 1, 1]))
     assert len(ax3.collections) == 1

@@ -49,7 +49,7 @@ def test_h_round_trip_is_exact(name, tmp_path):
     f = tmp_path / f"{name}.json"
     P.save(f)
     Q = Polytope.load(f)
-    for a, b in zip((P.A, P.b, P.Ae, P.be), (Q.A, Q.b, Q.Ae, Q.be)):
+    for a, b in zip((P.A, P.b, P.Ae, P.be), (Q.A, Q.b, Q.Ae, Q.be), strict=True):
         assert a.shape == b.shape
         assert np.array_equal(a, b)
         assert np.array_equal(np.signbit(a), np.signbit(b))  # even -0.0 survives
@@ -86,8 +86,16 @@ def test_empty_v_set_round_trip(tmp_path):
 
 
 def _doc(**kw):
-    d = {"format": "invsets.polytope", "version": 1, "n": 2, "representation": "H",
-         "A": [[1, 0], [-1, 0]], "b": [1, 1], "Ae": [], "be": []}
+    d = {
+        "format": "invsets.polytope",
+        "version": 1,
+        "n": 2,
+        "representation": "H",
+        "A": [[1, 0], [-1, 0]],
+        "b": [1, 1],
+        "Ae": [],
+        "be": [],
+    }
     d.update(kw)
     return json.dumps(d)
 
@@ -103,19 +111,43 @@ BAD = {
     "row-too-long": _doc(A=[[1, 2, 3]], b=[1]),
     "rows-of-wrong-length-that-would-reshape": _doc(A=[[1, 2, 3, 4]], b=[1, 2]),
     "b-wrong-length": _doc(b=[1, 2, 3]),
-    "missing-b": json.dumps({"format": "invsets.polytope", "version": 1, "n": 2, "representation": "H",
-                             "A": [[1, 0]], "Ae": [], "be": []}),
+    "missing-b": json.dumps(
+        {
+            "format": "invsets.polytope",
+            "version": 1,
+            "n": 2,
+            "representation": "H",
+            "A": [[1, 0]],
+            "Ae": [],
+            "be": [],
+        }
+    ),
     "nan": _doc(A=[[float("nan"), 0], [-1, 0]]),
     "infinity": _doc(b=[float("inf"), 1]),
     "strings": _doc(A=[["a", "b"], [1, 0]]),
     "ragged": _doc(A=[[1, 0], [1]]),
     "bad-n": _doc(n="two"),
-    "n-zero": json.dumps({"format": "invsets.polytope", "version": 1, "n": 0, "representation": "V",
-                          "vertices": []}),
-    "vertices-wrong-length": json.dumps({"format": "invsets.polytope", "version": 1, "n": 3,
-                                         "representation": "V", "vertices": [[1, 2], [3, 4], [5, 6]]}),
-    "vertex-nan": json.dumps({"format": "invsets.polytope", "version": 1, "n": 2, "representation": "V",
-                              "vertices": [[1, float("nan")]]}),
+    "n-zero": json.dumps(
+        {"format": "invsets.polytope", "version": 1, "n": 0, "representation": "V", "vertices": []}
+    ),
+    "vertices-wrong-length": json.dumps(
+        {
+            "format": "invsets.polytope",
+            "version": 1,
+            "n": 3,
+            "representation": "V",
+            "vertices": [[1, 2], [3, 4], [5, 6]],
+        }
+    ),
+    "vertex-nan": json.dumps(
+        {
+            "format": "invsets.polytope",
+            "version": 1,
+            "n": 2,
+            "representation": "V",
+            "vertices": [[1, float("nan")]],
+        }
+    ),
     "empty-file": "",
 }
 

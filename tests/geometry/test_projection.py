@@ -22,7 +22,9 @@ from invsets import DimensionError, Polytope, assert_polytopes_equal, project
 METHODS = ["fourier", "vertex", "cdd", "auto"]
 
 
-@pytest.mark.parametrize("d, dims", [(3, [0, 1]), (3, [2]), (4, [1, 3]), (4, [0, 1, 2]), (5, [0, 4]), (5, [3, 1, 2])])
+@pytest.mark.parametrize(
+    "d, dims", [(3, [0, 1]), (3, [2]), (4, [1, 3]), (4, [0, 1, 2]), (5, [0, 4]), (5, [3, 1, 2])]
+)
 def test_random_polytopes_all_methods_agree_with_projected_points(d, dims):
     rng = rng_for(5000 + 10 * d + len(dims))
     X = rng.standard_normal((d + 5, d))
@@ -165,7 +167,9 @@ def test_projection_onto_all_coordinates_is_the_identity_up_to_order():
     P = Polytope.from_vertices([[0, 0, 0], [1, 0, 0], [0, 2, 0], [0, 0, 3]])
     for method in METHODS:
         Q = P.project([2, 0, 1], method=method)
-        assert_polytopes_equal(Q, Polytope.from_vertices([[0, 0, 0], [0, 1, 0], [0, 0, 2], [3, 0, 0]]))
+        assert_polytopes_equal(
+            Q, Polytope.from_vertices([[0, 0, 0], [0, 1, 0], [0, 0, 2], [3, 0, 0]])
+        )
 
 
 def test_rotated_cube_shadow():
@@ -218,7 +222,9 @@ def test_random_feedback_lifted_sets(nx, nu):
     A = np.vstack([np.hstack([X.A, np.zeros((X.A.shape[0], nu))]), np.hstack([U.A @ K, U.A])])
     b = np.concatenate([X.b, U.b])
     L = Polytope(A, b)
-    ref_u = Polytope.from_vertices((U.vertices[:, None, :] - (Xpts @ K.T)[None, :, :]).reshape(-1, nu))
+    ref_u = Polytope.from_vertices(
+        (U.vertices[:, None, :] - (Xpts @ K.T)[None, :, :]).reshape(-1, nu)
+    )
     x_dims, u_dims = list(range(nx)), list(range(nx, nx + nu))
     for method in METHODS:
         assert_polytopes_equal(L.project(x_dims, method=method), X, atol=1e-7)

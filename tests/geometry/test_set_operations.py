@@ -87,8 +87,10 @@ def test_translate_boxes_and_unbounded_sets():
 @pytest.mark.parametrize("s", [2.0, 0.5, -1.0, -3.0])
 def test_scalar_multiplication(s):
     B = Polytope.box([0, 1], [1, 3])
-    lo, hi = np.minimum(s * np.array([0, 1]), s * np.array([1, 3])), np.maximum(s * np.array([0, 1]),
-                                                                              s * np.array([1, 3]))
+    lo, hi = (
+        np.minimum(s * np.array([0, 1]), s * np.array([1, 3])),
+        np.maximum(s * np.array([0, 1]), s * np.array([1, 3])),
+    )
     assert_polytopes_equal(s * B, Polytope.box(lo, hi))
     assert_polytopes_equal(B * s, s * B)
     # vol(sP) = |s|^d vol(P)
@@ -157,7 +159,9 @@ def test_support_function_closed_forms():
         # hexagon: max over its vertices 2 (cos k pi/3, sin k pi/3)
         u = d[:2]
         t = np.arange(6) * np.pi / 3
-        assert Hx.support(u) == pytest.approx(np.max(2 * (np.cos(t) * u[0] + np.sin(t) * u[1])), abs=1e-12)
+        assert Hx.support(u) == pytest.approx(
+            np.max(2 * (np.cos(t) * u[0] + np.sin(t) * u[1])), abs=1e-12
+        )
         assert support(B, d) == B.support(d)
 
 
@@ -171,7 +175,9 @@ def test_support_function_against_highs_on_random_systems():
             u = rng.standard_normal(d)
             ref = lp_support(A, b, u)
             got = P.support(u)
-            assert got == pytest.approx(ref, rel=1e-9, abs=1e-12) if np.isfinite(ref) else got == ref
+            assert (
+                got == pytest.approx(ref, rel=1e-9, abs=1e-12) if np.isfinite(ref) else got == ref
+            )
 
 
 def test_support_on_flat_unbounded_and_empty_sets():
@@ -250,7 +256,9 @@ def test_contains_boundary_and_tolerance(unit_box):
     assert not unit_box.contains([1.0 + 1e-6, 0.5])
     assert unit_box.contains([1.0 + 1e-6, 0.5], tol=1e-5)
     # the tolerance is a distance: a row scaled by 1000 does not shrink it
-    B1000 = Polytope(1000 * np.array([[1.0, 0], [-1, 0], [0, 1], [0, -1]]), 1000 * np.array([1.0, 0, 1, 0]))
+    B1000 = Polytope(
+        1000 * np.array([[1.0, 0], [-1, 0], [0, 1], [0, -1]]), 1000 * np.array([1.0, 0, 1, 0])
+    )
     assert B1000.contains([1.0 + 1e-10, 0.5]) and not B1000.contains([1.0 + 1e-7, 0.5])
 
 
@@ -259,7 +267,9 @@ def test_intersection_of_known_sets():
     A = Polytope.box([0, 0], [2, 2])
     B = Polytope.box([1, 1], [3, 3])
     assert_polytopes_equal(A & B, Polytope.box([1, 1], [2, 2]))
-    assert_polytopes_equal(intersection(A, B, Polytope.box([0, 1.5], [5, 5])), Polytope.box([1, 1.5], [2, 2]))
+    assert_polytopes_equal(
+        intersection(A, B, Polytope.box([0, 1.5], [5, 5])), Polytope.box([1, 1.5], [2, 2])
+    )
     # touching boxes meet in a segment
     E = A & Polytope.box([2, 0], [3, 2])
     assert E.dim == 1 and E.equals(Polytope.from_vertices([[2, 0], [2, 2]]))

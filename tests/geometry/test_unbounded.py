@@ -28,9 +28,11 @@ def _span(M):
 
 
 def _check_generators(P, lines, ray_cone):
-    """Lines span the given space; rays (mod lines) generate the given cone, checked by membership."""
+    """Lines span the given space; rays (mod lines) generate the given cone (by membership)."""
     V, R, L = P.generators()
-    assert V.shape[0] >= 1, "a non-empty polyhedron needs at least one point in its V-representation"
+    assert V.shape[0] >= 1, (
+        "a non-empty polyhedron needs at least one point in its V-representation"
+    )
     assert np.allclose(_span(L), _span(lines)) if len(lines) else L.shape[0] == 0
     M = P.minimal()
     A = M.A
@@ -46,12 +48,16 @@ def _check_generators(P, lines, ray_cone):
         assert P.contains(v)
         for r in R:
             assert P.contains(v + 7.5 * r)
-        for l in L:
-            assert P.contains(v + 11.0 * l) and P.contains(v - 11.0 * l)
+        for line in L:
+            assert P.contains(v + 11.0 * line) and P.contains(v - 11.0 * line)
     # the rays, modulo the lines, are the hand-derived extreme rays (up to positive scale)
     if ray_cone is not None:
         proj = np.eye(P.n) - (_span(L) if L.shape[0] else 0.0)
-        got = {tuple(np.round(r / np.linalg.norm(r), 9)) for r in (R @ proj) if np.linalg.norm(r) > 1e-12}
+        got = {
+            tuple(np.round(r / np.linalg.norm(r), 9))
+            for r in (R @ proj)
+            if np.linalg.norm(r) > 1e-12
+        }
         want = {tuple(np.round(np.asarray(r, float) / np.linalg.norm(r), 9)) for r in ray_cone}
         assert got == want
 
@@ -60,9 +66,9 @@ def test_half_plane(half_plane):
     H = half_plane  # x1 + x2 <= 1
     assert not H.is_bounded and H.dim == 2 and H.n_facets == 1
     with pytest.raises(UnboundedSetError):
-        H.vertices
+        _ = H.vertices
     with pytest.raises(UnboundedSetError):
-        H.n_vertices
+        _ = H.n_vertices
     # lines: the boundary direction (1, -1); ray: the inward normal (-1, -1)
     _check_generators(H, lines=[[1, -1]], ray_cone=[[-1, -1]])
     assert H.volume() == math.inf and H.volume("cone") == math.inf
@@ -76,7 +82,7 @@ def test_strip():
     S = Polytope([[1, 0], [-1, 0]], [1, 2])  # -2 <= x <= 1, y free
     assert not S.is_bounded and S.n_facets == 2
     with pytest.raises(UnboundedSetError):
-        S.vertices
+        _ = S.vertices
     _check_generators(S, lines=[[0, 1]], ray_cone=[])
     V, R, L = S.generators()
     assert R.shape[0] == 0
@@ -90,7 +96,7 @@ def test_preimage_under_a_singular_map_is_a_strip():
     Q = Polytope.box([-1], [1]).preimage([[1, 1]])
     assert Q.n == 2 and not Q.is_bounded
     with pytest.raises(UnboundedSetError):
-        Q.vertices
+        _ = Q.vertices
     _check_generators(Q, lines=[[1, -1]], ray_cone=[])
     assert Q.volume() == math.inf
     assert Q.contains([100.0, -99.5]) and not Q.contains([1.0, 0.5])
@@ -161,7 +167,7 @@ def test_unbounded_sets_in_higher_dimensions():
     V, _, _ = K.generators()
     assert np.allclose(V, t)  # the apex
     with pytest.raises(UnboundedSetError):
-        K.vertices
+        _ = K.vertices
     assert K.volume() == math.inf
 
 
@@ -175,7 +181,7 @@ def test_unbounded_random_systems_report_rays_consistently(n):
     P = Polytope(A, b)
     assert not P.is_bounded
     with pytest.raises(UnboundedSetError):
-        P.vertices
+        _ = P.vertices
     V, R, L = P.generators()
     assert V.shape[0] >= 1 and R.shape[0] + L.shape[0] >= 1
     assert P.contains(V).all()
