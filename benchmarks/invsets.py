@@ -535,9 +535,11 @@ def write_report(path, rows, rejected, info, total_s, quick):
     lp_ratio = statistics.median(r["lps_tk"] / r["lps_pl"] for r in rows)
     w(f"- time per LP (median over the rows, whole call / LPs): toolkit {1e3 * tk_per:.2f} ms, plain "
       f"{1e3 * pl_per:.2f} ms ({pl_per / tk_per:.0f}x); LPs solved: toolkit / plain = {lp_ratio:.1f} "
-      "(median) -- the toolkit's cheaper LPs are partly spent on the redundancy removal after every "
-      "step, which solves more LPs than the plain method's single final pass, and on the HiGHS "
-      "fallbacks where cddlib's answer is rejected.")
+      "(median).  Up to 5-D the toolkit checks a step's candidate rows on the vertices of the "
+      "current set (Qhull, no LP), so it solves fewer LPs; its time there goes into the vertex "
+      "enumeration.  From 6-D on it works with LPs, where cddlib's criss-cross method (used because "
+      "its dual simplex corrupts the heap on some LPs) stalls on degenerate LPs in 7 or more "
+      "variables; those are re-solved by HiGHS, which makes the toolkit slower than the plain method there.")
     w(f"- the issue's bar (toolkit ≥ 20x faster on the thesis examples and on n = 6) is met in "
       f"{len(met)} of {len(thesis + n6)} of those rows: " + ("**met**." if len(met) == len(thesis + n6)
                                                                else "**not met**."))
