@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DimensionError, EmptySetError, NonFiniteError, UnboundedSetError
+from ..errors import DimensionError, NonFiniteError
 from .polytope import Polytope, _vector
 from .predicates import _check_same_space, support
 
@@ -236,11 +236,3 @@ def convex_hull(P: Polytope, *others: Polytope) -> Polytope:
 
     A, b, Ae, be = cddwrap.v_to_h(V, R, L)
     return Polytope._from_h(A, b, Ae, be)
-
-
-def _require_bounded(P: Polytope, op: str) -> None:
-    if P.is_empty:
-        raise EmptySetError(f"{op}: the set is empty")
-    if not P.is_bounded:
-        raise UnboundedSetError(f"{op} needs a bounded set; intersect with a box first")
-

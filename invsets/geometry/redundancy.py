@@ -206,7 +206,7 @@ def _unique_points(P, eps):
     return P[~drop]
 
 
-def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=False, V=None):
+def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=False):
     """Facets of a full-dimensional set in dimension <= 3 from its generators (one cddlib call).
 
     A row is a facet when the generators on its hyperplane span a face of
@@ -217,8 +217,7 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=Fa
     from .cddwrap import h_to_v, vertices_complete
 
     d = Ar.shape[1]
-    if V is None:
-        V = _qhull_vertices(Ar, br, y0) if d >= 2 else None
+    V = _qhull_vertices(Ar, br, y0) if d >= 2 else None
     from_qhull = V is not None
     if from_qhull:
         R = L = np.zeros((0, d))

@@ -8,7 +8,12 @@ from .controllable import (
     one_step_controllable_set,
     pre_set,
 )
-from .mpi import FiniteDeterminationWarning, InvariantSetInfo, max_positive_invariant, steady_state_projector
+from .mpi import (
+    FiniteDeterminationWarning,
+    InvariantSetInfo,
+    max_positive_invariant,
+    steady_state_projector,
+)
 
 __all__ = [
     "ControlInvariantInfo",

@@ -97,7 +97,6 @@ def transmission_zeros(A, B, C) -> np.ndarray:
     from scipy.linalg import null_space
 
     A, B, C = _mat("A", A), _mat("B", B), _mat("C", C)
-    n = A.shape[0]
     degs = relative_degrees(A, B, C)
     rows, D, Gam = [], [], []
     for ci, d in zip(C, degs):

@@ -26,7 +26,7 @@ constraint-admissible for the true system, hence contained in the true 𝒮.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
