@@ -4,7 +4,7 @@ Redundancy removal, emptiness, containment, support functions and the
 Chebyshev centre all reduce to LPs with a handful of variables.  Their cost is
 dominated by per-call overhead, so the back end matters:
 
-* ``"cdd"`` (default): cddlib's dual simplex through pycddlib, about 10-100 us
+* ``"cdd"`` (default): cddlib's criss-cross simplex through pycddlib, about 10-100 us
   for these sizes.  Its answer is checked (primal feasibility of the returned
   point) and any failure -- an exception such as "LP cycling", an undecided
   status, an infeasible "optimum", an infeasibility or unboundedness claim --
