@@ -42,6 +42,12 @@ from pathlib import Path
 # this folder holds benchmarks/invsets.py, which would shadow the package: drop it from sys.path
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+import importlib.util  # noqa: E402
+
+# machine facts shared by the benchmark scripts, loaded by path (this folder is off sys.path)
+_spec = importlib.util.spec_from_file_location("_bench_common", _HERE / "_common.py")
+_common = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_common)
 
 import argparse
 import datetime
@@ -247,14 +253,7 @@ def machine():
     import scipy
     from importlib.metadata import version
 
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = _common.cpu_model()
     return {
         "nproc": os.cpu_count(),
         "cpu": cpu,

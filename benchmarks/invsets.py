@@ -67,6 +67,12 @@ from pathlib import Path
 # ``import invsets`` would import the script instead of the package.
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+import importlib.util  # noqa: E402
+
+# machine facts shared by the benchmark scripts, loaded by path (this folder is off sys.path)
+_spec = importlib.util.spec_from_file_location("_bench_common", _HERE / "_common.py")
+_common = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_common)
 
 import numpy as np  # noqa: E402
 from scipy.optimize import linprog  # noqa: E402
@@ -174,7 +180,7 @@ def _box_rows(P: Polytope):
 
 def plain_T(design: SlidingDesign, X: Polytope, U: Polytope, **kw):
     """𝒯 (4.11) by :func:`plain_mpi`: rows of 𝒲ᵉᵠ (4.10), dynamics (4.9)."""
-    n, m = design.n, design.m
+    m = design.m
     Fx, fx = _box_rows(X)
     Fu, fu = _box_rows(U)
     F = np.vstack([np.hstack([Fx, np.zeros((Fx.shape[0], m))]), Fu @ np.hstack([design.K, design.L])])
@@ -402,14 +408,7 @@ def machine():
     import scipy
     from importlib.metadata import version
 
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = _common.cpu_model()
     return {
         "nproc": os.cpu_count(),
         "cpu": cpu,

@@ -49,7 +49,6 @@ import datetime
 import gc
 import os
 import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -58,6 +57,12 @@ from pathlib import Path
 # from the import path, or ``import rhsc_linear`` / ``import invsets`` would import the scripts.
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+import importlib.util  # noqa: E402
+
+# machine facts shared by the benchmark scripts, loaded by path (this folder is off sys.path)
+_spec = importlib.util.spec_from_file_location("_bench_common", _HERE / "_common.py")
+_common = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_common)
 
 import numpy as np  # noqa: E402
 
@@ -148,28 +153,12 @@ def _ms(v):
 
 
 def _machine():
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = _common.cpu_model()
     import clarabel
     import cvxpy
     import scipy
 
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
+    commit = _common.git_commit(ROOT)
     return {
         "date": datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
         "load average (1 min) at the end": f"{os.getloadavg()[0]:.2f}",

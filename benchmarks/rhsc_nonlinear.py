@@ -28,7 +28,6 @@ import argparse
 import datetime
 import os
 import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -37,6 +36,12 @@ from pathlib import Path
 # script's folder is sys.path[0]; drop that entry before importing the toolkit.
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or os.getcwd()).resolve() != _HERE]
+import importlib.util  # noqa: E402
+
+# machine facts shared by the benchmark scripts, loaded by path (this folder is off sys.path)
+_spec = importlib.util.spec_from_file_location("_bench_common", _HERE / "_common.py")
+_common = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_common)
 
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
@@ -53,26 +58,11 @@ TRANSIENT = 10
 
 
 def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+    return _common.cpu_model()
 
 
 def _git_commit() -> str:
-    try:
-        return subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+    return _common.git_commit(ROOT)
 
 
 def run_loop(ctrl, f, x0, steps, u_prev=None):
