@@ -280,15 +280,16 @@ def max_positive_invariant(
                 "exact=True needs a finitely determined set, but A has eigenvalue(s) of modulus 1 "
                 f"({', '.join(f'{e.real:.6g}' for e in unit[:4])}); pass contraction=λ<1"
             )
-        if contraction is not None and len(_exact_nullspace_one(Aq)) != n_one:
+        n_one_exact = len(_exact_nullspace_one(Aq)) if contraction is not None else n_one
+        if n_one_exact != n_one:
             raise AssumptionError(
                 f"A has {n_one} eigenvalue(s) within 1e-7 of 1 in floating point but "
-                f"{len(_exact_nullspace_one(Aq))} exactly equal to 1 as rationals: its entries are roundings. "
+                f"{n_one_exact} exactly equal to 1 as rationals: its entries are roundings. "
                 "Give A with exact fractions.Fraction entries (e.g. SlidingDesign.exact())"
             )
         O, inf = _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact)
     else:
-        O, inf = _mpi_float(A, X, c, float(tol), int(max_iter), contraction, unit)
+        O, inf = _mpi_float(A, X, c, float(tol), int(max_iter), contraction, unit, ev)
     if warn and inf.reason in ("tolerance", "max_iter"):
         if inf.reason == "max_iter":
             msg = (
@@ -311,9 +312,8 @@ def max_positive_invariant(
     return (O, inf) if info else O
 
 
-def _mpi_float(A, X, c, tol, max_iter, contraction, unit):
+def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
     n = A.shape[0]
-    ev_all = np.linalg.eigvals(A)
     F, f = _constraint_rows(X)
     if F is None:
         return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), tol, contraction)
