@@ -26,6 +26,8 @@ the benchmarks report.
 from __future__ import annotations
 
 import contextlib
+import os
+import sys
 from dataclasses import dataclass
 
 import cdd
@@ -33,6 +35,11 @@ import numpy as np
 from scipy.optimize import linprog as _scipy_linprog
 
 from ..errors import SolverError
+
+try:  # HiGHS' own bindings (a dependency of cvxpy); without them scipy's linprog is used
+    import highspy as _hs
+except ImportError:  # pragma: no cover
+    _hs = None
 
 __all__ = ["LPResult", "solve_lp", "max_linear", "count_lps", "BACKENDS"]
 
@@ -46,6 +53,105 @@ _CDD_SOLVER = cdd.LPSolverType.CRISS_CROSS
 # criss-cross 18 ms, HiGHS about 4 ms)
 _CDD_MAX_ROWS = 150
 _DEFAULT_BACKEND = "cdd"
+# LPs with many variables and rows go to HiGHS through highspy (dual form, see _highspy_solve)
+# instead of cddlib: the criss-cross method's cost grows quickly with both (8 variables: 0.25 ms
+# at 30 rows, 1.4 ms at 50, 5.5 ms at 100; highspy 0.4-0.6 ms throughout; 6 variables: the
+# crossover lies between 50 and 110 rows; measured on sliding-domain LPs, see
+# benchmarks/results/invsets.md).  Rows needed for highspy, by number of variables:
+_HIGHSPY_MIN_ROWS = {5: 70, 6: 70}  # and 40 from 7 variables on; cddlib below 5 variables
+
+
+def _use_highspy(n: int, m: int) -> bool:
+    if _hs is None or m == 0:
+        return False
+    if m > _CDD_MAX_ROWS:
+        return True
+    return n >= 5 and m >= _HIGHSPY_MIN_ROWS.get(n, 40)
+
+
+_banner_done = False
+
+
+def _new_highs():
+    """A silent HiGHS instance (the first one per process prints a banner on C stdout)."""
+    global _banner_done
+    if not _banner_done:
+        try:
+            sys.stdout.flush()
+            saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+        except OSError:  # pragma: no cover - no file descriptor 1: let it print
+            h = _hs.Highs()
+        else:
+            try:
+                os.dup2(null, 1)
+                h = _hs.Highs()
+            finally:
+                os.dup2(saved, 1)
+                os.close(saved)
+                os.close(null)
+        _banner_done = True
+    else:
+        h = _hs.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("presolve", "off")
+    h.setOptionValue("threads", 1)
+    return h
+
+
+def _highspy_dual_model(G, g, h=None):
+    """HiGHS model of ``min g . y  s.t.  G^T y = a, y >= 0`` (``a`` set later by the caller).
+
+    With ``h`` given, that instance is cleared and reused (creating one costs ~0.15 ms)."""
+    m, d = G.shape
+    if h is None:
+        h = _new_highs()
+    else:
+        h.clearModel()
+    z = np.zeros(d)
+    h.addRows(d, z, z, 0, np.zeros(d, dtype=np.int32), np.zeros(0, dtype=np.int32), np.zeros(0))
+    _highspy_add_cols(h, G, g)
+    return h
+
+
+_scratch: list = []  # one reusable HiGHS instance for the one-shot LPs of max_linear
+
+
+def _highspy_once(a, G, g):
+    if not _scratch:
+        _scratch.append(_new_highs())
+    return _highspy_solve(_highspy_dual_model(G, g, _scratch[0]), a, G, g)
+
+
+def _highspy_add_cols(h, G, g):
+    k, d = G.shape
+    if k:
+        h.addCols(k, g, np.zeros(k), np.full(k, _hs.kHighsInf), G.size, np.arange(0, G.size, d, dtype=np.int32),
+                  np.tile(np.arange(d, dtype=np.int32), k), G.ravel())
+
+
+def _highspy_solve(h, a, G, g):
+    """Run the dual-form model ``h`` for the objective ``a``; ``(value, x)`` if optimal and checked, else None.
+
+    The maximiser of ``max a . x s.t. G x <= g`` is the dual of the equality rows; it is
+    accepted only if ``G x <= g`` and ``a . x`` equals the value, both to 1e-7 relative.
+    """
+    d = a.shape[0]
+    h.changeRowsBounds(d, np.arange(d, dtype=np.int32), a, a)
+    try:
+        h.run()
+        ok = h.getModelStatus() == _hs.HighsModelStatus.kOptimal
+    except Exception:  # noqa: BLE001 - any solver failure is settled by the caller's fallback
+        ok = False
+    _tick("highspy")
+    if not ok:
+        return None
+    x = np.asarray(h.getSolution().row_dual, dtype=float)
+    val = float(h.getInfo().objective_function_value)
+    scale = 1.0 + float(np.abs(g).max(initial=0.0))
+    if (x.shape == (d,) and np.all(np.isfinite(x)) and float(np.max(G @ x - g)) <= 1e-7 * scale
+            and abs(float(a @ x) - val) <= 1e-7 * (1.0 + abs(val))):
+        return val, x
+    return None
 
 
 @dataclass(frozen=True)
@@ -77,7 +183,7 @@ class LPResult:
 class _Counter:
     def __init__(self) -> None:
         self.total = 0
-        self.by_backend = {b: 0 for b in BACKENDS}
+        self.by_backend = {b: 0 for b in (*BACKENDS, "highspy")}  # highspy: invsets.geometry.support
 
 
 _COUNTERS: list[_Counter] = []
@@ -154,6 +260,34 @@ def _solve_cdd(c, A_ub, b_ub, A_eq, b_eq):
     return None
 
 
+def _solve_highspy(c, A_ub, b_ub, A_eq, b_eq):
+    """``min c . x`` by HiGHS through highspy (the reusable instance); an optimum only, else None."""
+    if not _scratch:
+        _scratch.append(_new_highs())
+    h = _scratch[0]
+    h.clearModel()
+    n = c.shape[0]
+    inf = _hs.kHighsInf
+    h.addVars(n, np.full(n, -inf), np.full(n, inf))
+    h.changeColsCost(n, np.arange(n, dtype=np.int32), c)
+    A = np.vstack([A_ub, A_eq])
+    if A.shape[0]:
+        lo = np.concatenate([np.full(A_ub.shape[0], -inf), b_eq])
+        hi = np.concatenate([b_ub, b_eq])
+        k = A.shape[0]
+        h.addRows(k, lo, hi, A.size, np.arange(0, A.size, n, dtype=np.int32), np.tile(np.arange(n, dtype=np.int32), k),
+                  A.ravel())
+    try:
+        h.run()
+        ok = h.getModelStatus() == _hs.HighsModelStatus.kOptimal
+    except Exception:  # noqa: BLE001 - settled by scipy's HiGHS below
+        ok = False
+    if not ok:
+        return None
+    x = np.asarray(h.getSolution().col_value, dtype=float)
+    return LPResult("optimal", x, float(c @ x), "highspy")
+
+
 def _solve_highs(c, A_ub, b_ub, A_eq, b_eq):
     kw = {}
     if A_ub.shape[0]:
@@ -192,6 +326,14 @@ def max_linear(a, A_ub, b_ub):
     per-call overhead (about 40 us for 30 rows in 6 variables).
     """
     n = a.shape[0]
+    if _use_highspy(n, A_ub.shape[0]):
+        out = _highspy_once(a, A_ub, b_ub)
+        if out is not None:
+            return out
+        res = solve_lp(-a, A_ub, b_ub, backend="highs")
+        if res.optimal:
+            return -res.fun, res.x
+        return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
     if A_ub.shape[0] > _CDD_MAX_ROWS:
         res = solve_lp(-a, A_ub, b_ub, backend="highs")
         if res.optimal:
@@ -250,7 +392,9 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
         if np.any(c != 0):
             return LPResult("unbounded", None, -np.inf, backend)
         return LPResult("optimal", np.zeros(n), 0.0, backend)
-    if backend == "cdd" and A_ub.shape[0] + A_eq.shape[0] > _CDD_MAX_ROWS:
+    if backend == "cdd" and _use_highspy(n, A_ub.shape[0] + A_eq.shape[0]):
+        backend = "cdd-highspy"  # the criss-cross method is slow there (see _HIGHSPY_MIN_DIM)
+    elif backend == "cdd" and A_ub.shape[0] + A_eq.shape[0] > _CDD_MAX_ROWS:
         backend = "highs"  # criss-cross pivots grow fast with the row count; HiGHS is faster there
     if backend == "cdd":
         try:
@@ -263,6 +407,13 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
                 return res
         # cdd failed, returned an infeasible "optimum", or claims infeasibility or
         # unboundedness (both occasionally wrong in floating point): HiGHS decides.
+    elif backend == "cdd-highspy":
+        # many variables: HiGHS through highspy (an optimum is checked); anything else, and any
+        # infeasibility or unboundedness verdict, comes from scipy's HiGHS below
+        res = _solve_highspy(c, A_ub, b_ub, A_eq, b_eq)
+        _tick("highspy")
+        if res is not None and _feasible(res.x, A_ub, b_ub, A_eq, b_eq):
+            return res
     res = _solve_highs(c, A_ub, b_ub, A_eq, b_eq)
     _tick("highs")
     return res

@@ -7,10 +7,20 @@ The MPI set (definition 2.1 of the thesis) is
 Algorithm (Gilbert & Tan, "Linear systems with state and control constraints:
 the theory and application of maximal output admissible sets", IEEE TAC 36(9),
 1991): start from ``O_0 = X = {F x <= f}`` and add, step ``k = 1, 2, ...``, the
-rows ``F A^k x <= f - F c_k``.  Each new row is checked for redundancy against
-the current set by one LP; a row is kept only if it cuts the set by more than
-``tol`` (rows are unit-normalised, so ``tol`` is a distance).  The iteration
-stops when a whole step adds no row.
+rows ``F A^k x <= f - F c_k``.  A row is kept only if it cuts the current
+set by more than ``tol`` (rows are unit-normalised, so ``tol`` is a distance).
+
+Two refinements avoid most LPs (derivation in ``docs/theory.md``, section 2):
+a constraint row ``j`` whose successor ``F_j A^k`` is redundant on the current
+set (up to ``δ <= tol``) stays redundant at every later step (for ``x`` in
+``O_k``, ``A x`` lies in ``O_{k-1}``), so it is dropped from the candidates for
+good and the iteration stops when no row is left; and a candidate is proved to
+cut by a *witness*, a point of the current set beyond it (rays from a fixed
+point of the dynamics towards the point its predecessor cut off, towards that
+point's preimage, along the normal and a few random directions, plus earlier LP
+maximisers), so that an LP is solved only for the candidates no witness
+decides.  The largest ``δ`` of a dropped row bounds the invariance defect of
+the result and is reported as ``InvariantSetInfo.max_violation``.
 
 Finite determination.  When every eigenvalue of ``A`` is strictly inside the
 unit circle and the equilibrium lies in the interior of ``X``, the set is
@@ -35,7 +45,6 @@ exactly by :func:`invsets.certify_invariance`.
 
 from __future__ import annotations
 
-import time
 import warnings
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -45,14 +54,10 @@ import cdd.gmp
 import numpy as np
 
 from ..errors import AssumptionError, DimensionError, NonFiniteError
-from ..geometry.lp import count_lps, max_linear
+from ..geometry.lp import _use_highspy, count_lps, max_linear
 from ..geometry.polytope import Polytope
-from ..geometry.redundancy import (
-    _chebyshev,
-    _irredundant_by_vertices,
-    _qhull_vertices,
-    minimal_hrep,
-)
+from ..geometry.support import SupportOracle
+from ..geometry.redundancy import _chebyshev, minimal_hrep
 from ..tolerance import as_tolerance
 from . import rational as Q
 
@@ -83,8 +88,10 @@ class InvariantSetInfo:
     iterations : int
         Number of steps ``k`` taken (the determinedness index when finitely determined).
     max_violation : float
-        Largest amount by which a candidate row of the last step cut the set
-        (``<= tol`` when converged; ``<= 0`` for an exact stop).
+        When converged: the largest amount by which a row dropped as redundant
+        still cut the set (``<= tol``; ``<= 1e-10`` for an exact stop); it
+        bounds how far ``A x + c`` can leave the set for ``x`` in it.  With
+        ``reason == "max_iter"``: the largest cut of the last step.
     unit_eigenvalues : tuple of complex
         Eigenvalues of ``A`` of modulus ``>= 1 - 1e-9``.
     n_lps : int
@@ -312,7 +319,32 @@ def max_positive_invariant(
     return (O, inf) if info else O
 
 
+def _equilibrium_in(A, c, G, g):
+    """A fixed point ``x = A x + c`` inside ``{G x <= g}``, or None.
+
+    A fixed point in ``X`` lies in every iterate of the MPI iteration (and in the
+    MPI set), so it can serve as the common origin of the witness rays."""
+    n = A.shape[0]
+    M = np.eye(n) - A
+    x, *_ = np.linalg.lstsq(M, c, rcond=None)
+    if np.linalg.norm(M @ x - c) > 1e-10 * (1.0 + np.linalg.norm(c)):
+        return None
+    return x if np.all(G @ x <= g + 1e-12) else None
+
+
+def _ray_points(G, g, x0, D):
+    """Points where the rays ``x0 + t d`` (columns of ``D``) leave ``{G x <= g}`` (rows of the result)."""
+    GD = G @ D
+    slack = np.maximum(g - G @ x0, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        T = np.where(GD > 1e-12, slack[:, None] / GD, np.inf)
+    t = T.min(axis=0)
+    ok = np.isfinite(t)
+    return x0 + (D[:, ok] * t[ok]).T
+
+
 def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
+    """Floating-point Gilbert-Tan iteration with pruning and witnesses (see :func:`max_positive_invariant`)."""
     n = A.shape[0]
     F, f = _constraint_rows(X)
     if F is None:
@@ -330,119 +362,126 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
                 return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), tol, contraction)
             G = np.vstack([G, T[ok] / tn[ok, None]])
             g = np.concatenate([g, contraction * f[ok] / tn[ok]])
+    # origin of the witness rays: a fixed point in X (it is in every iterate), else the
+    # Chebyshev centre of the current iterate, recomputed when a new row cuts it off
+    x0 = _equilibrium_in(A, c, G, g)
+    fixed_origin = x0 is not None
+    Ainv = np.linalg.pinv(A)
+    rng = np.random.default_rng(20171)
+    oracle = SupportOracle(G, g)  # warm-started HiGHS models, used where cddlib is slow (_use_highspy)
+    alive = np.arange(F.shape[0])  # rows j of F whose successors F A^k are still candidates
+    wit = None  # per alive row: the point of the previous iterate that its last row cut off
+    pool = np.zeros((0, n))  # maximisers of earlier LPs that lie in the current iterate
     Mk = np.eye(n)
     ck = np.zeros(n)
     history = []
-    lp_tol = as_tolerance(None)
-    # in low dimension the candidate rows of a step are all checked on the vertices of the current
-    # set (one Qhull call) instead of one LP each; LPs are used where Qhull cannot be trusted
-    use_vertices = 2 <= n <= _VERTEX_MAX_DIM
-    center, Vnext = None, None
     last_reduced = G.shape[0]
-    reason, k, maxviol = "max_iter", 0, np.inf
+    reason, k = "max_iter", 0
+    pruned_viol = -np.inf  # largest violation of a row dropped as redundant: the invariance defect
+    step_cut = np.inf
     with count_lps() as counter:
         for k in range(1, max_iter + 1):
             ck = A @ ck + c
             Mk = A @ Mk
-            cand = F @ Mk
-            off = f - F @ ck
+            Fa = F[alive]
+            cand = Fa @ Mk
+            off = f[alive] - Fa @ ck
             cn = np.linalg.norm(cand, axis=1)
             zero = cn <= 1e-14
             if np.any(off[zero] < -tol):
                 reason = "empty"
                 break
-            cand, off = cand[~zero] / cn[~zero, None], off[~zero] / cn[~zero]
-            maxviol = -np.inf
-            added = 0
-            empty = False
-            V, Vnext, slow = None, Vnext if use_vertices else None, False
-            if use_vertices:
-                # all candidate rows at once on the vertices of the current set (Qhull), no LP
-                if Vnext is not None:
-                    V = Vnext  # vertices of the current set, from the previous step's reduction
+            if np.any(zero):  # constant rows 0 <= off: satisfied (within tol), never cut again
+                pruned_viol = max(pruned_viol, float(np.max(-off[zero])))
+            cn[zero] = 1.0
+            cand, off = cand / cn[:, None], off / cn
+            if not fixed_origin and (x0 is None or np.any(G @ x0 > g)):
+                x0, _ = _chebyshev(G, g)
+                if x0 is None:
+                    reason = "empty"
+                    break
+            # 1. witnesses, no LP: points of the current iterate beyond a candidate row prove that it
+            #    cuts.  Rays from x0 along the candidate normals, towards the preimages A^+(w - c) of
+            #    the points w the row's predecessor cut off (A^+(w - c) is mapped onto w, which lies in
+            #    the previous iterate), and along a few random directions; plus earlier LP maximisers.
+            dirs = [cand.T, rng.standard_normal((n, 2 * n))]
+            if wit is not None:
+                dw = (wit - x0).T
+                pre = ((wit - c) @ Ainv.T - x0).T
+                sc = 0.05 * np.linalg.norm(dw, axis=0)
+                dirs += [pre, dw, dw + sc * rng.standard_normal(dw.shape), dw + sc * rng.standard_normal(dw.shape)]
+            W = np.vstack([pool, _ray_points(G, g, x0, np.hstack(dirs))])
+            vals = W @ cand.T
+            best = np.argmax(vals, axis=0)
+            cut = vals[best, np.arange(cand.shape[0])] - off
+            add = (cut > tol) & ~zero
+            new_wit = W[best]
+            # 2. one LP for each candidate no witness decided
+            new_pts = []
+            for i in np.flatnonzero(~add & ~zero):
+                key = int(alive[i])
+                val, x = oracle.max(cand[i], key) if _use_highspy(n, G.shape[0]) else max_linear(cand[i], G, g)
+                if val == -np.inf:
+                    reason = "empty"
+                    break
+                cut[i] = val - off[i]
+                if cut[i] > tol:
+                    add[i] = True
+                    if x is not None:
+                        new_wit[i] = x
                 else:
-                    if center is None or np.any(g - G @ center <= 1e-9):
-                        center, _ = _chebyshev(G, g)
-                    t_q = time.perf_counter()
-                    V = None if center is None else _qhull_vertices(G, g, center)
-                    # switch to LPs for good when Qhull costs more than the LPs it replaces
-                    slow = time.perf_counter() - t_q > _LP_COST * 3 * max(cand.shape[0], 1)
-                if V is not None and (V.shape[0] > _MAX_VERTICES or slow or not _on_enough_rows(V, G, g)):
-                    V, use_vertices = None, False
-            if V is not None:
-                viol = np.max(V @ cand.T, axis=0) - off
-                maxviol = float(viol.max())
-                add = viol > tol
-                added = int(add.sum())
-                G = np.vstack([G, cand[add]])
-                g = np.concatenate([g, off[add]])
-            else:
-                for a, bi in zip(cand, off):
-                    val, x = max_linear(a, G, g)
-                    if val == -np.inf:
-                        empty = True
-                        break
-                    viol = val - bi
-                    maxviol = max(maxviol, viol)
-                    if viol > tol:
-                        G = np.vstack([G, a])
-                        g = np.append(g, bi)
-                        added += 1
-            if empty:
-                reason = "empty"
+                    pruned_viol = max(pruned_viol, float(cut[i]))  # redundant for good (see docstring)
+                    oracle.drop(key)
+                if x is not None:
+                    new_pts.append(x)
+            if reason == "empty":
                 break
-            if added:
-                keep, Vnext = None, None
-                if use_vertices:
-                    if center is None or np.any(g - G @ center <= 1e-9):
-                        center, _ = _chebyshev(G, g)
-                    if center is not None and n >= 2:
-                        keep, Vnext = _irredundant_by_vertices(G, g, lp_tol, center, return_vertices=True)
-                if keep is not None:
-                    G, g = G[keep], g[keep]
-                elif not use_vertices and G.shape[0] <= 2 * last_reduced + 16:
-                    pass  # LP mode: redundant rows only enlarge the LPs a little; reduce occasionally
-                else:
-                    red = minimal_hrep(G, g, np.zeros((0, n)), np.zeros(0), lp_tol)
-                    if red.empty:
-                        reason = "empty"
-                        break
-                    G, g = red.A, red.b
-                    if red.Ae.shape[0]:
-                        G = np.vstack([G, red.Ae, -red.Ae])
-                        g = np.concatenate([g, red.be, -red.be])
-                    last_reduced = G.shape[0]
+            step_cut = float(np.max(cut[~zero], initial=-np.inf))
+            if new_pts:
+                pool = np.vstack([pool, np.array(new_pts)])
+            Gn, gn = cand[add], off[add]
+            G = np.vstack([G, Gn])
+            g = np.concatenate([g, gn])
+            oracle.add_rows(Gn, gn)
+            if pool.shape[0] and Gn.shape[0]:
+                pool = pool[np.all(pool @ Gn.T <= gn + 1e-9, axis=1)][-_POOL:]
+            alive, wit = alive[add], new_wit[add]
+            if G.shape[0] > max(4 * last_reduced, 200):
+                # redundant rows only enlarge the LPs: drop them now and then
+                red = minimal_hrep(G, g, np.zeros((0, n)), np.zeros(0), as_tolerance(None))
+                if red.empty:
+                    reason = "empty"
+                    break
+                G, g = red.A, red.b
+                if red.Ae.shape[0]:
+                    G = np.vstack([G, red.Ae, -red.Ae])
+                    g = np.concatenate([g, red.be, -red.be])
+                last_reduced = G.shape[0]
+                oracle = SupportOracle(G, g)
             history.append(G.shape[0])
-            if not added:
+            if alive.size == 0:
                 # an exact stop is claimed only where the theory allows one: with a unit-modulus
                 # eigenvalue and no contraction the set is in general not finitely determined, and a
-                # last step that cuts "nothing" in floating point is an artefact of nearly parallel rows
+                # row that cuts "nothing" in floating point is an artefact of nearly parallel rows
                 exact_possible = not unit or (contraction is not None and np.all(
                     (np.abs(np.abs(ev_all) - 1) > 1e-9) | (np.abs(ev_all - 1) <= 1e-7)))
-                if maxviol <= 1e-10 and not exact_possible and (V is not None or n <= 4):
+                if pruned_viol <= 1e-10 and not exact_possible and n <= 4:
                     # the set may still be exactly invariant (e.g. X itself): check its vertices
-                    exact_possible = _vertex_violation(A, c, G, g, V) <= 1e-12
-                reason = "finitely determined" if maxviol <= 1e-10 and exact_possible else "tolerance"
+                    exact_possible = _vertex_violation(A, c, G, g) <= 1e-12
+                reason = "finitely determined" if pruned_viol <= 1e-10 and exact_possible else "tolerance"
                 break
         n_lps = counter.total
     if reason == "empty":
         _check_not_spuriously_empty(A, c, F, f, G, g, k)
         return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), tol, contraction)
     O = Polytope._from_h(G, g).minimal()
+    maxviol = step_cut if reason == "max_iter" else max(pruned_viol, -np.inf)
     inf = InvariantSetInfo(reason != "max_iter", reason, k, float(maxviol), unit, n_lps, tuple(history),
                            tol, contraction)
     return O, inf
 
 
-_VERTEX_MAX_DIM = 7
-_MAX_VERTICES = 1_500  # beyond this Qhull costs more than the LPs it saves (measured in 5-D and 6-D)
-_LP_COST = 1e-4  # seconds: a typical small cddlib LP on this machine class
-
-
-def _on_enough_rows(V, G, g) -> bool:
-    """Every point of ``V`` is a vertex of ``{G x <= g}``: on at least ``n`` rows (a Qhull sanity check)."""
-    on = np.abs(V @ G.T - g) <= 1e-9 * (1.0 + np.abs(V).max())
-    return bool(np.all(on.sum(axis=1) >= V.shape[1]))
+_POOL = 200  # earlier LP maximisers kept as witnesses
 
 
 def _vertex_violation(A, c, G, g, V=None) -> float:
