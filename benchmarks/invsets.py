@@ -31,8 +31,10 @@ Cases
 Methods (same tolerance ``tol = 1e-6``, same unit row normalisation)
     toolkit: :func:`invsets.invariant_sliding_domain` /
              :func:`invsets.reduced_invariant_sliding_domain` with
-             ``tol=1e-6, warn=False, info=True`` (cddlib LPs with HiGHS
-             fallback, redundancy removal after every step);
+             ``tol=1e-6, warn=False, info=True`` (rows whose successors stopped
+             cutting are dropped for good, cuts are proved by witness points
+             where possible, the remaining LPs go to cddlib when small and to
+             warm-started HiGHS models through highspy when large);
     plain:   :func:`plain_mpi` below -- Gilbert & Tan (1991): start from the
              constraint rows, at step ``k`` test every row of ``F A^k`` by one
              scipy ``linprog(method="highs")`` LP against the current set
@@ -344,7 +346,7 @@ def time_toolkit(fn, design, X, U, reps):
             t0 = time.perf_counter()
             P, inf = fn(design, X, U, tol=TOL, max_iter=MAX_ITER, warn=False, info=True)
             times.append(time.perf_counter() - t0)
-    return statistics.median(times), len(times), P, inf, c.total, c.by_backend["highs"]
+    return statistics.median(times), len(times), P, inf, c.total, (c.by_backend["highs"], c.by_backend["highspy"])
 
 
 def time_plain(fn, design, X, U, reps, budget):
@@ -482,10 +484,13 @@ def write_report(path, rows, rejected, info, total_s, quick):
       "(`Polytope.equals(tol=1e-6)`) and exits with an error otherwise.")
     w("")
     w("- **toolkit**: `invariant_sliding_domain` / `reduced_invariant_sliding_domain` with "
-      "`tol=1e-6, warn=False, info=True` (cddlib LPs with HiGHS fallback, redundancy removal after "
-      "every step).  *LPs*: all LPs counted by `invsets.geometry.lp.count_lps` during the call "
-      "(in brackets: `InvariantSetInfo.n_lps`, the LPs of the iteration itself; HiGHS fallbacks are "
-      "listed when there were any).")
+      "`tol=1e-6, warn=False, info=True`: a constraint row whose successor stopped cutting is dropped "
+      "for good, cuts are proved by witness points where possible, and the remaining LPs go to cddlib "
+      "(small LPs) or to HiGHS through highspy (large LPs, warm-started per constraint row); see "
+      "`docs/theory.md`, section 2.  *LPs*: all LPs counted by `invsets.geometry.lp.count_lps` during "
+      "the call, including the final redundancy removal (in brackets: `InvariantSetInfo.n_lps`, the "
+      "LPs of the iteration itself; then how many of all went to highspy, and scipy-HiGHS fallbacks "
+      "when there were any).")
     w("- **plain**: Gilbert & Tan with one scipy `linprog(method=\"highs\")` LP per candidate row against "
       "all rows kept so far, stop when a step adds no row, then one HiGHS LP per row to drop redundant "
       "rows (`plain_mpi` in the script).  *LPs*: its own counter.")
@@ -502,7 +507,9 @@ def write_report(path, rows, rejected, info, total_s, quick):
       "| LPs toolkit | LPs plain | note |")
     w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for r in rows:
-        lps = f"{r['lps_tk']} ({r['lps_iter']})" + (f", {r['highs_tk']} HiGHS" if r["highs_tk"] else "")
+        fb, hp = r["highs_tk"]
+        lps = f"{r['lps_tk']} ({r['lps_iter']})" + (f", {hp} highspy" if hp else "") + \
+            (f", {fb} scipy-HiGHS" if fb else "")
         fac = str(r["facets"]) if r["facets"] == r["facets_pl"] else f"{r['facets']} / {r['facets_pl']}"
         it = str(r["iterations"]) if r["iterations"] == r["iterations_pl"] else \
             f"{r['iterations']} / {r['iterations_pl']}"
@@ -534,11 +541,9 @@ def write_report(path, rows, rejected, info, total_s, quick):
     lp_ratio = statistics.median(r["lps_tk"] / r["lps_pl"] for r in rows)
     w(f"- time per LP (median over the rows, whole call / LPs): toolkit {1e3 * tk_per:.2f} ms, plain "
       f"{1e3 * pl_per:.2f} ms ({pl_per / tk_per:.0f}x); LPs solved: toolkit / plain = {lp_ratio:.1f} "
-      "(median).  Up to 5-D the toolkit checks a step's candidate rows on the vertices of the "
-      "current set (Qhull, no LP), so it solves fewer LPs; its time there goes into the vertex "
-      "enumeration.  From 6-D on it works with LPs, where cddlib's criss-cross method (used because "
-      "its dual simplex corrupts the heap on some LPs) stalls on degenerate LPs in 7 or more "
-      "variables; those are re-solved by HiGHS, which makes the toolkit slower than the plain method there.")
+      "(median).  The toolkit solves fewer LPs (rows that stopped cutting are not tested again, "
+      "witness points decide most cuts) and cheaper ones (no scipy wrapper; cddlib for small LPs, "
+      "warm-started highspy models for large ones).")
     w(f"- the issue's bar (toolkit ≥ 20x faster on the thesis examples and on n = 6) is met in "
       f"{len(met)} of {len(thesis + n6)} of those rows: " + ("**met**." if len(met) == len(thesis + n6)
                                                                else "**not met**."))

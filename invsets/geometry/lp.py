@@ -145,11 +145,20 @@ def _highspy_solve(h, a, G, g):
     _tick("highspy")
     if not ok:
         return None
-    x = np.asarray(h.getSolution().row_dual, dtype=float)
+    sol = h.getSolution()
+    x = np.asarray(sol.row_dual, dtype=float)
+    y = np.asarray(sol.col_value, dtype=float)
     val = float(h.getInfo().objective_function_value)
     scale = 1.0 + float(np.abs(g).max(initial=0.0))
-    if (x.shape == (d,) and np.all(np.isfinite(x)) and float(np.max(G @ x - g)) <= 1e-7 * scale
-            and abs(float(a @ x) - val) <= 1e-7 * (1.0 + abs(val))):
+    ys = 1.0 + float(np.abs(y).max(initial=0.0))
+    # x feasible with a . x = val bounds the maximum from below; y >= 0 with G^T y = a and
+    # g . y = val bounds it from above: both are required
+    if (x.shape == (d,) and y.shape == (G.shape[0],) and np.all(np.isfinite(x)) and np.all(np.isfinite(y))
+            and float(np.max(G @ x - g)) <= 1e-7 * scale
+            and abs(float(a @ x) - val) <= 1e-7 * (1.0 + abs(val))
+            and y.min(initial=0.0) >= -1e-9 * ys
+            and float(np.abs(G.T @ y - a).max(initial=0.0)) <= 1e-7 * ys * (1.0 + float(np.abs(a).max()))
+            and abs(float(g @ y) - val) <= 1e-7 * ys * (1.0 + abs(val))):
         return val, x
     return None
 
@@ -318,6 +327,27 @@ def _feasible(x, A_ub, b_ub, A_eq, b_eq) -> bool:
     return True
 
 
+def _dual_certifies(lp, a, A_ub, b_ub, val) -> bool:
+    """cddlib's optimum is also *optimal*: its dual ``y >= 0`` has ``A_ub^T y = a`` and ``b_ub . y = val``.
+
+    A feasible point alone only bounds the maximum from below; the criss-cross method has been
+    seen to stop at a feasible, non-optimal vertex after "max number of pivots" trouble in 9
+    variables, which would make a redundancy test drop a facet.  Checked to 1e-9 relative."""
+    y = np.zeros(A_ub.shape[0])
+    try:
+        for i, v in lp.dual_solution:
+            if 0 <= i < y.size:
+                y[i] = v
+    except (TypeError, ValueError):
+        return False
+    scale = 1.0 + float(np.abs(y).max(initial=0.0))
+    if y.min(initial=0.0) < -1e-7 * scale:
+        return False
+    if float(np.abs(A_ub.T @ y - a).max(initial=0.0)) > 1e-7 * scale * (1.0 + float(np.abs(a).max())):
+        return False
+    return abs(float(b_ub @ y) - val) <= 1e-7 * scale * (1.0 + abs(val))
+
+
 def max_linear(a, A_ub, b_ub):
     """Fast path for the redundancy LPs: ``max a @ x  s.t.  A_ub @ x <= b_ub``.
 
@@ -351,16 +381,24 @@ def max_linear(a, A_ub, b_ub):
     except (RuntimeError, ValueError):
         status = None
     _tick("cdd")
+    cdd_point = None
     if status == "optimal":
         x = np.array(lp.primal_solution)
+        val = float(lp.obj_value)
         if x.shape == (n,) and _feasible(x, A_ub, b_ub, A_ub[:0], b_ub[:0]):
-            return float(lp.obj_value), x
+            if _dual_certifies(lp, a, A_ub, b_ub, val):
+                return val, x
+            cdd_point = (float(a @ x), x)  # feasible, optimality unproved: keep the better of the two
     # cddlib's float simplex occasionally misreports "unbounded" (seen on well-scaled
-    # 4-variable LPs); that claim, like every failure, is settled by HiGHS
+    # 4-variable LPs); that claim, like every failure, is settled by scipy's HiGHS
     res = solve_lp(-a, A_ub, b_ub, backend="highs")
-    if res.optimal:
-        return -res.fun, res.x
-    return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
+    if not res.optimal:
+        if cdd_point is not None and res.status != "unbounded":
+            return cdd_point
+        return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
+    if cdd_point is not None and cdd_point[0] > -res.fun:
+        return cdd_point
+    return -res.fun, res.x
 
 
 def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | None = None) -> LPResult:

@@ -420,7 +420,12 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
             new_pts = []
             for i in np.flatnonzero(~add & ~zero):
                 key = int(alive[i])
-                val, x = oracle.max(cand[i], key) if _use_highspy(n, G.shape[0]) else max_linear(cand[i], G, g)
+                warm = _use_highspy(n, G.shape[0])
+                val, x = oracle.max(cand[i], key) if warm else max_linear(cand[i], G, g)
+                if warm and val - off[i] <= tol:
+                    # a row is dropped for good on this verdict: a warm-started model's "redundant"
+                    # is confirmed by a fresh solve (at most one per constraint row)
+                    val, x = max_linear(cand[i], G, g)
                 if val == -np.inf:
                     reason = "empty"
                     break
@@ -446,7 +451,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
             if pool.shape[0] and Gn.shape[0]:
                 pool = pool[np.all(pool @ Gn.T <= gn + 1e-9, axis=1)][-_POOL:]
             alive, wit = alive[add], new_wit[add]
-            if G.shape[0] > max(4 * last_reduced, 200):
+            if G.shape[0] > max(4 * last_reduced, _REDUCE_ROWS):
                 # redundant rows only enlarge the LPs: drop them now and then
                 red = minimal_hrep(G, g, np.zeros((0, n)), np.zeros(0), as_tolerance(None))
                 if red.empty:
@@ -482,6 +487,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
 
 
 _POOL = 200  # earlier LP maximisers kept as witnesses
+_REDUCE_ROWS = 200  # redundant rows are removed during the iteration only beyond this many rows
 
 
 def _vertex_violation(A, c, G, g, V=None) -> float:
