@@ -192,7 +192,7 @@ class LPResult:
 class _Counter:
     def __init__(self) -> None:
         self.total = 0
-        self.by_backend = {b: 0 for b in (*BACKENDS, "highspy")}  # highspy: invsets.geometry.support
+        self.by_backend = {b: 0 for b in (*BACKENDS, "highspy")}  # highspy: invsets.geometry.support_oracle
 
 
 _COUNTERS: list[_Counter] = []

@@ -56,7 +56,7 @@ import numpy as np
 from ..errors import AssumptionError, DimensionError, NonFiniteError
 from ..geometry.lp import _use_highspy, count_lps, max_linear
 from ..geometry.polytope import Polytope
-from ..geometry.support import SupportOracle
+from ..geometry.support_oracle import SupportOracle
 from ..geometry.redundancy import _chebyshev, minimal_hrep
 from ..tolerance import as_tolerance
 from . import rational as Q

@@ -13,7 +13,7 @@ from scipy.optimize import linprog
 import invsets.geometry.lp as lp
 from invsets import Polytope, max_positive_invariant
 from invsets.geometry.lp import count_lps, max_linear, solve_lp
-from invsets.geometry.support import SupportOracle
+from invsets.geometry.support_oracle import SupportOracle
 
 
 def _support(a, G, g):
@@ -101,7 +101,7 @@ def test_support_oracle_matches_scipy_as_rows_arrive(seed):
 
 
 def test_support_oracle_falls_back_when_highs_fails(monkeypatch):
-    import invsets.geometry.support as support
+    import invsets.geometry.support_oracle as support
 
     monkeypatch.setattr(support, "_highspy_solve", lambda *a: None)
     P = SupportOracle(np.vstack([np.eye(2), -np.eye(2)]), np.ones(4))
