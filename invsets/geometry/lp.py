@@ -132,8 +132,9 @@ def _highspy_add_cols(h, G, g):
 def _highspy_solve(h, a, G, g):
     """Run the dual-form model ``h`` for the objective ``a``; ``(value, x)`` if optimal and checked, else None.
 
-    The maximiser of ``max a . x s.t. G x <= g`` is the dual of the equality rows; it is
-    accepted only if ``G x <= g`` and ``a . x`` equals the value, both to 1e-7 relative.
+    The maximiser of ``max a . x s.t. G x <= g`` is the dual of the equality rows, the model's
+    own solution ``y`` the dual certificate; the answer is accepted only if :func:`_certified`
+    (to 1e-7, HiGHS' tolerances) holds.
     """
     d = a.shape[0]
     h.changeRowsBounds(d, np.arange(d, dtype=np.int32), a, a)
@@ -149,18 +150,7 @@ def _highspy_solve(h, a, G, g):
     x = np.asarray(sol.row_dual, dtype=float)
     y = np.asarray(sol.col_value, dtype=float)
     val = float(h.getInfo().objective_function_value)
-    scale = 1.0 + float(np.abs(g).max(initial=0.0))
-    ys = 1.0 + float(np.abs(y).max(initial=0.0))
-    # x feasible with a . x = val bounds the maximum from below; y >= 0 with G^T y = a and
-    # g . y = val bounds it from above: both are required
-    if (x.shape == (d,) and y.shape == (G.shape[0],) and np.all(np.isfinite(x)) and np.all(np.isfinite(y))
-            and float(np.max(G @ x - g)) <= 1e-7 * scale
-            and abs(float(a @ x) - val) <= 1e-7 * (1.0 + abs(val))
-            and y.min(initial=0.0) >= -1e-9 * ys
-            and float(np.abs(G.T @ y - a).max(initial=0.0)) <= 1e-7 * ys * (1.0 + float(np.abs(a).max()))
-            and abs(float(g @ y) - val) <= 1e-7 * ys * (1.0 + abs(val))):
-        return val, x
-    return None
+    return (val, x) if _certified(a, G, g, x, y, val, 1e-7) else None
 
 
 @dataclass(frozen=True)
@@ -192,7 +182,7 @@ class LPResult:
 class _Counter:
     def __init__(self) -> None:
         self.total = 0
-        self.by_backend = {b: 0 for b in (*BACKENDS, "highspy")}  # highspy: invsets.geometry.support_oracle
+        self.by_backend = {b: 0 for b in (*BACKENDS, "highspy")}  # highspy: HiGHS via its own bindings
 
 
 _COUNTERS: list[_Counter] = []
@@ -327,25 +317,40 @@ def _feasible(x, A_ub, b_ub, A_eq, b_eq) -> bool:
     return True
 
 
-def _dual_certifies(lp, a, A_ub, b_ub, val) -> bool:
-    """cddlib's optimum is also *optimal*: its dual ``y >= 0`` has ``A_ub^T y = a`` and ``b_ub . y = val``.
+def _certified(a, G, g, x, y, val, tol) -> bool:
+    """``val = max {a . x : G x <= g}``, proved from both sides to ``tol`` (relative).
 
-    A feasible point alone only bounds the maximum from below; the criss-cross method has been
-    seen to stop at a feasible, non-optimal vertex after "max number of pivots" trouble in 9
-    variables, which would make a redundancy test drop a facet.  Checked to 1e-9 relative."""
-    y = np.zeros(A_ub.shape[0])
+    A feasible ``x`` with ``a . x = val`` only bounds the maximum from below; ``y >= 0`` with
+    ``G^T y = a`` bounds it from above by ``g . y`` (LP duality), so ``g . y = val`` closes the
+    gap.  The residual of ``G^T y = a`` is measured against ``a`` alone, not scaled by ``|y|``: a
+    huge ``y`` with a proportionally large residual proves nothing.  Both back ends have been
+    seen to return a feasible, non-optimal point reported as optimal (cddlib's criss-cross method
+    in 9 variables; HiGHS on an ill-conditioned 2-D LP), which made redundancy removal drop a
+    facet.
+    """
+    if x.shape != (G.shape[1],) or y.shape != (G.shape[0],) or not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        return False
+    if float(np.max(G @ x - g, initial=-np.inf)) > tol * (1.0 + float(np.abs(g).max(initial=0.0))):
+        return False
+    if abs(float(a @ x) - val) > tol * (1.0 + abs(val)):
+        return False
+    if float(y.min(initial=0.0)) < -tol:
+        return False
+    if float(np.abs(G.T @ y - a).max(initial=0.0)) > tol * (1.0 + float(np.abs(a).max(initial=0.0))):
+        return False
+    return abs(float(g @ y) - val) <= tol * (1.0 + abs(val))
+
+
+def _cdd_dual(lp, m):
+    """cddlib's dual solution of a ``max`` LP with ``m`` rows as a vector (zeros where non-basic)."""
+    y = np.zeros(m)
     try:
         for i, v in lp.dual_solution:
-            if 0 <= i < y.size:
+            if 0 <= i < m:
                 y[i] = v
     except (TypeError, ValueError):
-        return False
-    scale = 1.0 + float(np.abs(y).max(initial=0.0))
-    if y.min(initial=0.0) < -1e-7 * scale:
-        return False
-    if float(np.abs(A_ub.T @ y - a).max(initial=0.0)) > 1e-7 * scale * (1.0 + float(np.abs(a).max())):
-        return False
-    return abs(float(b_ub @ y) - val) <= 1e-7 * scale * (1.0 + abs(val))
+        return np.full(m, np.nan)
+    return y
 
 
 def max_linear(a, A_ub, b_ub):
@@ -358,17 +363,9 @@ def max_linear(a, A_ub, b_ub):
     n = a.shape[0]
     if _use_highspy(n, A_ub.shape[0]):
         out = _highspy_once(a, A_ub, b_ub)
-        if out is not None:
-            return out
-        res = solve_lp(-a, A_ub, b_ub, backend="highs")
-        if res.optimal:
-            return -res.fun, res.x
-        return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
+        return out if out is not None else _scipy_max(a, A_ub, b_ub)
     if A_ub.shape[0] > _CDD_MAX_ROWS:
-        res = solve_lp(-a, A_ub, b_ub, backend="highs")
-        if res.optimal:
-            return -res.fun, res.x
-        return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
+        return _scipy_max(a, A_ub, b_ub)
     rows = np.empty((A_ub.shape[0] + 1, n + 1))
     rows[:-1, 0] = b_ub
     rows[:-1, 1:] = -A_ub
@@ -385,19 +382,25 @@ def max_linear(a, A_ub, b_ub):
     if status == "optimal":
         x = np.array(lp.primal_solution)
         val = float(lp.obj_value)
+        if _certified(a, A_ub, b_ub, x, _cdd_dual(lp, A_ub.shape[0]), val, 1e-9):
+            return val, x
         if x.shape == (n,) and _feasible(x, A_ub, b_ub, A_ub[:0], b_ub[:0]):
-            if _dual_certifies(lp, a, A_ub, b_ub, val):
-                return val, x
             cdd_point = (float(a @ x), x)  # feasible, optimality unproved: keep the better of the two
     # cddlib's float simplex occasionally misreports "unbounded" (seen on well-scaled
     # 4-variable LPs); that claim, like every failure, is settled by scipy's HiGHS
+    return _scipy_max(a, A_ub, b_ub, cdd_point)
+
+
+def _scipy_max(a, A_ub, b_ub, known=None):
+    """``max a @ x`` by scipy's HiGHS in :func:`max_linear`'s convention; ``known`` is a feasible
+    ``(value, x)`` found before, returned if it is better (or HiGHS finds no optimum but no ray)."""
     res = solve_lp(-a, A_ub, b_ub, backend="highs")
     if not res.optimal:
-        if cdd_point is not None and res.status != "unbounded":
-            return cdd_point
+        if known is not None and res.status != "unbounded":
+            return known
         return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
-    if cdd_point is not None and cdd_point[0] > -res.fun:
-        return cdd_point
+    if known is not None and known[0] > -res.fun:
+        return known
     return -res.fun, res.x
 
 
@@ -431,7 +434,7 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
             return LPResult("unbounded", None, -np.inf, backend)
         return LPResult("optimal", np.zeros(n), 0.0, backend)
     if backend == "cdd" and _use_highspy(n, A_ub.shape[0] + A_eq.shape[0]):
-        backend = "cdd-highspy"  # the criss-cross method is slow there (see _HIGHSPY_MIN_DIM)
+        backend = "cdd-highspy"  # the criss-cross method is slow there (see _use_highspy)
     elif backend == "cdd" and A_ub.shape[0] + A_eq.shape[0] > _CDD_MAX_ROWS:
         backend = "highs"  # criss-cross pivots grow fast with the row count; HiGHS is faster there
     if backend == "cdd":

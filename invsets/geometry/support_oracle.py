@@ -11,9 +11,10 @@ constraint row ``j``) which change little from one step to the next.
 whose basis is only ``d x d`` (``d`` = dimension of the set, small), whose
 previous optimal basis stays dual feasible when ``a`` changes (only the
 right-hand side moves), and to which new rows of ``P`` are new columns.  The
-maximiser ``x`` is the dual of the equality rows.  Every answer is checked
-(``G x <= g`` and ``a . x`` equal to the value, to 1e-7 relative) and any
-failed check or solver failure is re-solved by
+maximiser ``x`` is the dual of the equality rows.  Every answer is certified
+from both sides (``x`` feasible, the model's ``y`` a dual certificate, both
+giving the value, to 1e-7: ``invsets.geometry.lp._certified``) and any failed
+check or solver failure is re-solved by
 :func:`invsets.geometry.lp.max_linear` (cddlib, then scipy's HiGHS).
 
 HiGHS is the solver scipy's ``linprog`` wraps; its Python bindings
