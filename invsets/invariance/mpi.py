@@ -420,12 +420,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
             new_pts = []
             for i in np.flatnonzero(~add & ~zero):
                 key = int(alive[i])
-                warm = _use_highspy(n, G.shape[0])
-                val, x = oracle.max(cand[i], key) if warm else max_linear(cand[i], G, g)
-                if warm and val - off[i] <= tol:
-                    # a row is dropped for good on this verdict: a warm-started model's "redundant"
-                    # is confirmed by a fresh solve (at most one per constraint row)
-                    val, x = max_linear(cand[i], G, g)
+                val, x = oracle.max(cand[i], key) if _use_highspy(n, G.shape[0]) else max_linear(cand[i], G, g)
                 if val == -np.inf:
                     reason = "empty"
                     break
@@ -480,7 +475,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
         _check_not_spuriously_empty(A, c, F, f, G, g, k)
         return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), tol, contraction)
     O = Polytope._from_h(G, g).minimal()
-    maxviol = step_cut if reason == "max_iter" else max(pruned_viol, -np.inf)
+    maxviol = step_cut if reason == "max_iter" else pruned_viol
     inf = InvariantSetInfo(reason != "max_iter", reason, k, float(maxviol), unit, n_lps, tuple(history),
                            tol, contraction)
     return O, inf
@@ -490,13 +485,12 @@ _POOL = 200  # earlier LP maximisers kept as witnesses
 _REDUCE_ROWS = 200  # redundant rows are removed during the iteration only beyond this many rows
 
 
-def _vertex_violation(A, c, G, g, V=None) -> float:
+def _vertex_violation(A, c, G, g) -> float:
     """Largest ``G (A v + c) - g`` over the vertices ``v`` of ``{G x <= g}`` (inf if unbounded)."""
-    if V is None:
-        try:
-            V = Polytope._from_h(G, g).vertices
-        except Exception:  # noqa: BLE001 - unbounded or enumeration failure: no exactness claim
-            return np.inf
+    try:
+        V = Polytope._from_h(G, g).vertices
+    except Exception:  # noqa: BLE001 - unbounded or enumeration failure: no exactness claim
+        return np.inf
     if V.shape[0] == 0:
         return np.inf
     return float(np.max((V @ A.T + c) @ G.T - g))
@@ -506,11 +500,8 @@ def _check_not_spuriously_empty(A, c, F, f, G, g, k):
     """An equilibrium inside all constraints proves the MPI set non-empty: then an LP lied."""
     from ..errors import SolverError
 
-    try:
-        xe = np.linalg.solve(np.eye(A.shape[0]) - A, c)
-    except np.linalg.LinAlgError:
-        xe = np.zeros(A.shape[0]) if not np.any(c) else None
-    if xe is not None and np.all(F @ xe <= f + 1e-9) and np.all(G @ xe <= g + 1e-9):
+    xe = _equilibrium_in(A, c, np.vstack([F, G]), np.concatenate([f, g]) + 1e-9)
+    if xe is not None:
         raise SolverError(
             f"max_positive_invariant: the LPs reported an empty set at step {k}, but the equilibrium "
             f"{np.round(xe, 6).tolist()} satisfies every constraint; this is a numerical failure, not an "
