@@ -52,7 +52,6 @@ _spec.loader.exec_module(_common)
 import argparse
 import datetime
 import os
-import platform
 import statistics
 import sys
 import time
@@ -60,6 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
+import invsets
 from invsets import DEFAULT_TOL, Polytope
 from invsets.geometry.lp import count_lps
 from invsets.geometry.redundancy import naive_redundant_rows
@@ -248,43 +248,6 @@ def _proj(A, b, dims, method):
 
 
 # -- report --------------------------------------------------------------------------------
-def machine():
-    import cdd  # noqa: F401
-    import scipy
-    from importlib.metadata import version
-
-    cpu = _common.cpu_model()
-    return {
-        "nproc": os.cpu_count(),
-        "cpu": cpu,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "pycddlib": version("pycddlib"),
-        "platform": platform.platform(),
-    }
-
-
-def code_state():
-    """Which invsets was measured: its path, the git commit and uncommitted changes under invsets/."""
-    import subprocess
-
-    import invsets
-
-    pkg = Path(invsets.__file__).resolve().parent
-    root = pkg.parent
-    try:
-        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
-                                capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", "invsets"],
-                               capture_output=True, text=True, check=True).stdout.split("\n")
-        dirty = [line[3:] for line in dirty if line.strip()]
-    except (OSError, subprocess.CalledProcessError):
-        return f"`{pkg}` (not a git checkout)"
-    state = "clean" if not dirty else "with uncommitted changes in " + ", ".join(f"`{d}`" for d in dirty)
-    return f"commit `{commit}` of the repository, `invsets/` {state}"
-
-
 def _ratio(x):
     return f"{x:.1f}x" if x >= 1 else f"{x:.2g}x"
 
@@ -408,8 +371,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "geometry.md"))
     args = ap.parse_args(argv)
-    info = machine()
-    info["code"] = code_state()
+    info = _common.machine("numpy", "scipy", "pycddlib")
+    info["code"] = _common.code_state(ROOT, Path(invsets.__file__).parent)
     info["load_start"] = os.getloadavg()[0]
     info["date"] = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     print(f"machine: {info}", flush=True)

@@ -59,7 +59,6 @@ import argparse
 import datetime
 import multiprocessing as mp
 import os
-import platform
 import statistics
 import sys
 import time
@@ -406,56 +405,6 @@ def run_case(label, n, m, design, X, U, seed, tk_reps, pl_reps):
 
 
 # -- report -----------------------------------------------------------------------------------
-def machine():
-    import scipy
-    from importlib.metadata import version
-
-    cpu = _common.cpu_model()
-    return {
-        "nproc": os.cpu_count(),
-        "cpu": cpu,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "pycddlib": version("pycddlib"),
-        "invsets": invsets.__version__,
-        "platform": platform.platform(),
-        "load": " / ".join(f"{v:.1f}" for v in os.getloadavg()) + " (1/5/15 min)",
-    }
-
-
-def code_state():
-    """Which code was measured: the commit, and whether the imported ``invsets`` package equals it.
-
-    The imported package (``invsets.__file__``) is compared file by file with ``invsets/`` at
-    ``HEAD`` (git blob hashes), so a run on a clean export of the commit
-    (``PYTHONPATH=<export> .venv/bin/python benchmarks/invsets.py``) is recognised as such.
-    """
-    import subprocess
-
-    def git(*args, **kw):
-        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, check=True,
-                              **kw).stdout
-
-    try:
-        head = git("rev-parse", "--short", "HEAD").strip()
-        pkg = Path(invsets.__file__).resolve().parent
-        tracked = {}
-        for line in git("ls-tree", "-r", "HEAD", "--", "invsets").splitlines():
-            meta, path = line.split("\t", 1)
-            tracked[Path(path).relative_to("invsets").as_posix()] = meta.split()[2]
-        local = {p.relative_to(pkg).as_posix(): p for p in pkg.rglob("*.py")}
-        changed = sorted(k for k in set(tracked) | set(local) if k.endswith(".py") and (
-            k not in local or k not in tracked
-            or git("hash-object", str(local[k])).strip() != tracked[k]))
-    except (OSError, subprocess.CalledProcessError, ValueError):
-        return "unknown"
-    where = "" if pkg == (ROOT / "invsets").resolve() else f", imported from `{pkg}`"
-    if changed:
-        return f"`{head}` with local changes in invsets/ ({', '.join(changed)}){where}"
-    return f"`{head}`, invsets/ identical to the commit{where}"
-
-
 def _ms(t):
     return f"{1e3 * t:.1f}"
 
@@ -472,7 +421,7 @@ def write_report(path, rows, rejected, info, total_s, quick):
     w(f"- date: {datetime.date.today().isoformat()}; code: {info['code']}")
     w(f"- machine: {info['nproc']} CPUs (`nproc`), CPU model `{info['cpu']}`, {info['platform']}")
     w(f"- versions: Python {info['python']}, numpy {info['numpy']}, scipy {info['scipy']}, "
-      f"pycddlib {info['pycddlib']}, invsets {info['invsets']}")
+      f"pycddlib {info['pycddlib']}, highspy {info['highspy']}, invsets {info['invsets']}")
     w("- reproduce: `.venv/bin/python benchmarks/invsets.py`" + (" (this table: `--quick`)" if quick else ""))
     w(f"- total run time of the script: {total_s:.0f} s")
     w("")
@@ -567,8 +516,10 @@ def main(argv=None):
     if args.quick:
         TOOLKIT_REPS, PLAIN_REPS, dims = 1, 1, tuple(d for d in DIMS if d <= 4)
     t_start = time.perf_counter()
-    info = machine()
-    info["code"] = code_state()  # before measuring: HEAD may move during the run in a shared tree
+    info = _common.machine("numpy", "scipy", "pycddlib", "highspy", "invsets")
+    info["load"] = " / ".join(f"{v:.1f}" for v in os.getloadavg()) + " (1/5/15 min)"
+    # before measuring: HEAD may move during the run in a shared tree
+    info["code"] = _common.code_state(ROOT, Path(invsets.__file__).parent)
     print(f"code: {info['code']}")
     print(f"{info['nproc']} CPUs, {info['cpu']}; python {info['python']}, numpy {info['numpy']}, "
           f"scipy {info['scipy']}, pycddlib {info['pycddlib']}")
