@@ -89,11 +89,22 @@ def test_invariant_set_for_tracking(siso_mpc, mimo_mpc):
             for h, e in zip(np.asarray(P.A), np.asarray(P.b), strict=True):
                 assert T.support(M.T @ h) <= e + 1e-9
     assert siso_mpc.terminal_set.n_facets == 28
-    # the MIMO set has 72 facets and, depending on rounding, one more sliver facet that cuts it
-    # by less than the tolerance: canonicalising its rows once more removes it
+    # the MIMO set's facet count (72-74 across LP back ends) is not a stable quantity: about 20 of
+    # its facets are slivers 1e-8 deep, kept or merged by rounding.  The set itself is: it equals,
+    # within the iteration's tolerance, the brute-force intersection of the k-step preimages of 𝒲
     T = mimo_mpc.terminal_set
-    assert T.n_facets in (72, 73)
-    assert Polytope(T.A, T.b).n_facets == 72
+    n, nl = mimo_mpc.n, mimo_mpc.l
+    W = mimo_mpc.X.preimage(np.hstack([np.eye(n), np.zeros((n, nl))])) & mimo_mpc.U.preimage(
+        np.hstack([mimo_mpc.K, mimo_mpc.L])
+    )
+    rows, offs, M = [W.A], [W.b], np.eye(n + nl)
+    for _ in range(25):  # the iteration stops after 18 steps; later steps cut less than 1e-6
+        M = mimo_mpc.A_aug @ M
+        rows.append(W.A @ M)
+        offs.append(W.b)
+    brute = Polytope(np.vstack(rows), np.concatenate(offs))
+    assert brute.issubset(T, tol=1e-7)  # T is an outer approximation (to the LPs' 1e-7 tolerance)
+    assert T.issubset(brute, tol=2e-6)  # and no more than the tolerance larger
 
 
 def test_qp_sizes_counted_by_hand(siso_mpc, mimo_mpc, siso_reduced, mimo_reduced):
@@ -101,7 +112,7 @@ def test_qp_sizes_counted_by_hand(siso_mpc, mimo_mpc, siso_reduced, mimo_reduced
     s = siso_mpc.qp_size
     assert (s.variables, s.equalities, s.inequalities) == (10 + 5 + 1 + 1, 10, 10 + 16 + 28 + 2)
     s = mimo_mpc.qp_size
-    nT = mimo_mpc.terminal_set.n_facets  # 72 or 73, see test_invariant_set_for_tracking
+    nT = mimo_mpc.terminal_set.n_facets  # 72-74, see test_invariant_set_for_tracking
     assert (s.variables, s.equalities, s.inequalities) == (30 + 20 + 2 + 1, 30, 40 + 54 + nT + 4)
     # section 4.1: the sliding formulation (4.23) needs a smaller QP than (2.27)
     for red, mpc in ((siso_reduced, siso_mpc), (mimo_reduced, mimo_mpc)):
