@@ -95,7 +95,15 @@ def _new_highs():
     h.setOptionValue("output_flag", False)
     h.setOptionValue("presolve", "off")
     h.setOptionValue("threads", 1)
+    # tolerances two orders below HiGHS' defaults (1e-7), so that its answers pass the same
+    # 1e-9 certificate as cddlib's (see _certified); the LPs here are small and well scaled
+    h.setOptionValue("primal_feasibility_tolerance", _HIGHSPY_TOL)
+    h.setOptionValue("dual_feasibility_tolerance", _HIGHSPY_TOL)
     return h
+
+
+_HIGHSPY_TOL = 1e-10
+_CERT_TOL = 1e-9  # relative accuracy every accepted LP optimum is certified to (_certified)
 
 
 def _highspy_dual_model(G, g, h=None):
@@ -134,7 +142,7 @@ def _highspy_solve(h, a, G, g):
 
     The maximiser of ``max a . x s.t. G x <= g`` is the dual of the equality rows, the model's
     own solution ``y`` the dual certificate; the answer is accepted only if :func:`_certified`
-    (to 1e-7, HiGHS' tolerances) holds.
+    (to ``_CERT_TOL``) holds.
     """
     d = a.shape[0]
     h.changeRowsBounds(d, np.arange(d, dtype=np.int32), a, a)
@@ -150,7 +158,7 @@ def _highspy_solve(h, a, G, g):
     x = np.asarray(sol.row_dual, dtype=float)
     y = np.asarray(sol.col_value, dtype=float)
     val = float(h.getInfo().objective_function_value)
-    return (val, x) if _certified(a, G, g, x, y, val, 1e-7) else None
+    return (val, x) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
 
 
 @dataclass(frozen=True)
@@ -382,12 +390,18 @@ def max_linear(a, A_ub, b_ub):
     if status == "optimal":
         x = np.array(lp.primal_solution)
         val = float(lp.obj_value)
-        if _certified(a, A_ub, b_ub, x, _cdd_dual(lp, A_ub.shape[0]), val, 1e-9):
+        if _certified(a, A_ub, b_ub, x, _cdd_dual(lp, A_ub.shape[0]), val, _CERT_TOL):
             return val, x
         if x.shape == (n,) and _feasible(x, A_ub, b_ub, A_ub[:0], b_ub[:0]):
             cdd_point = (float(a @ x), x)  # feasible, optimality unproved: keep the better of the two
-    # cddlib's float simplex occasionally misreports "unbounded" (seen on well-scaled
-    # 4-variable LPs); that claim, like every failure, is settled by scipy's HiGHS
+    # cddlib stops when its reduced costs are above -1e-7 (its own zero), which leaves duals of
+    # -1e-8 that the certificate rejects; HiGHS at tight tolerances (certified the same way) is
+    # asked next.  cddlib's float simplex also occasionally misreports "unbounded" (seen on
+    # well-scaled 4-variable LPs); that claim, like every failure, is settled by scipy's HiGHS.
+    if _hs is not None and A_ub.shape[0]:
+        out = _highspy_once(a, A_ub, b_ub)
+        if out is not None:
+            return out if cdd_point is None or out[0] >= cdd_point[0] else cdd_point
     return _scipy_max(a, A_ub, b_ub, cdd_point)
 
 
