@@ -334,19 +334,77 @@ def _certified(a, G, g, x, y, val, tol) -> bool:
     huge ``y`` with a proportionally large residual proves nothing.  Both back ends have been
     seen to return a feasible, non-optimal point reported as optimal (cddlib's criss-cross method
     in 9 variables; HiGHS on an ill-conditioned 2-D LP), which made redundancy removal drop a
-    facet.
+    facet.  Every comparison is written so that a NaN anywhere fails it.
     """
-    if x.shape != (G.shape[1],) or y.shape != (G.shape[0],) or not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+    m, d = G.shape
+    if x.shape != (d,) or y.shape != (m,):
         return False
-    if float(np.max(G @ x - g, initial=-np.inf)) > tol * (1.0 + float(np.abs(g).max(initial=0.0))):
+    tv = tol * (1.0 + abs(val))
+    if not abs(float(a @ x) - val) <= tv or not abs(float(g @ y) - val) <= tv:
         return False
-    if abs(float(a @ x) - val) > tol * (1.0 + abs(val)):
+    if m == 0:
+        return bool(np.all(a == 0))
+    if not float((G @ x - g).max()) <= tol * (1.0 + float(np.abs(g).max())):
         return False
-    if float(y.min(initial=0.0)) < -tol:
+    if not float(y.min()) >= -tol:
         return False
-    if float(np.abs(G.T @ y - a).max(initial=0.0)) > tol * (1.0 + float(np.abs(a).max(initial=0.0))):
-        return False
-    return abs(float(g @ y) - val) <= tol * (1.0 + abs(val))
+    return bool(float(np.abs(y @ G - a).max()) <= tol * (1.0 + float(np.abs(a).max())))
+
+
+def _polish(a, G, g, basis, max_pivots):
+    """Finish a nearly optimal simplex basis of ``max a . x s.t. G x <= g`` with a few pivots.
+
+    cddlib stops as soon as its reduced costs exceed -1e-7 (its floating-point zero), so it can
+    return a vertex whose dual ``y`` has entries around -1e-8: the value is then slightly below
+    the optimum, or right, but not proved (:func:`_certified` rejects it).  From that basis
+    (``basis``: the ``d`` active rows) this runs the primal simplex method -- leave the active row
+    with the most negative multiplier, move along the edge to the first row that blocks -- until
+    every multiplier is ``>= -1e-13`` or ``max_pivots`` pivots are spent.  Returns ``(val, x)``
+    when the final vertex passes :func:`_certified`, else None (the caller's fallback decides).
+    """
+    m, d = G.shape
+    B = [int(i) for i in basis]
+    if len(B) != d or len(set(B)) != d:
+        return None
+    try:
+        Binv = np.linalg.inv(G[B])
+    except np.linalg.LinAlgError:
+        return None
+    for _ in range(max_pivots + 1):
+        yB = a @ Binv
+        i = int(yB.argmin())
+        if yB[i] >= -1e-13:
+            x = Binv @ g[B]
+            y = np.zeros(m)
+            y[B] = np.maximum(yB, 0.0)
+            val = float(a @ x)
+            return (val, x) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+        x = Binv @ g[B]
+        e = -Binv[:, i]  # G_B e = -e_i: row B[i] becomes slack, the others stay active
+        Ge = G @ e
+        Ge[B] = 0.0
+        up = np.flatnonzero(Ge > 1e-12)
+        if up.size == 0:
+            return None  # unbounded along e: not this routine's business
+        t = np.maximum(g[up] - G[up] @ x, 0.0) / Ge[up]
+        k = int(up[t.argmin()])
+        # row i of G_B becomes G_k: rank-one update of the inverse (Sherman-Morrison)
+        u = G[k] - G[B[i]]
+        col = Binv[:, i]
+        den = 1.0 + u @ col
+        if abs(den) < 1e-10:
+            return None
+        Binv = Binv - np.outer(col, u @ Binv) / den
+        B[i] = k
+    return None
+
+
+def _cdd_basis(lp, m):
+    """cddlib's final basis: ``(row, multiplier)`` pairs of its dual solution (empty on failure)."""
+    try:
+        return [(int(i), float(v)) for i, v in lp.dual_solution if 0 <= i < m]
+    except (TypeError, ValueError):
+        return []
 
 
 def _cdd_dual(lp, m):
@@ -390,8 +448,13 @@ def max_linear(a, A_ub, b_ub):
     if status == "optimal":
         x = np.array(lp.primal_solution)
         val = float(lp.obj_value)
-        if _certified(a, A_ub, b_ub, x, _cdd_dual(lp, A_ub.shape[0]), val, _CERT_TOL):
+        y = _cdd_dual(lp, A_ub.shape[0])
+        if _certified(a, A_ub, b_ub, x, y, val, _CERT_TOL):
             return val, x
+        basis = [i for i, _ in _cdd_basis(lp, A_ub.shape[0])]
+        out = _polish(a, A_ub, b_ub, basis, 2 * n)
+        if out is not None:
+            return out
         if x.shape == (n,) and _feasible(x, A_ub, b_ub, A_ub[:0], b_ub[:0]):
             cdd_point = (float(a @ x), x)  # feasible, optimality unproved: keep the better of the two
     # cddlib stops when its reduced costs are above -1e-7 (its own zero), which leaves duals of

@@ -128,7 +128,14 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
     D = np.hstack([Ar.T, rng.standard_normal((d, max(2 * m, 64)))])
     hits = _first_hits(Ar, slack, D)
     known[hits[hits >= 0]] = True
+    # Clarkson's local subsets: the first LP uses the k_local known facets whose normals are
+    # closest to the candidate's; when that does not decide it, the subset grows at once to
+    # k_wide of them (plus the facet the failed LP found).  When the first LP fails for most
+    # candidates (sets with many facets in 8-9 dimensions), later candidates start from k_wide:
+    # a larger LP is cheaper than several rounds (measured: benchmarks/results/invsets.md).
     k_local = min(4 * d + 2, m)
+    k_wide = min(max(k_local, m // 2), m)
+    first_tries = first_wins = 0
     for j in np.flatnonzero(~known):
         if known[j]:  # found as a facet while deciding an earlier candidate
             continue
@@ -137,15 +144,18 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
         K = np.flatnonzero(known)
         # Clarkson's method on a growing *local* subset S of the known facets:
         # start from those whose normals are closest to a_j.
-        S = list(K[np.argsort(-(Ar[K] @ aj))[:k_local]])
+        k0 = k_wide if first_tries >= 8 and 2 * first_wins < first_tries else k_local
+        S = list(K[np.argsort(-(Ar[K] @ aj))[:k0]])
         decided = False
-        for _ in range(m + 1):
+        for rnd in range(m + 1):
             Sj = S + [j]
             b_ub = br[Sj]
             b_ub[-1] += 1.0
             value, x = max_linear(aj, Ar[Sj], b_ub)
             if x is None:
                 break
+            if rnd == 0 and k0 == k_local:
+                first_tries += 1
             if value <= bj + thr:  # redundant already for S, hence for the set
                 alive[j] = False
                 decided = True
@@ -166,6 +176,12 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
                 break  # rounding: the LP point is not inside S
             known[h] = True
             S.append(h)
+            if len(S) < k_wide:
+                K = np.flatnonzero(known)
+                wide = K[np.argsort(-(Ar[K] @ aj))[:k_wide]]
+                S = S + [int(i) for i in wide if i not in set(S)]
+        if decided and rnd == 0 and k0 == k_local:
+            first_wins += 1
         if not decided:
             # decide j with one LP on all live rows (robust fallback)
             bb = br.copy()
