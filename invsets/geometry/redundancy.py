@@ -118,8 +118,35 @@ def _first_hits(Ar, slack, D):
     return out
 
 
-def _irredundant(Ar, br, y0, tol: Tolerance, rng):
-    """Indices of the irredundant rows of a full-dimensional ``{y : Ar y <= br}``."""
+def central_partners(Ar, br, atol: float = 1e-10):
+    """Mirror rows of a centrally symmetric ``{y : Ar y <= br}`` (unit rows, no duplicates).
+
+    The set is symmetric about ``s`` (``y`` in it iff ``2 s - y`` is) when its rows pair up as
+    ``(a, b)`` and ``(-a, b - 2 a . s)``.  Returns ``(partner, s)`` with ``partner[i]`` the index of
+    row ``i``'s mirror, or None when the rows do not pair up that way (to ``atol``, relative).
+    Linear dynamics with symmetric constraints (boxes, norms) give such sets, and then a row is
+    a facet exactly when its mirror is: redundancy removal decides one row of each pair.
+    """
+    m, d = Ar.shape
+    if m < 2 or m % 2:
+        return None
+    p = np.argmin(Ar @ Ar.T, axis=1)  # unit rows: the most opposite normal
+    idx = np.arange(m)
+    if np.any(p == idx) or np.any(p[p] != idx) or np.abs(Ar + Ar[p]).max() > atol:
+        return None
+    # the centre: a_i . s = (b_i - b_p(i)) / 2 for every pair
+    rhs = 0.5 * (br - br[p])
+    sol, *_ = np.linalg.lstsq(Ar, rhs, rcond=None)
+    if np.abs(Ar @ sol - rhs).max() > atol * (1.0 + float(np.abs(br).max())):
+        return None
+    return p, sol
+
+
+def _irredundant(Ar, br, y0, tol: Tolerance, rng, partner=None):
+    """Indices of the irredundant rows of a full-dimensional ``{y : Ar y <= br}``.
+
+    ``partner`` (from :func:`central_partners`) pairs the rows of a centrally symmetric set:
+    each decision is then made for one row and copied to its mirror."""
     m, d = Ar.shape
     slack = br - Ar @ y0
     known = np.zeros(m, dtype=bool)
@@ -128,6 +155,8 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
     D = np.hstack([Ar.T, rng.standard_normal((d, max(2 * m, 64)))])
     hits = _first_hits(Ar, slack, D)
     known[hits[hits >= 0]] = True
+    if partner is not None:
+        known[partner[known]] = True
     # Clarkson's local subsets: the first LP uses the k_local known facets whose normals are
     # closest to the candidate's; when that does not decide it, the subset grows at once to
     # k_wide of them (plus the facet the failed LP found).  When the first LP fails for most
@@ -137,7 +166,7 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
     k_wide = min(max(k_local, m // 2), m)
     first_tries = first_wins = 0
     for j in np.flatnonzero(~known):
-        if known[j]:  # found as a facet while deciding an earlier candidate
+        if known[j] or not alive[j]:  # decided with an earlier candidate (or its mirror)
             continue
         aj, bj = Ar[j], br[j]
         thr = tol.bound(bj)
@@ -158,6 +187,8 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
                 first_tries += 1
             if value <= bj + thr:  # redundant already for S, hence for the set
                 alive[j] = False
+                if partner is not None:
+                    alive[partner[j]] = False
                 decided = True
                 break
             # the optimum violates row j: the ray y0 -> x* leaves the set through a facet
@@ -170,16 +201,21 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
                 break
             if h == j:
                 known[j] = True
+                if partner is not None:
+                    known[partner[j]] = True
                 decided = True
                 break
             if h in S:
                 break  # rounding: the LP point is not inside S
             known[h] = True
+            if partner is not None:
+                known[partner[h]] = True
             S.append(h)
             if len(S) < k_wide:
                 K = np.flatnonzero(known)
                 wide = K[np.argsort(-(Ar[K] @ aj))[:k_wide]]
-                S = S + [int(i) for i in wide if i not in set(S)]
+                inS = set(S)
+                S = S + [int(i) for i in wide if int(i) not in inS]
         if decided and rnd == 0 and k0 == k_local:
             first_wins += 1
         if not decided:
@@ -189,6 +225,8 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng):
             res = solve_lp(-aj, Ar[alive], bb[alive])
             alive[j] = not (res.optimal and -res.fun <= bj + thr)
             known[j] = alive[j]
+            if partner is not None:
+                alive[partner[j]] = known[partner[j]] = alive[j]
     return np.flatnonzero(alive & known)
 
 
@@ -431,7 +469,8 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
         keep = None
     if keep is None:
         rng = np.random.default_rng(12345)
-        keep = np.sort(_irredundant(Ar, br, y0, tol, rng))
+        pairs = central_partners(Ar, br)
+        keep = np.sort(_irredundant(Ar, br, y0, tol, rng, None if pairs is None else pairs[0]))
     Ak = Ar[keep] @ Z.T  # back to x coordinates, orthogonal to the equality normals
     bk = br[keep] + Ak @ x0
     return MinimalHRep(Ak, bk, E, e, False, x0 + Z @ y0, radius)

@@ -162,3 +162,51 @@ def test_minimal_keeps_equalities_orthonormal():
 def test_inconsistent_copies_of_an_equality_are_empty():
     P = Polytope([[1, 0]], [1], [[0, 1], [0, 2]], [1, 2.5])  # y = 1 and y = 1.25
     assert P.is_empty
+
+
+def _symmetric_system(rng, d, half, centre):
+    """Rows ``(a, b)`` and their mirrors ``(-a, b - 2 a . centre)`` about ``centre``, shuffled."""
+    A = rng.standard_normal((half, d))
+    A /= np.linalg.norm(A, axis=1)[:, None]
+    b = rng.uniform(0.5, 1.5, half) + A @ centre
+    A2 = np.vstack([A, -A])
+    b2 = np.concatenate([b, b - 2 * A @ centre])
+    perm = rng.permutation(2 * half)
+    return A2[perm], b2[perm]
+
+
+@pytest.mark.parametrize("d", [4, 5, 6, 7])
+def test_centrally_symmetric_polytopes_against_the_naive_lp_baseline(d):
+    # the symmetric route decides one row of each mirror pair and copies the verdict: the
+    # result must equal one HiGHS LP per row (which knows nothing of the symmetry)
+    from invsets.geometry.redundancy import central_partners
+
+    rng = rng_for(777 + d)
+    for trial in range(3):
+        centre = rng.uniform(-2.0, 2.0, d)
+        A, b = _symmetric_system(rng, d, (5 + 2 * trial) * d, centre)
+        pairs = central_partners(A, b)
+        assert pairs is not None, "a system built symmetric was not recognised"
+        partner, s = pairs
+        assert np.allclose(s, centre, atol=1e-9)
+        assert np.allclose(A[partner], -A, atol=0)
+        P = Polytope(A, b)
+        keep = naive_redundant_rows(A, b, Tolerance(), backend="highs")
+        assert P.n_facets == len(keep), f"trial {trial}"
+        assert_same_rows(_unit_rows(P), np.hstack([A[keep], b[keep, None]]), atol=1e-9)
+
+
+def test_central_partners_rejects_nearly_symmetric_systems():
+    from invsets.geometry.redundancy import central_partners
+
+    rng = rng_for(9090)
+    A, b = _symmetric_system(rng, 5, 20, np.zeros(5))
+    assert central_partners(A, b) is not None
+    b_off = b.copy()
+    b_off[3] += 1e-6  # one offset moved: no common centre any more
+    assert central_partners(A, b_off) is None
+    A_off = A.copy()
+    A_off[0] = A_off[0] + 1e-6
+    A_off[0] /= np.linalg.norm(A_off[0])  # one normal turned: no exact mirror
+    assert central_partners(A_off, b) is None
+    assert central_partners(A[:-1], b[:-1]) is None  # odd number of rows
