@@ -57,7 +57,7 @@ from ..errors import AssumptionError, DimensionError, NonFiniteError
 from ..geometry.lp import _use_highspy, count_lps, max_linear
 from ..geometry.polytope import Polytope
 from ..geometry.support_oracle import SupportOracle
-from ..geometry.redundancy import _chebyshev, minimal_hrep
+from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
 from ..tolerance import as_tolerance
 from . import rational as Q
 
@@ -332,6 +332,27 @@ def _equilibrium_in(A, c, G, g):
     return x if np.all(G @ x <= g + 1e-12) else None
 
 
+def _symmetry(A, c, F, G, g):
+    """Mirror map of the constraint rows when every iterate is centrally symmetric, else (None, None).
+
+    If ``{G x <= g}`` (the rows ``F`` of ``X`` first, then any invariant rows) is symmetric about
+    a fixed point ``s = A s + c``, then so is every iterate, because ``x -> 2 s - x`` commutes with
+    the dynamics: ``A (2 s - x) + c = 2 s - (A x + c)``.  The successor of a row's mirror is then
+    the mirror of its successor, which cuts by the same amount (symmetric boxes and norms under
+    linear dynamics, the usual case).  Returns ``(mirror, s)`` with ``mirror[j]`` the mirror of
+    row ``j`` of ``F``."""
+    pairs = central_partners(G, g)
+    if pairs is None:
+        return None, None
+    partner, s = pairs
+    nF = F.shape[0]
+    if np.any(partner[:nF] >= nF):
+        return None, None
+    if np.abs(A @ s + c - s).max() > 1e-10 * (1.0 + float(np.abs(s).max())):
+        return None, None
+    return partner[:nF], s
+
+
 def _ray_points(G, g, x0, D):
     """Points where the rays ``x0 + t d`` (columns of ``D``) leave ``{G x <= g}`` (rows of the result)."""
     GD = G @ D
@@ -366,6 +387,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
     # Chebyshev centre of the current iterate, recomputed when a new row cuts it off
     x0 = _equilibrium_in(A, c, G, g)
     fixed_origin = x0 is not None
+    mirror, centre = _symmetry(A, c, F, G, g)
     Ainv = np.linalg.pinv(A)
     rng = np.random.default_rng(20171)
     oracle = SupportOracle(G, g)  # warm-started HiGHS models, used where cddlib is slow (_use_highspy)
@@ -411,16 +433,31 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
                 sc = 0.05 * np.linalg.norm(dw, axis=0)
                 dirs += [pre, dw, dw + sc * rng.standard_normal(dw.shape), dw + sc * rng.standard_normal(dw.shape)]
             W = np.vstack([pool, _ray_points(G, g, x0, np.hstack(dirs))])
+            if mirror is not None:
+                W = np.vstack([W, 2 * centre - W])
             vals = W @ cand.T
             best = np.argmax(vals, axis=0)
             cut = vals[best, np.arange(cand.shape[0])] - off
             add = (cut > tol) & ~zero
             new_wit = W[best]
-            # 2. one LP for each candidate no witness decided
+            # 2. one LP for each candidate no witness decided; in a centrally symmetric iteration
+            #    the mirror of a decided row gets the same cut and the mirrored maximiser
             new_pts = []
+            if mirror is not None:
+                pos = np.full(F.shape[0], -1)
+                pos[alive] = np.arange(alive.size)
+                mate = pos[mirror[alive]]  # position of each candidate's mirror (-1: not a candidate)
+                add |= (mate >= 0) & add[np.maximum(mate, 0)]
+                by_lp = {}
             for i in np.flatnonzero(~add & ~zero):
                 key = int(alive[i])
-                val, x = oracle.max(cand[i], key) if _use_highspy(n, G.shape[0]) else max_linear(cand[i], G, g)
+                if mirror is not None and int(mirror[key]) in by_lp:
+                    val, xm = by_lp[int(mirror[key])]
+                    val, x = val - off[int(mate[i])] + off[i], (None if xm is None else 2 * centre - xm)
+                else:
+                    val, x = oracle.max(cand[i], key) if _use_highspy(n, G.shape[0]) else max_linear(cand[i], G, g)
+                    if mirror is not None:
+                        by_lp[key] = (val, x)
                 if val == -np.inf:
                     reason = "empty"
                     break

@@ -131,3 +131,55 @@ def test_large_lps_go_to_highspy_and_agree_with_scipy():
     r = solve_lp(np.zeros(d), np.vstack([G, -G]), np.concatenate([g, -g - 1.0]))
     assert r.status == "infeasible" and r.backend == "highs"
     assert lp._use_highspy(8, 40) and not lp._use_highspy(8, 39) and not lp._use_highspy(4, 150)
+
+
+def _brute_force_affine(A, c, X, K):
+    """``{x : A^k x + c_k in X, k = 0..K}``, ``c_k = sum_{j<k} A^j c``."""
+    rows, offs, M, ck = [X.A], [X.b], np.eye(A.shape[0]), np.zeros(A.shape[0])
+    for _ in range(K):
+        M, ck = A @ M, A @ ck + c
+        rows.append(X.A @ M)
+        offs.append(X.b - X.A @ ck)
+    return Polytope(np.vstack(rows), np.concatenate(offs))
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(2, 6), seed=st.integers(0, 10_000))
+def test_symmetric_iterations_match_brute_force_and_the_unsymmetric_route(n, seed):
+    # X symmetric about the fixed point s of x+ = A x + c: every iterate is symmetric about s, and
+    # the iteration decides one row of each mirror pair.  References: the brute-force intersection
+    # and the same iteration with the symmetry switched off.
+    import invsets.invariance.mpi as mpi
+
+    rng = np.random.default_rng(seed)
+    A = _random_stable(rng, n, 0.9)
+    c = rng.uniform(-0.3, 0.3, n)
+    s = np.linalg.solve(np.eye(n) - A, c)
+    h = rng.uniform(0.5, 2, n)
+    X = Polytope.box(s - h, s + h)
+    F, f = np.asarray(X.A), np.asarray(X.b)
+    mirror, centre = mpi._symmetry(A, c, F, F, f)
+    assert mirror is not None and np.allclose(centre, s, atol=1e-9)
+    with count_lps() as sym:
+        O, inf = max_positive_invariant(A, X, c, info=True, warn=False)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(mpi, "_symmetry", lambda *a: (None, None))
+        with count_lps() as plain:
+            O2, inf2 = max_positive_invariant(A, X, c, info=True, warn=False)
+    assert inf.converged and inf2.converged
+    assert O.equals(O2, tol=1e-7)
+    assert O.equals(_brute_force_affine(A, c, X, inf.iterations + 5), tol=1e-6)
+    assert sym.total <= plain.total
+
+
+def test_no_symmetry_is_claimed_about_a_point_that_is_not_a_fixed_point():
+    import invsets.invariance.mpi as mpi
+
+    A = np.array([[0.5, 0.2], [0.0, 0.6]])
+    X = Polytope.box([-1, -1], [1, 1])  # symmetric about 0 ...
+    c = np.array([0.1, 0.0])  # ... but the fixed point is not 0
+    F, f = np.asarray(X.A), np.asarray(X.b)
+    assert mpi._symmetry(A, c, F, F, f) == (None, None)
+    assert mpi._symmetry(A, np.zeros(2), F, F, f)[0] is not None
+    O = max_positive_invariant(A, X, c, warn=False)
+    assert O.equals(_brute_force_affine(A, c, X, 30), tol=1e-6)
