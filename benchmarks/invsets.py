@@ -20,7 +20,9 @@ Cases
       variable, and a random orthogonal change of coordinates.  ``X`` is the
       box ``[-1, 1]^n`` in the new coordinates, ``U`` the box
       ``|u_i| <= 0.5 ||K̄_i||_1`` (half the largest equivalent control
-      (4.13) over ``X``, so that the input constraint cuts).  A draw is
+      (4.13) over ``X``, so that the input constraint cuts).  For ``n`` in
+      ``ASYM_DIMS`` the same draws are also run with ``X = [-0.6, 1]^n``, which
+      is not symmetric about the equilibrium (no mirror-pair saving).  A draw is
       rejected and redrawn with the next seed when :class:`invsets.SlidingDesign`
       raises :class:`invsets.AssumptionError`, the toolkit's iteration does
       not converge within ``max_iter``, or the toolkit fails on it (raises one
@@ -33,7 +35,8 @@ Methods (same tolerance ``tol = 1e-6``, same unit row normalisation)
              :func:`invsets.reduced_invariant_sliding_domain` with
              ``tol=1e-6, warn=False, info=True`` (rows whose successors stopped
              cutting are dropped for good, cuts are proved by witness points
-             where possible, the remaining LPs go to cddlib when small and to
+             where possible, mirror rows of centrally symmetric iterates share
+             one LP, the remaining LPs go to cddlib when small and to
              warm-started HiGHS models through highspy when large);
     plain:   :func:`plain_mpi` below -- Gilbert & Tan (1991): start from the
              constraint rows, at step ``k`` test every row of ``F A^k`` by one
@@ -96,6 +99,7 @@ ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-6
 MAX_ITER = 500
 DIMS = (2, 3, 4, 5, 6, 7, 8)
+ASYM_DIMS = (4, 6, 8)  # random systems also run with an asymmetric X
 TOOLKIT_REPS = 5
 PLAIN_REPS = 3
 # stop repeating a plain run once this many seconds were spent on the case (at least one run)
@@ -269,8 +273,11 @@ def random_mimo(n, seed):
     return A, B, C, _alphas(rng, [d1, d2])
 
 
-def _constraints(design):
-    X = Polytope.box(-np.ones(design.n), np.ones(design.n))
+def _constraints(design, asym=False):
+    """``X = [-1, 1]^n`` (or ``[-0.6, 1]^n`` with ``asym``, which has no centre of symmetry at the
+    equilibrium, so the toolkit's mirror-pair saving does not apply) and ``U``, a symmetric box."""
+    lo = -0.6 if asym else -1.0
+    X = Polytope.box(np.full(design.n, lo), np.ones(design.n))
     umax = 0.5 * np.abs(design.Kbar).sum(axis=1)
     return X, Polytope.box(-umax, umax)
 
@@ -309,7 +316,7 @@ def screen(design, X, U):
     return why
 
 
-def draw_case(kind, n, base_seed):
+def draw_case(kind, n, base_seed, asym=False):
     """First seed from ``base_seed`` on whose system passes SlidingDesign and converges for both sets.
 
     Returns ``(design, X, U, seed, rejected)`` with ``rejected`` a list of ``(seed, reason)`` of the
@@ -328,7 +335,7 @@ def draw_case(kind, n, base_seed):
         except AssumptionError as e:
             rejected.append((seed, f"AssumptionError: {e}"))
             continue
-        X, U = _constraints(design)
+        X, U = _constraints(design, asym)
         why = screen(design, X, U)
         if why is None:
             return design, X, U, seed, rejected
@@ -434,7 +441,8 @@ def write_report(path, rows, rejected, info, total_s, quick):
     w("")
     w("- **toolkit**: `invariant_sliding_domain` / `reduced_invariant_sliding_domain` with "
       "`tol=1e-6, warn=False, info=True`: a constraint row whose successor stopped cutting is dropped "
-      "for good, cuts are proved by witness points where possible, and the remaining LPs go to cddlib "
+      "for good, cuts are proved by witness points where possible, centrally symmetric iterates (X and U "
+      "are symmetric boxes here) need one LP per mirror pair of rows, and the remaining LPs go to cddlib "
       "(small LPs) or to HiGHS through highspy (large LPs, warm-started per constraint row); see "
       "`docs/theory.md`, section 2.  *LPs*: all LPs counted by `invsets.geometry.lp.count_lps` during "
       "the call, including the final redundancy removal (in brackets: `InvariantSetInfo.n_lps`, the "
@@ -446,11 +454,14 @@ def write_report(path, rows, rejected, info, total_s, quick):
     w("- *dim*: dimension of the set (𝒯 lives in ℝⁿ⁺ᵐ, 𝒮̄ in ℝⁿ); *facets*, *it*: facets of the result and "
       "Gilbert–Tan steps, one number when both methods agree, else `toolkit / plain` (plain facets after "
       "`Polytope.minimal()`); *gap*: largest one-sided inclusion violation between the two results "
-      "(`-inclusion_margin`, 0 when identical up to rounding), ≤ tol = 1e-6 by the equality check unless the "
+      "(`-inclusion_margin`, 0 when identical up to rounding), ≤ 1e-6·(1 + |b|) by the equality check "
+      "(`Tolerance(1e-6)` is absolute plus relative to the row's offset b) unless the "
       "row's *note* says which result failed an invariance check (the script stops if it is the toolkit's).")
     w("- random systems: square SISO / two-input (m = 2) systems satisfying assumption 4.1 by "
       "construction (canonical chains, zeros and sliding-polynomial roots in |z| ≤ 0.6, random "
-      "orthogonal coordinates), X = [-1, 1]ⁿ, U = {|uᵢ| ≤ ½‖K̄ᵢ‖₁}; see the script's docstring.")
+      "orthogonal coordinates), X = [-1, 1]ⁿ, U = {|uᵢ| ≤ ½‖K̄ᵢ‖₁}; see the script's docstring.  "
+      "Rows marked *X asym.* use X = [-0.6, 1]ⁿ instead: the sets have no centre of symmetry, so they "
+      "show the speed-up without the mirror-pair saving.")
     w("")
     w("| case | set | n | m | dim | seed | facets | it | gap | toolkit [ms] | plain [ms] | ratio "
       "| LPs toolkit | LPs plain | note |")
@@ -475,7 +486,8 @@ def write_report(path, rows, rejected, info, total_s, quick):
         w("No random draw was skipped.")
     w("")
     thesis = [r for r in rows if r["case"].startswith("thesis")]
-    n6 = [r for r in rows if r["n"] == 6 and not r["case"].startswith("thesis")]
+    n6 = [r for r in rows if r["n"] == 6 and r["case"] in ("random SISO", "random MIMO")]
+    asym = [r for r in rows if "asym" in r["case"]]
     allr = [r["ratio"] for r in rows]
     bar = 20.0
     met = [r for r in thesis + n6 if r["ratio"] >= bar]
@@ -483,7 +495,9 @@ def write_report(path, rows, rejected, info, total_s, quick):
     w("")
     w(f"- thesis examples: {', '.join(_ratios(rows, lambda r: r['case'].startswith('thesis')))}.")
     if n6:
-        w(f"- n = 6: {', '.join(_ratios(rows, lambda r: r['n'] == 6 and not r['case'].startswith('thesis')))}.")
+        w(f"- n = 6: {', '.join(_ratios(n6, lambda r: True))}.")
+    if asym:
+        w(f"- asymmetric X (no mirror pairs; not part of the bar below): {', '.join(_ratios(asym, lambda r: True))}.")
     w(f"- all cases: ratio {min(allr):.1f}x .. {max(allr):.1f}x (median {statistics.median(allr):.1f}x).")
     tk_per = statistics.median(r["t_tk"] / r["lps_tk"] for r in rows)
     pl_per = statistics.median(r["t_pl"] / r["lps_pl"] for r in rows)
@@ -491,6 +505,7 @@ def write_report(path, rows, rejected, info, total_s, quick):
     w(f"- time per LP (median over the rows, whole call / LPs): toolkit {1e3 * tk_per:.2f} ms, plain "
       f"{1e3 * pl_per:.2f} ms ({pl_per / tk_per:.0f}x); LPs solved: toolkit / plain = {lp_ratio:.1f} "
       "(median).  The toolkit solves fewer LPs (rows that stopped cutting are not tested again, "
+      "mirror rows of symmetric sets share one LP, "
       "witness points decide most cuts) and cheaper ones (no scipy wrapper; cddlib for small LPs, "
       "warm-started highspy models for large ones).")
     w(f"- the issue's bar (toolkit ≥ 20x faster on the thesis examples and on n = 6) is met in "
@@ -532,6 +547,13 @@ def main(argv=None):
             design, X, U, seed, rej = draw_case(kind, n, 10_000 * kid + 100 * n)
             rejected += [(f"random {kind} n={n}", sd, why) for sd, why in rej]
             rows += run_case(f"random {kind}", n, design.m, design, X, U, seed, TOOLKIT_REPS, PLAIN_REPS)
+    # the same generator with an asymmetric X: no mirror pairs, the other refinements only
+    for kind, kid in (("SISO", 1), ("MIMO", 2)):
+        for n in (d for d in ASYM_DIMS if d in dims):
+            design, X, U, seed, rej = draw_case(kind, n, 10_000 * kid + 100 * n, asym=True)
+            rejected += [(f"random {kind} n={n}, asymmetric X", sd, why) for sd, why in rej]
+            rows += run_case(f"random {kind}, X asym.", n, design.m, design, X, U, seed, TOOLKIT_REPS,
+                             PLAIN_REPS)
     total = time.perf_counter() - t_start
     print(f"total {total:.1f} s")
     write_report(args.out, rows, rejected, info, total, args.quick)
