@@ -41,7 +41,7 @@ try:  # HiGHS' own bindings (a dependency of cvxpy); without them scipy's linpro
 except ImportError:  # pragma: no cover
     _hs = None
 
-__all__ = ["LPResult", "solve_lp", "max_linear", "count_lps", "BACKENDS"]
+__all__ = ["LPResult", "solve_lp", "max_linear", "max_linear_dual", "count_lps", "BACKENDS"]
 
 BACKENDS = ("cdd", "highs")
 # cddlib's default dual simplex corrupts the heap on some small LPs (pycddlib 3.0.2 with
@@ -138,7 +138,7 @@ def _highspy_add_cols(h, G, g):
 
 
 def _highspy_solve(h, a, G, g):
-    """Run the dual-form model ``h`` for the objective ``a``; ``(value, x)`` if optimal and checked, else None.
+    """Run the dual-form model ``h`` for the objective ``a``; ``(value, x, y)`` if optimal and checked, else None.
 
     The maximiser of ``max a . x s.t. G x <= g`` is the dual of the equality rows, the model's
     own solution ``y`` the dual certificate; the answer is accepted only if :func:`_certified`
@@ -158,7 +158,7 @@ def _highspy_solve(h, a, G, g):
     x = np.asarray(sol.row_dual, dtype=float)
     y = np.asarray(sol.col_value, dtype=float)
     val = float(h.getInfo().objective_function_value)
-    return (val, x) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+    return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
 
 
 @dataclass(frozen=True)
@@ -359,7 +359,7 @@ def _polish(a, G, g, basis, max_pivots):
     the optimum, or right, but not proved (:func:`_certified` rejects it).  From that basis
     (``basis``: the ``d`` active rows) this runs the primal simplex method -- leave the active row
     with the most negative multiplier, move along the edge to the first row that blocks -- until
-    every multiplier is ``>= -1e-13`` or ``max_pivots`` pivots are spent.  Returns ``(val, x)``
+    every multiplier is ``>= -1e-13`` or ``max_pivots`` pivots are spent.  Returns ``(val, x, y)``
     when the final vertex passes :func:`_certified`, else None (the caller's fallback decides).
     """
     m, d = G.shape
@@ -378,7 +378,7 @@ def _polish(a, G, g, basis, max_pivots):
             y = np.zeros(m)
             y[B] = np.maximum(yB, 0.0)
             val = float(a @ x)
-            return (val, x) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+            return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
         x = Binv @ g[B]
         e = -Binv[:, i]  # G_B e = -e_i: row B[i] becomes slack, the others stay active
         Ge = G @ e
@@ -426,6 +426,16 @@ def max_linear(a, A_ub, b_ub):
     infeasible.  Same back end and checks as :func:`solve_lp` with less
     per-call overhead (about 40 us for 30 rows in 6 variables).
     """
+    return max_linear_dual(a, A_ub, b_ub)[:2]
+
+
+def max_linear_dual(a, A_ub, b_ub):
+    """:func:`max_linear` that also returns the dual certificate: ``(value, x, y)``.
+
+    ``y >= 0`` with ``A_ub.T @ y = a`` and ``b_ub @ y = value`` (checked to 1e-9) when the answer
+    came from cddlib or highspy; ``None`` when it came from scipy's HiGHS (no duals kept) or the
+    LP has no optimum.
+    """
     n = a.shape[0]
     if _use_highspy(n, A_ub.shape[0]):
         out = _highspy_once(a, A_ub, b_ub)
@@ -450,17 +460,18 @@ def max_linear(a, A_ub, b_ub):
         val = float(lp.obj_value)
         y = _cdd_dual(lp, A_ub.shape[0])
         if _certified(a, A_ub, b_ub, x, y, val, _CERT_TOL):
-            return val, x
+            return val, x, y
         basis = [i for i, _ in _cdd_basis(lp, A_ub.shape[0])]
         out = _polish(a, A_ub, b_ub, basis, 2 * n)
         if out is not None:
             return out
         if x.shape == (n,) and _feasible(x, A_ub, b_ub, A_ub[:0], b_ub[:0]):
-            cdd_point = (float(a @ x), x)  # feasible, optimality unproved: keep the better of the two
+            cdd_point = (float(a @ x), x, None)  # feasible, optimality unproved: keep the better of the two
     # cddlib stops when its reduced costs are above -1e-7 (its own zero), which leaves duals of
-    # -1e-8 that the certificate rejects; HiGHS at tight tolerances (certified the same way) is
-    # asked next.  cddlib's float simplex also occasionally misreports "unbounded" (seen on
-    # well-scaled 4-variable LPs); that claim, like every failure, is settled by scipy's HiGHS.
+    # -1e-8 that the certificate rejects; _polish usually finishes the job in a few pivots, and
+    # HiGHS at tight tolerances (certified the same way) is asked next.  cddlib's float simplex
+    # also occasionally misreports "unbounded" (seen on well-scaled 4-variable LPs); that claim,
+    # like every failure, is settled by scipy's HiGHS.
     if _hs is not None and A_ub.shape[0]:
         out = _highspy_once(a, A_ub, b_ub)
         if out is not None:
@@ -469,16 +480,17 @@ def max_linear(a, A_ub, b_ub):
 
 
 def _scipy_max(a, A_ub, b_ub, known=None):
-    """``max a @ x`` by scipy's HiGHS in :func:`max_linear`'s convention; ``known`` is a feasible
-    ``(value, x)`` found before, returned if it is better (or HiGHS finds no optimum but no ray)."""
+    """``max a @ x`` by scipy's HiGHS in :func:`max_linear_dual`'s convention (no dual: ``y`` is
+    None); ``known`` is a feasible ``(value, x, None)`` found before, returned if it is better (or
+    HiGHS finds no optimum but no ray)."""
     res = solve_lp(-a, A_ub, b_ub, backend="highs")
     if not res.optimal:
         if known is not None and res.status != "unbounded":
             return known
-        return (np.inf, None) if res.status == "unbounded" else (-np.inf, None)
+        return (np.inf, None, None) if res.status == "unbounded" else (-np.inf, None, None)
     if known is not None and known[0] > -res.fun:
         return known
-    return -res.fun, res.x
+    return -res.fun, res.x, None
 
 
 def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | None = None) -> LPResult:

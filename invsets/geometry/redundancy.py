@@ -34,7 +34,7 @@ import numpy as np
 from ..errors import SolverError
 from ..tolerance import Tolerance
 from .cddwrap import implicit_equalities
-from .lp import max_linear, solve_lp
+from .lp import max_linear, max_linear_dual, solve_lp
 
 __all__ = ["minimal_hrep", "MinimalHRep", "naive_redundant_rows", "affine_hull"]
 
@@ -165,6 +165,12 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng, partner=None):
     k_local = min(4 * d + 2, m)
     k_wide = min(max(k_local, m // 2), m)
     first_tries = first_wins = 0
+    # the optimal bases of earlier redundancy proofs: rows with nearby normals (successive rows of
+    # one family in an invariant-set iteration) are often proved redundant by the same d facets,
+    # and trying a cached basis is a d x d product instead of an LP.  The bases of the _CACHE rows
+    # whose normals are closest to the candidate's are tried.
+    cache: list = []
+    anchors = np.zeros((0, d))
     for j in np.flatnonzero(~known):
         if known[j] or not alive[j]:  # decided with an earlier candidate (or its mirror)
             continue
@@ -176,11 +182,16 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng, partner=None):
         k0 = k_wide if first_tries >= 8 and 2 * first_wins < first_tries else k_local
         S = list(K[np.argsort(-(Ar[K] @ aj))[:k0]])
         decided = False
+        if cache and _cached_redundancy(Ar, br, j, bj + thr, cache, anchors):
+            alive[j] = False
+            if partner is not None:
+                alive[partner[j]] = False
+            continue
         for rnd in range(m + 1):
             Sj = S + [j]
             b_ub = br[Sj]
             b_ub[-1] += 1.0
-            value, x = max_linear(aj, Ar[Sj], b_ub)
+            value, x, y = max_linear_dual(aj, Ar[Sj], b_ub)
             if x is None:
                 break
             if rnd == 0 and k0 == k_local:
@@ -190,6 +201,17 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng, partner=None):
                 if partner is not None:
                     alive[partner[j]] = False
                 decided = True
+                if y is not None and y[-1] == 0.0:
+                    T = [Sj[i] for i in np.flatnonzero(y[:-1] > 0.0)]
+                    if len(T) < d:  # degenerate vertex: complete the basis with other active rows
+                        act = np.flatnonzero(np.abs(Ar[S] @ x - br[S]) <= 1e-9)
+                        T += [S[i] for i in act if S[i] not in T][:d - len(T)]
+                    if len(T) == d:
+                        try:
+                            cache.append((np.array(T), np.linalg.inv(Ar[T].T)))
+                            anchors = np.vstack([anchors, aj])
+                        except np.linalg.LinAlgError:
+                            pass
                 break
             # the optimum violates row j: the ray y0 -> x* leaves the set through a facet
             dirn = x - y0
@@ -228,6 +250,28 @@ def _irredundant(Ar, br, y0, tol: Tolerance, rng, partner=None):
             if partner is not None:
                 alive[partner[j]] = known[partner[j]] = alive[j]
     return np.flatnonzero(alive & known)
+
+
+_CACHE = 3  # cached bases tried per candidate (more cost more checks than they save LPs; measured)
+
+
+def _cached_redundancy(Ar, br, j, bound, cache, anchors) -> bool:
+    """Row ``j`` is implied by the facets ``T`` of a cached basis: ``y = G_T^-T a_j >= 0`` and
+    ``g_T . y <= bound`` (Farkas: then ``a_j . x = y . G_T x <= y . g_T`` on the set).  The bases
+    tried are those proved for the rows whose normals (``anchors``) are closest to ``a_j``.  The
+    rows of ``T`` are known facets, never ``j`` itself; the residual of ``G_T^T y = a_j`` is checked."""
+    aj = Ar[j]
+    sim = anchors @ aj
+    order = np.argsort(-sim)[:_CACHE] if sim.size > _CACHE else np.argsort(-sim)
+    for k in order:
+        T, inv = cache[k]
+        y = inv @ aj
+        if y.min() < -1e-12 or j in T:
+            continue
+        y = np.maximum(y, 0.0)
+        if br[T] @ y <= bound and np.abs(y @ Ar[T] - aj).max() <= 1e-12:
+            return True
+    return False
 
 
 def _qhull_vertices(Ar, br, y0):

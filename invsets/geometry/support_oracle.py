@@ -13,7 +13,7 @@ previous optimal basis stays dual feasible when ``a`` changes (only the
 right-hand side moves), and to which new rows of ``P`` are new columns.  The
 maximiser ``x`` is the dual of the equality rows.  Every answer is certified
 from both sides (``x`` feasible, the model's ``y`` a dual certificate, both
-giving the value, to 1e-7: ``invsets.geometry.lp._certified``) and any failed
+giving the value, to 1e-9: ``invsets.geometry.lp._certified``; HiGHS runs at 1e-10 tolerances) and any failed
 check or solver failure is re-solved by
 :func:`invsets.geometry.lp.max_linear` (cddlib, then scipy's HiGHS).
 
@@ -88,7 +88,7 @@ class SupportOracle:
             entry[1] = m
         out = _highspy_solve(entry[0], a, self.G, self.g)
         if out is not None:
-            return out
+            return out[:2]
         # an unproved status (also "unbounded"/"infeasible", rare here), a failed check or a
         # solver error: the facade decides, and the model starts afresh next time
         self.n_fallbacks += 1

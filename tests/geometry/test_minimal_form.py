@@ -210,3 +210,38 @@ def test_central_partners_rejects_nearly_symmetric_systems():
     A_off[0] /= np.linalg.norm(A_off[0])  # one normal turned: no exact mirror
     assert central_partners(A_off, b) is None
     assert central_partners(A[:-1], b[:-1]) is None  # odd number of rows
+
+
+@pytest.mark.parametrize("d", [4, 6])
+def test_families_of_nearly_parallel_redundant_rows(d):
+    # the rows an invariant-set iteration leaves behind: next to each facet, a family of copies
+    # turned further and further in one direction, each just missing the set.  Redundancy proofs reuse cached optimal bases, so far
+    # fewer LPs than redundant rows are solved; the result must still equal one HiGHS LP per row.
+    from scipy.optimize import linprog
+
+    from invsets.geometry.lp import count_lps
+
+    rng = rng_for(5150 + d)
+    A = rng.standard_normal((4 * d, d))
+    A /= np.linalg.norm(A, axis=1)[:, None]
+    b = rng.uniform(0.5, 1.5, A.shape[0])
+    rows, offs = [A], [b]
+    for i in range(A.shape[0]):
+        u = rng.standard_normal(d)
+        for k in range(1, 4):
+            a = A[i] + 1e-3 * k * u
+            a /= np.linalg.norm(a)
+            res = linprog(-a, A_ub=A, b_ub=b, bounds=(None, None), method="highs")
+            rows.append(a[None, :])
+            offs.append(np.array([-res.fun + 1e-6 * k]))  # misses the set by 1e-6 k
+    A2, b2 = np.vstack(rows), np.concatenate(offs)
+    perm = rng.permutation(A2.shape[0])
+    A2, b2 = A2[perm], b2[perm]
+    keep = naive_redundant_rows(A2, b2, Tolerance(), backend="highs")
+    with count_lps() as c:
+        P = Polytope(A2, b2)
+        got = _unit_rows(P)
+    n_red = A2.shape[0] - len(keep)
+    assert P.n_facets == len(keep)
+    assert_same_rows(got, np.hstack([A2[keep], b2[keep, None]]), atol=1e-9)
+    assert c.total < 0.8 * n_red, f"{c.total} LPs for {n_red} redundant rows: the basis cache did not help"
