@@ -11,6 +11,14 @@ dominated by per-call overhead, so the back end matters:
   is re-solved with HiGHS, so a fast answer is never a wrong one.
 * ``"highs"``: scipy's HiGHS, about 2-5 ms per call on this machine class.
 
+Large LPs (see :func:`_use_highspy`) go to HiGHS through ``highspy`` instead,
+at feasibility tolerances of 1e-10.  :func:`max_linear` / :func:`max_linear_dual`,
+the support-function LPs of redundancy removal and of the invariant-set
+iterations, certify every optimum from both sides to 1e-9 (:func:`_certified`);
+a cddlib basis that misses the certificate by a small negative dual is finished
+by a few primal simplex pivots (:func:`_polish`), then highspy, then scipy's
+HiGHS decide.  :func:`solve_lp` checks primal feasibility only.
+
 cddlib runs its criss-cross method (its default dual simplex corrupts the heap on
 some LPs, see ``_CDD_SOLVER``).  On degenerate LPs in 7 or more variables the
 criss-cross method can stall; cddlib then prints "max number ... of pivots

@@ -17,7 +17,14 @@ Algorithm (for the inequalities, after the affine hull is factored out):
    candidate's): an LP maximising the candidate row over ``S`` either bounds it
    (the row is redundant) or returns a point beyond it; the ray from the centre
    to that point leaves the set through a facet, which joins ``S`` (and, if it
-   is the candidate itself, proves it irredundant).  LPs stay small.
+   is the candidate itself, proves it irredundant).  LPs stay small; a candidate
+   whose first LP does not decide it gets a wider subset at once.
+4. *Savings*: a centrally symmetric set (rows pairing as ``(a, b)``,
+   ``(-a, b - 2 a . s)``, :func:`central_partners`) decides one row of each
+   mirror pair; and before an LP, the optimal bases of earlier redundancy proofs
+   for rows with nearby normals are tried as Farkas certificates (a ``d x d``
+   product each), which settles most of the nearly parallel rows an
+   invariant-set iteration leaves behind.
 
 Each LP goes through :mod:`invsets.geometry.lp` (cddlib's simplex with a
 HiGHS fallback).  References: K. L. Clarkson, "More output-sensitive geometric
@@ -36,7 +43,7 @@ from ..tolerance import Tolerance
 from .cddwrap import implicit_equalities
 from .lp import max_linear, max_linear_dual, solve_lp
 
-__all__ = ["minimal_hrep", "MinimalHRep", "naive_redundant_rows", "affine_hull"]
+__all__ = ["minimal_hrep", "MinimalHRep", "naive_redundant_rows", "affine_hull", "central_partners"]
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,9 @@ point of the dynamics towards the point its predecessor cut off, towards that
 point's preimage, along the normal and a few random directions, plus earlier LP
 maximisers), so that an LP is solved only for the candidates no witness
 decides.  The largest ``δ`` of a dropped row bounds the invariance defect of
-the result and is reported as ``InvariantSetInfo.max_violation``.
+the result and is reported as ``InvariantSetInfo.max_violation``.  When ``X``
+is centrally symmetric about a fixed point of the dynamics, every iterate is
+too, and one LP decides a row and its mirror (:func:`_symmetry`).
 
 Finite determination.  When every eigenvalue of ``A`` is strictly inside the
 unit circle and the equilibrium lies in the interior of ``X``, the set is
