@@ -497,7 +497,8 @@ def write_report(path, rows, rejected, info, total_s, quick):
     if n6:
         w(f"- n = 6: {', '.join(_ratios(n6, lambda r: True))}.")
     if asym:
-        w(f"- asymmetric X (no mirror pairs; not part of the bar below): {', '.join(_ratios(asym, lambda r: True))}.")
+        w("- asymmetric X (no mirror pairs; not part of the bar below): " + ", ".join(
+            f"{r['case'].split(',')[0].split()[-1]} n={r['n']} {r['set']} {r['ratio']:.1f}x" for r in asym) + ".")
     w(f"- all cases: ratio {min(allr):.1f}x .. {max(allr):.1f}x (median {statistics.median(allr):.1f}x).")
     tk_per = statistics.median(r["t_tk"] / r["lps_tk"] for r in rows)
     pl_per = statistics.median(r["t_pl"] / r["lps_pl"] for r in rows)
