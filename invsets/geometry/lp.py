@@ -5,8 +5,8 @@ Chebyshev centre all reduce to LPs with a handful of variables.  Their cost is
 dominated by per-call overhead, so the back end matters:
 
 * ``"cdd"`` (default): cddlib's criss-cross simplex through pycddlib, about 10-100 us
-  for these sizes.  Its answer is checked (primal feasibility of the returned
-  point) and any failure -- an exception such as "LP cycling", an undecided
+  for these sizes.  Its answer is checked (an optimum is certified from both
+  sides, :func:`_lp_certified`) and any failure -- an exception such as "LP cycling", an undecided
   status, an infeasible "optimum", an infeasibility or unboundedness claim --
   is re-solved with HiGHS, so a fast answer is never a wrong one.
 * ``"highs"``: scipy's HiGHS, about 2-5 ms per call on this machine class.
@@ -17,7 +17,9 @@ the support-function LPs of redundancy removal and of the invariant-set
 iterations, certify every optimum from both sides to 1e-9 (:func:`_certified`);
 a cddlib basis that misses the certificate by a small negative dual is finished
 by a few primal simplex pivots (:func:`_polish`), then highspy, then scipy's
-HiGHS decide.  :func:`solve_lp` checks primal feasibility only.
+HiGHS decide.  :func:`solve_lp` certifies the optima of cddlib and highspy the
+same way (with the equality rows' multipliers free); scipy's HiGHS, the last
+resort, is taken as it answers.
 
 cddlib runs its criss-cross method (its default dual simplex corrupts the heap on
 some LPs, see ``_CDD_SOLVER``).  On degenerate LPs in 7 or more variables the
@@ -267,7 +269,13 @@ def _solve_cdd(c, A_ub, b_ub, A_eq, b_eq):
         x = np.array(lp.primal_solution, dtype=float)
         if x.shape != (n,):
             return None
-        return LPResult("optimal", x, float(lp.obj_value), "cdd")
+        fun = float(lp.obj_value)
+        # cddlib's duals of a min LP are <= 0 on the rows "b - A x >= 0": u = -dual (free on equalities)
+        m = A_ub.shape[0]
+        w = -_cdd_dual(lp, m + A_eq.shape[0])
+        if not _lp_certified(c, A_ub, b_ub, A_eq, b_eq, x, w[:m], w[m:], fun):
+            return None  # feasible perhaps, optimal unproved: HiGHS decides
+        return LPResult("optimal", x, fun, "cdd")
     if status == "unbounded":
         return LPResult("unbounded", None, -np.inf, "cdd")
     if status == "infeasible":
@@ -299,8 +307,14 @@ def _solve_highspy(c, A_ub, b_ub, A_eq, b_eq):
         ok = False
     if not ok:
         return None
-    x = np.asarray(h.getSolution().col_value, dtype=float)
-    return LPResult("optimal", x, float(c @ x), "highspy")
+    sol = h.getSolution()
+    x = np.asarray(sol.col_value, dtype=float)
+    w = -np.asarray(sol.row_dual, dtype=float)  # HiGHS: c - A^T row_dual = 0 for free variables
+    fun = float(c @ x)
+    m = A_ub.shape[0]
+    if not _lp_certified(c, A_ub, b_ub, A_eq, b_eq, x, w[:m], w[m:], fun):
+        return None
+    return LPResult("optimal", x, fun, "highspy")
 
 
 def _solve_highs(c, A_ub, b_ub, A_eq, b_eq):
@@ -405,6 +419,21 @@ def _polish(a, G, g, basis, max_pivots):
         Binv = Binv - np.outer(col, u @ Binv) / den
         B[i] = k
     return None
+
+
+def _lp_certified(c, A_ub, b_ub, A_eq, b_eq, x, u, v, fun, tol=_CERT_TOL) -> bool:
+    """``fun = min {c . x : A_ub x <= b_ub, A_eq x = b_eq}`` proved by :func:`_certified`: ``u >= 0``
+    and ``v`` with ``A_ub^T u + A_eq^T v = -c`` and ``-b_ub . u - b_eq . v = fun`` (each equality is
+    taken as two inequalities, with the positive and negative parts of ``v``)."""
+    if u.shape != b_ub.shape or v.shape != b_eq.shape:
+        return False
+    if b_eq.size:
+        G = np.vstack([A_ub, A_eq, -A_eq])
+        g = np.concatenate([b_ub, b_eq, -b_eq])
+        y = np.concatenate([u, np.maximum(v, 0.0), np.maximum(-v, 0.0)])
+    else:
+        G, g, y = A_ub, b_ub, u
+    return _certified(-c, G, g, x, y, -fun, tol)
 
 
 def _cdd_basis(lp, m):
@@ -542,12 +571,14 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
         _tick("cdd")
         if res is not None:
             if res.status == "optimal" and _feasible(res.x, A_ub, b_ub, A_eq, b_eq):
-                return res
-        # cdd failed, returned an infeasible "optimum", or claims infeasibility or
-        # unboundedness (both occasionally wrong in floating point): HiGHS decides.
-    elif backend == "cdd-highspy":
-        # many variables: HiGHS through highspy (an optimum is checked); anything else, and any
-        # infeasibility or unboundedness verdict, comes from scipy's HiGHS below
+                return res  # certified optimal (_solve_cdd returns None otherwise)
+        # cdd failed, returned an unproved "optimum", or claims infeasibility or unboundedness
+        # (both occasionally wrong in floating point): HiGHS decides, highspy first
+        if res is None and _hs is not None:
+            backend = "cdd-highspy"
+    if backend == "cdd-highspy":
+        # many variables (or cddlib failed): HiGHS through highspy (an optimum is certified);
+        # anything else, and any infeasibility or unboundedness verdict, comes from scipy's HiGHS
         res = _solve_highspy(c, A_ub, b_ub, A_eq, b_eq)
         _tick("highspy")
         if res is not None and _feasible(res.x, A_ub, b_ub, A_eq, b_eq):
