@@ -100,7 +100,7 @@ TOL = 1e-6
 MAX_ITER = 500
 DIMS = (2, 3, 4, 5, 6, 7, 8)
 ASYM_DIMS = (4, 6, 8)  # random systems also run with an asymmetric X
-TOOLKIT_REPS = 5
+TOOLKIT_REPS = 11  # cheap (milliseconds), so enough runs for a stable median on a noisy machine
 PLAIN_REPS = 3
 # stop repeating a plain run once this many seconds were spent on the case (at least one run)
 PLAIN_BUDGET_S = 6.0
