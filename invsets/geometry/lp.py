@@ -23,10 +23,14 @@ resort, is taken as it answers.
 
 cddlib runs its criss-cross method (its default dual simplex corrupts the heap on
 some LPs, see ``_CDD_SOLVER``).  On degenerate LPs in 7 or more variables the
-criss-cross method can stall; cddlib then prints "max number ... of pivots
-performed by the criss-cross method" on standard error and the LP is re-solved
-by HiGHS.  The message is cddlib's own, the answer is HiGHS's, and the cost is
-the wasted pivots (see ``benchmarks/results/invsets.md`` for n >= 7).
+criss-cross method can stall; cddlib then writes "max number ... of pivots
+performed by the criss-cross method" to the C standard error and gives up, and
+the LP is re-solved by HiGHS: the answer is HiGHS's, the cost the wasted pivots
+(see ``benchmarks/results/invsets.md`` for n >= 7).  That line says nothing the
+fallback does not handle, so file descriptor 2 points to ``/dev/null`` for the
+duration of each float cddlib LP (:func:`_cdd_solve`, under a microsecond per
+call).  Caveat: another thread writing to file descriptor 2 at that moment
+loses its output.
 
 All problems are ``minimize c @ x`` subject to ``A_ub @ x <= b_ub`` and
 ``A_eq @ x = b_eq`` with free variables.  :func:`count_lps` counts calls, which
@@ -77,6 +81,33 @@ def _use_highspy(n: int, m: int) -> bool:
     if m > _CDD_MAX_ROWS:
         return True
     return n >= 5 and m >= _HIGHSPY_MIN_ROWS.get(n, 40)
+
+
+_devnull_fd: list = []  # one descriptor on os.devnull, opened on first use
+
+
+def _cdd_solve(lp) -> None:
+    """``cdd.linprog_solve`` by criss-cross with cddlib's C stderr sent to ``/dev/null``.
+
+    cddlib reports a stalled criss-cross run ("max number ... of pivots performed") with a
+    line on the C standard error before it returns an undecided status; the callers re-solve
+    such LPs with HiGHS, so the line is noise.  Where file descriptor 2 cannot be redirected
+    (closed, or no ``/dev/null``) the LP runs unchanged."""
+    try:
+        if not _devnull_fd:
+            _devnull_fd.append(os.open(os.devnull, os.O_WRONLY))
+        saved = os.dup(2)
+    except OSError:
+        cdd.linprog_solve(lp, solver=_CDD_SOLVER)
+        return
+    try:
+        if sys.stderr is not None:
+            sys.stderr.flush()
+        os.dup2(_devnull_fd[0], 2)
+        cdd.linprog_solve(lp, solver=_CDD_SOLVER)
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 _banner_done = False
@@ -263,7 +294,7 @@ def _solve_cdd(c, A_ub, b_ub, A_eq, b_eq):
         lp = cdd.linprog_from_matrix(mat)
     else:
         lp = cdd.linprog_from_array(rows.tolist(), obj_type=cdd.LPObjType.MIN)
-    cdd.linprog_solve(lp, solver=_CDD_SOLVER)
+    _cdd_solve(lp)
     status = _CDD_STATUS.get(lp.status)
     if status == "optimal":
         x = np.array(lp.primal_solution, dtype=float)
@@ -486,7 +517,7 @@ def max_linear_dual(a, A_ub, b_ub):
     rows[-1, 1:] = a
     try:
         lp = cdd.linprog_from_array(rows.tolist(), obj_type=cdd.LPObjType.MAX)
-        cdd.linprog_solve(lp, solver=_CDD_SOLVER)
+        _cdd_solve(lp)
         status = _CDD_STATUS.get(lp.status)
     except (RuntimeError, ValueError):
         status = None

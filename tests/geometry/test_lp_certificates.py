@@ -7,6 +7,9 @@ must reject."""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -84,3 +87,34 @@ def test_random_lps_agree_with_scipy(d, m, k, seed):
         if y is not None:  # the certificate itself, checked here independently
             assert y.min() >= -1e-9 and np.allclose(A.T @ y, -c, atol=1e-8)
             assert b @ y == pytest.approx(val, rel=1e-8, abs=1e-8)
+
+
+def _stall_lp():
+    d = np.load(Path(__file__).parent / "data" / "criss_cross_stall.npz")
+    return d["a"], d["G"], d["g"]
+
+
+def test_a_stalled_criss_cross_run_is_silent_and_re_solved(monkeypatch, capfd):
+    """An 88 x 7 LP from a sliding domain of benchmarks/invsets.py (random MIMO, n = 7) on which
+    cddlib's criss-cross method gives up after 8000 pivots.  Called raw, cddlib writes a line to
+    the C stderr; through the facade that line is gone, file descriptor 2 works again afterwards,
+    and the answer (from HiGHS) matches scipy's linprog called directly."""
+    import cdd
+
+    a, G, g = _stall_lp()
+    rows = np.hstack([g[:, None], -G]).tolist() + [[0.0] + a.tolist()]
+    raw = cdd.linprog_from_array(rows, obj_type=cdd.LPObjType.MAX)
+    with pytest.raises(RuntimeError):
+        cdd.linprog_solve(raw, solver=cdd.LPSolverType.CRISS_CROSS)
+    assert "criss-cross" in capfd.readouterr().err  # the fixture still stalls cddlib
+
+    monkeypatch.setattr(lp, "_use_highspy", lambda n, m: False)  # force the cddlib path
+    with lp.count_lps() as c:
+        val, x, y = max_linear_dual(a, G, g)
+    os.write(2, b"fd 2 restored\n")
+    err = capfd.readouterr().err
+    assert err == "fd 2 restored\n"
+    ref = linprog(-a, A_ub=G, b_ub=g, bounds=[(None, None)] * a.size, method="highs")
+    assert ref.status == 0 and abs(val + ref.fun) <= 1e-9 * (1 + abs(ref.fun))
+    assert np.all(G @ x <= g + 1e-9)
+    assert c.by_backend["cdd"] == 1 and c.by_backend["cdd"] < c.total  # cddlib tried, HiGHS answered
