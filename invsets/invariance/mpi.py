@@ -521,7 +521,13 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
 
 
 _POOL = 200  # earlier LP maximisers kept as witnesses
-_REDUCE_ROWS = 200  # redundant rows are removed during the iteration only beyond this many rows
+# redundant rows are removed during the iteration only beyond this many rows (and 4x the rows
+# after the previous removal).  A removal costs about as much as the final minimal form, and
+# highspy's LPs grow slowly with the row count: 200 made the 8-state sliding domains of
+# benchmarks/invsets.py 1.4-2.4x slower than 800 (e.g. MIMO n=8 𝒮̄ 166 ms vs 69-75 ms), while
+# slowly converging 5-8-state MPI sets with 200-400 facets took about the same time either way
+# (Intel Xeon, 2026-12-15).
+_REDUCE_ROWS = 800
 
 
 def _vertex_violation(A, c, G, g) -> float:

@@ -183,3 +183,25 @@ def test_no_symmetry_is_claimed_about_a_point_that_is_not_a_fixed_point():
     assert mpi._symmetry(A, np.zeros(2), F, F, f)[0] is not None
     O = max_positive_invariant(A, X, c, warn=False)
     assert O.equals(_brute_force_affine(A, c, X, 30), tol=1e-6)
+
+
+@pytest.mark.parametrize("reduce_rows", [0, 10**9])
+def test_redundancy_removal_inside_the_iteration_does_not_change_the_set(monkeypatch, reduce_rows):
+    """The iteration drops redundant rows once the iterate holds more than ``_REDUCE_ROWS`` rows
+    (and 4x the rows after the last removal).  Forced at every chance (0) or never (10**9), the
+    set equals the brute-force intersection of preimages and the rows kept grow as expected."""
+    import invsets.invariance.mpi as mpi
+
+    monkeypatch.setattr(mpi, "_REDUCE_ROWS", reduce_rows)
+    n = 5
+    Q, _ = np.linalg.qr(np.random.default_rng(7).standard_normal((n, n)))
+    A = Q @ (0.9 * np.eye(n) + 0.3 * np.eye(n, k=1)) @ Q.T  # slow, non-normal: ~50 steps, ~200 facets
+    X = Polytope.box(-np.ones(n), np.ones(n))
+    O, inf = max_positive_invariant(A, X, info=True, warn=False)
+    assert inf.converged
+    hist = np.array(inf.facets_per_iteration)
+    if reduce_rows == 0:
+        assert np.any(np.diff(hist) < 0)  # rows were removed along the way
+    else:
+        assert np.all(np.diff(hist) >= 0)
+    assert O.equals(_brute_force(A, X, inf.iterations + 5), tol=1e-6)
