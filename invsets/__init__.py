@@ -14,6 +14,7 @@ from .errors import (
     InvsetsError,
     NonFiniteError,
     NotConvergedError,
+    ParameterError,
     SolverError,
     UnboundedSetError,
 )
@@ -77,6 +78,7 @@ __all__ = [
     "InvsetsError",
     "NonFiniteError",
     "NotConvergedError",
+    "ParameterError",
     "Polytope",
     "SolverError",
     "Tolerance",

@@ -25,6 +25,7 @@ __all__ = [
     "AssumptionError",
     "SolverError",
     "FormatError",
+    "ParameterError",
 ]
 
 
@@ -62,3 +63,9 @@ class SolverError(InvsetsError, RuntimeError):
 
 class FormatError(InvsetsError, ValueError):
     """A file given to :func:`invsets.Polytope.load` is not in the documented format."""
+
+
+class ParameterError(InvsetsError, ValueError):
+    """An option outside its allowed values: a tolerance that is not a positive finite number, an
+    iteration bound that is not a positive integer, a contraction factor outside (0, 1), an
+    unknown method name."""
