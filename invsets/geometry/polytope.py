@@ -587,9 +587,10 @@ class Polytope:
 
 
 def _dedupe(V: np.ndarray, rel: float = 1e-9) -> np.ndarray:
-    """Merge points closer than ``rel * (1 + max|V|)`` (cddlib can repeat degenerate vertices)."""
+    """Merge points closer than ``rel`` in each coordinate's own scale, ``1 + max|V[:, k]|``
+    (cddlib can repeat degenerate vertices; see ``redundancy._unique_points``)."""
     if V.shape[0] <= 1:
         return V
     from .redundancy import _unique_points
 
-    return _unique_points(V, rel * (1.0 + np.abs(V).max()))
+    return _unique_points(V, rel)

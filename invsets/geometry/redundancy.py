@@ -294,14 +294,20 @@ def _qhull_vertices(Ar, br, y0):
     P = hs.intersections
     if not np.all(np.isfinite(P)) or np.abs(P).max() > 1e8 * (1 + np.abs(y0).max()):
         return None  # a vertex "at infinity": the set is unbounded
-    return _unique_points(P, 1e-10 * (1 + np.abs(P).max()))
+    return _unique_points(P, 1e-10)
 
 
-def _unique_points(P, eps):
-    """The points of ``P`` (rows) with every cluster closer than ``eps`` merged into its first point."""
+def _unique_points(P, rel):
+    """The points of ``P`` (rows) with every cluster closer than ``rel`` merged into its first point.
+
+    Distances are measured after scaling each coordinate by ``1 + max |P[:, k]|``, so that a set
+    1e-3 wide and 1e6 long keeps its distinct vertices (a threshold on the largest coordinate
+    merged them) while the repeated copies of one degenerate vertex, which differ by rounding
+    only, are merged."""
     from scipy.spatial import cKDTree
 
-    pairs = cKDTree(P).query_pairs(eps, output_type="ndarray")
+    S = P / (1.0 + np.abs(P).max(axis=0))
+    pairs = cKDTree(S).query_pairs(rel, output_type="ndarray")
     if pairs.size == 0:
         return P
     drop = np.zeros(P.shape[0], dtype=bool)
@@ -336,7 +342,10 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=Fa
     if not from_qhull and R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, Ar, br):
         return (None, None) if return_vertices else None  # cddlib lost vertices (nearly parallel rows): conv(V) is too small
     scale = 1.0 + np.abs(V).max()
-    eps = tol.bound(1.0) * scale  # the LP route's threshold
+    # a generator is on row j within the LP route's threshold for that row, tol.bound(b_j), and
+    # never closer than the rounding of the generators (1e-12 of their size); a threshold on the
+    # scale of the whole set merged the two sides of a slab 1e-6 wide and 1e3 long
+    eps = np.maximum(tol.bound(br), 1e-12 * scale)  # (m,)
     clear = 1e3 * eps  # a face narrower than this is decided by an LP
     onV = np.abs(V @ Ar.T - br) <= eps  # (nv, m)
     onR = np.abs(R @ Ar.T) <= eps if R.shape[0] else np.zeros((0, Ar.shape[0]), dtype=bool)
@@ -365,20 +374,25 @@ def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=Fa
             M = np.vstack([Vj - Vj.mean(axis=0), R[onR[:, j]], L])
             sv = np.linalg.svd(M, compute_uv=False) if M.shape[0] else np.zeros(0)
             sv = np.concatenate([sv, np.zeros(max(0, d - sv.size))])
-            if sv[d - 2] > clear if d >= 2 else True:
+            if sv[d - 2] > clear[j] if d >= 2 else True:
                 facet[j] = True  # generators on the row span a wide (d-1)-face: a facet
-            elif sv[d - 2] > eps or Vj.shape[0] >= d:
+            elif sv[d - 2] > eps[j] or Vj.shape[0] >= d:
                 ambiguous[j] = True  # a narrow face: tiny facet or weakly redundant row
     # cddlib's floating-point enumeration can lose vertices next to nearly parallel rows;
     # a row that looks redundant but passes within 1e-6 of a vertex is decided by an LP too
     ambiguous |= ~facet & (np.min(br - V @ Ar.T, axis=0) <= 1e-6 * scale)
     if from_qhull and np.any(cnt_v := onV.sum(axis=1)) and cnt_v.min() < d:
         return (None, None) if return_vertices else None  # a Qhull "vertex" on fewer than d rows is not a vertex: use cddlib instead
-    # rows that support the same wide face are one facet: keep the first
+    # rows that support the same wide face are one facet: keep the first.  Such rows have (nearly)
+    # the same normal; two rows with different normals on the same generators mean that the
+    # thresholds cannot tell the faces apart, and the LP route decides instead
     idx = np.flatnonzero(facet)
     if idx.size:
         sig = np.packbits(np.vstack([onV, onR])[:, idx], axis=0).T
-        _, first = np.unique(sig, axis=0, return_index=True)
+        _, first, inv = np.unique(sig, axis=0, return_index=True, return_inverse=True)
+        inv = inv.ravel()
+        if np.any(np.einsum("ij,ij->i", Ar[idx], Ar[idx[first[inv]]]) < 1.0 - 1e-6):
+            return (None, None) if return_vertices else None
         facet[:] = False
         facet[idx[np.sort(first)]] = True
     # ambiguous rows: one LP each against all rows not yet found redundant
@@ -485,9 +499,25 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     y0, radius = _chebyshev(Ar, br)
     if y0 is None:
         return _empty(n)
-    # flatness is judged on the scale of the set itself (its centre), not on the offsets of
-    # far-away rows, which can be huge after normalising nearly-zero rows
-    flat_tol = 10 * tol.bound(1.0 + float(np.abs(y0).max(initial=0.0)))
+    if radius < 0:
+        # every point violates some row by at least -radius: the set is empty unless that is
+        # within the tolerance of the rows that meet there (the active rows of the Chebyshev LP)
+        act = br - Ar @ y0 <= radius + 1e-12 * (1.0 + np.abs(br))
+        if not np.any(act) or -radius > float(np.max(tol.bound(br[act]))):
+            return _empty(n)
+        # empty by less than the tolerance: move every row out by -radius (within tolerance),
+        # which gives a set of radius ~0 that the flat-set logic below handles
+        br = br - radius
+        radius = 0.0
+    # flatness is judged by the tolerance of the rows that confine the Chebyshev ball (those it
+    # touches), as every other decision on a row: not by far-away rows, whose offsets can be huge
+    # after normalising nearly-zero rows, nor by the distance of the centre from the origin (a
+    # needle 1e-5 wide and 1e3 long is not flat).  The floor is the rounding of the centre.
+    # The centre is not unique (in a needle it can sit next to the far end), so the smallest
+    # tolerance among the touching rows is used.
+    touch = br - Ar @ y0 <= radius + 1e-9 * (1.0 + abs(radius))
+    b_touch = float(np.abs(br[touch]).min(initial=0.0))
+    flat_tol = max(10 * tol.bound(b_touch), 1e-12 * (1.0 + float(np.abs(y0).max(initial=0.0))))
     if radius <= flat_tol:
         # flat set: find the implicit equalities and start again in a smaller space
         if _depth > n:

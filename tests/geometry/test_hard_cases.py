@@ -291,3 +291,38 @@ def test_near_duplicate_points_keep_every_point_inside(X):
     hull = P.convex_hull(Polytope.from_vertices([[1.0, 1.0]]))
     assert hull.equals(Polytope.from_vertices(np.vstack([X, [[1.0, 1.0]]])))
     assert P.issubset(hull)
+
+
+@pytest.mark.parametrize("gap, empty", [(1.5e-7, True), (1e-6, True), (1e-10, False)])
+def test_two_half_planes_a_hair_apart(gap, empty):
+    """``x <= 0`` and ``x >= gap`` (with ``|y| <= 1000``): empty for a gap far above the rows'
+    tolerance (1e-9 at these offsets), the segment ``x = gap/2`` for a gap below it.  The
+    Chebyshev LP returns radius ``-gap/2`` in both cases (LazySets #2827 reported the first as
+    "non-empty without vertices")."""
+    P = Polytope.box([-1000, -1000], [0, 1000]) & Polytope.box([gap, -1000], [1000, 1000])
+    assert P.is_empty is empty
+    if empty:
+        assert P.dim == -1 and P.n_vertices == 0 and not P.contains([gap / 2, 0])
+    else:
+        assert P.dim == 1
+        V = P.vertices[np.argsort(P.vertices[:, 1])]
+        assert np.allclose(V, [[gap / 2, -1000], [gap / 2, 1000]], atol=1e-9)
+
+
+@pytest.mark.parametrize("widths", [(1e-6, 1e3, 1.0), (1e-3, 1e6, 1.0), (1e4, 1e-4, 1.0), (1e-5, 1e-5, 1e3)])
+def test_boxes_with_extreme_aspect_ratios_keep_every_facet_and_vertex(widths):
+    """A box with sides 1e-6 and 1e3 is a box: 6 facets, 8 vertices, its own support values and
+    volume.  A threshold on the scale of the whole set merged the two sides of the thin slab
+    (the set became unbounded) and merged vertices 1e-3 apart next to coordinates of 1e6."""
+    w = np.array(widths)
+    B = Polytope.box(np.zeros(3), w)
+    assert B.is_bounded and B.dim == 3
+    assert B.n_facets == 6 and B.n_vertices == 8
+    for k in range(3):
+        e = np.eye(3)[k]
+        assert B.support(e) == pytest.approx(w[k], rel=1e-12)
+        assert B.support(-e) == pytest.approx(0.0, abs=1e-12 * w.max())
+    assert sorted(map(tuple, np.round(B.vertices / w))) == sorted(
+        (a, b, c) for a in (0, 1) for b in (0, 1) for c in (0, 1))
+    for method in ("qhull", "cone"):
+        assert B.volume(method) == pytest.approx(float(np.prod(w)), rel=1e-9)
