@@ -185,6 +185,16 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         V = np.zeros((1, n))
     V = _polish_vertices(V, A, b, Ae, be)
     bounded = not R.shape[0] and not L.shape[0]
+    if verify and bounded and V.shape[0] and not vertices_complete(V, A, b, Ae, be):
+        # cddlib's float run lost vertices.  Qhull's halfspace intersection, an independent code,
+        # usually gets them in milliseconds where the exact run takes seconds or minutes (a 4-D
+        # zonotope with 1120 facets: 0.03 s against more than 35 s); its answer is accepted only
+        # if it passes the same completeness check
+        Vq = _qhull_h_to_v(A, b) if Ae.shape[0] == 0 else None
+        if Vq is not None:
+            Vq = _polish_vertices(Vq, A, b, Ae, be)
+            if vertices_complete(Vq, A, b, Ae, be):
+                return Vq, R, L
     if verify and (
         (bounded and V.shape[0] and not vertices_complete(V, A, b, Ae, be))
         or (not bounded and not _recession_directions_valid(A, Ae, R, L))
@@ -197,6 +207,28 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         if V.shape[0] == 0 and (R.shape[0] or L.shape[0]) and not np.any(b) and not np.any(be):
             V = np.zeros((1, n))  # the apex of a cone, as above
     return V, R, L
+
+
+def _qhull_h_to_v(A, b):
+    """Vertices of the bounded, full-dimensional ``{x : A x <= b}`` by Qhull from its Chebyshev
+    centre, with repeated copies merged; ``None`` when the set is not full-dimensional or Qhull
+    fails."""
+    from .redundancy import _chebyshev, _qhull_vertices
+
+    nm = np.linalg.norm(A, axis=1)
+    ok = nm > 0
+    if np.any(b[~ok] < 0):
+        return None
+    An, bn = A[ok] / nm[ok, None], b[ok] / nm[ok]
+    y0, r = _chebyshev(An, bn)
+    if y0 is None or not r > 1e-9 * (1.0 + float(np.abs(bn).max(initial=0.0))):
+        return None
+    V = _qhull_vertices(An, bn, y0)
+    if V is None or V.shape[0] == 0:
+        return None
+    # a vertex lies on at least d rows; Qhull "vertices" on fewer are rounding artefacts
+    on = np.abs(V @ An.T - bn) <= 1e-9 * (1.0 + np.abs(bn))
+    return V if on.sum(axis=1).min() >= A.shape[1] else None
 
 
 def _recession_directions_valid(A, Ae, R, L, eps: float = 1e-10) -> bool:

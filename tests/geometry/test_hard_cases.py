@@ -326,3 +326,35 @@ def test_boxes_with_extreme_aspect_ratios_keep_every_facet_and_vertex(widths):
         (a, b, c) for a in (0, 1) for b in (0, 1) for c in (0, 1))
     for method in ("qhull", "cone"):
         assert B.volume(method) == pytest.approx(float(np.prod(w)), rel=1e-9)
+
+
+def test_lost_vertices_are_recovered_by_qhull_and_agree_with_exact_arithmetic(monkeypatch):
+    """60 random tangent planes of the unit sphere, each with a twin turned by ~1e-6: cddlib's
+    float enumeration returns only some of the vertices.  The repair by Qhull must give exactly
+    the vertices of cddlib's exact (GMP) enumeration, without running it (in larger cases the
+    exact run takes seconds to minutes: 1000 planes, 16 s against 0.06 s)."""
+    from invsets.geometry import cddwrap
+
+    rng = np.random.default_rng(3)
+    A = rng.standard_normal((60, 3))
+    A /= np.linalg.norm(A, axis=1)[:, None]
+    A = np.vstack([A, A + 1e-6 * rng.standard_normal(A.shape)])
+    A /= np.linalg.norm(A, axis=1)[:, None]
+    b = np.ones(len(A))
+    none = (np.zeros((0, 3)), np.zeros(0))
+    V_float = cddwrap.h_to_v(A, b, *none, verify=False)[0]
+    assert not cddwrap.vertices_complete(V_float, A, b)  # the fixture still defeats cddlib
+    V_exact = np.array(cddwrap.exact_h_to_v(A, b, None, None)[0], dtype=float)
+
+    def no_exact(*args, **kwargs):
+        raise AssertionError("the exact enumeration should not be needed")
+
+    monkeypatch.setattr(cddwrap, "exact_h_to_v", no_exact)
+    V = cddwrap.h_to_v(A, b, *none)[0]
+    assert len(V) == len(V_exact) == 236
+    # the same points, up to the rounding of vertices that twin planes put 1e-8 apart
+    d = np.linalg.norm(V[:, None, :] - V_exact[None, :, :], axis=2)
+    assert d.min(axis=1).max() <= 1e-8 and d.min(axis=0).max() <= 1e-8
+    R = np.abs(V @ A.T - b)
+    assert np.max(V @ A.T - b) <= 1e-12  # inside every plane
+    assert np.all(np.sum(R <= 1e-12, axis=1) >= 3)  # each on three planes: a vertex
