@@ -48,7 +48,7 @@ import cdd
 import numpy as np
 from scipy.optimize import linprog as _scipy_linprog
 
-from ..errors import SolverError
+from ..errors import ParameterError, SolverError
 
 try:  # HiGHS' own bindings (a dependency of cvxpy); without them scipy's linprog is used
     import highspy as _hs
@@ -578,7 +578,7 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
     """
     backend = backend or _DEFAULT_BACKEND
     if backend not in BACKENDS:
-        raise ValueError(f"unknown LP backend {backend!r}; choose one of {BACKENDS}")
+        raise ParameterError(f"unknown LP backend {backend!r}; choose one of {BACKENDS}")
     c = np.asarray(c, dtype=float).ravel()
     n = c.shape[0]
     A_ub = np.zeros((0, n)) if A_ub is None else np.asarray(A_ub, dtype=float).reshape(-1, n)

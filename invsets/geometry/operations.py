@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DimensionError, NonFiniteError
-from .polytope import Polytope, _vector
+from .polytope import Polytope, _coordinate_indices, _vector
 from .predicates import _check_same_space, support
 
 __all__ = [
@@ -141,10 +141,7 @@ def slice_set(P: Polytope, dims, values) -> Polytope:
 
 
 def _dims(P: Polytope, dims, op: str) -> list[int]:
-    dims = [int(i) for i in np.atleast_1d(dims)]
-    if len(set(dims)) != len(dims) or any(i < 0 or i >= P.n for i in dims):
-        raise DimensionError(f"{op}: dims must be distinct indices in 0..{P.n - 1}, got {dims}")
-    return dims
+    return _coordinate_indices(dims, P.n, op)
 
 
 def minkowski_sum(P: Polytope, Q: Polytope) -> Polytope:

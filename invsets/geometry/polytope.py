@@ -74,6 +74,21 @@ def _vector(name: str, v, size: int) -> np.ndarray:
     return v
 
 
+def _coordinate_indices(dims, n: int, op: str) -> list[int]:
+    """``dims`` as a list of distinct coordinate indices in ``0..n-1`` (integers, or floats with
+    integer values); anything else raises :class:`DimensionError` rather than being truncated."""
+    raw = np.atleast_1d(np.asarray(dims, dtype=object))
+    ok = raw.ndim == 1 and all(
+        isinstance(i, (int, np.integer)) and not isinstance(i, bool)
+        or isinstance(i, (float, np.floating)) and float(i).is_integer()
+        for i in raw
+    )
+    out = [int(i) for i in raw] if ok else []
+    if not ok or len(set(out)) != len(out) or any(i < 0 or i >= n for i in out):
+        raise DimensionError(f"{op}: dims must be distinct integer indices in 0..{n - 1}, got {dims!r}")
+    return out
+
+
 class Polytope:
     """Convex polyhedron ``{x : A x <= b, Ae x = be}`` or ``conv(V)`` in ``R^n``.
 
@@ -501,6 +516,12 @@ class Polytope:
 
     def __rmatmul__(self, M):
         return self.affine_map(M)
+
+    def __matmul__(self, M):
+        raise TypeError(
+            "Polytope @ M is not defined: write M @ P for the image {M x : x in P}, or "
+            "P.preimage(M) for the preimage {x : M x in P}"
+        )
 
     def preimage(self, M, t=None) -> Polytope:
         """Preimage ``{x : M x + t in P}``; see :func:`invsets.geometry.operations.preimage`."""

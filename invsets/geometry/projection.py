@@ -29,9 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DimensionError
+from ..errors import DimensionError, ParameterError
 from ..tolerance import as_tolerance
-from .polytope import Polytope
+from .polytope import Polytope, _coordinate_indices
 from .redundancy import minimal_hrep
 
 __all__ = ["project", "PROJECTION_METHODS"]
@@ -61,10 +61,10 @@ def project(P: Polytope, dims, method: str = "auto") -> Polytope:
     True
     """
     if method not in PROJECTION_METHODS:
-        raise ValueError(f"project: unknown method {method!r}; choose one of {PROJECTION_METHODS}")
-    dims = [int(i) for i in np.atleast_1d(dims)]
-    if not dims or len(set(dims)) != len(dims) or any(i < 0 or i >= P.n for i in dims):
-        raise DimensionError(f"project: dims must be distinct indices in 0..{P.n - 1}, got {dims}")
+        raise ParameterError(f"project: unknown method {method!r}; choose one of {PROJECTION_METHODS}")
+    dims = _coordinate_indices(dims, P.n, "project")
+    if not dims:
+        raise DimensionError(f"project: dims must name at least one coordinate in 0..{P.n - 1}")
     if P.is_empty:
         return Polytope.empty(len(dims))
     if method == "auto":

@@ -210,3 +210,43 @@ def test_operations_leave_operands_unchanged():
     ):
         op()
         assert np.array_equal(P.A, A0) and np.array_equal(P.b, b0)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: B3.project([0.5]),
+        lambda: B3.project([1, 1]),
+        lambda: B3.project([True]),
+        lambda: B3.project(["a"]),
+        lambda: B3.project([]),
+        lambda: B3.slice([2.5], [0.1]),
+    ],
+)
+def test_coordinate_indices_are_checked_not_truncated(call):
+    with pytest.raises(DimensionError, match="dims"):
+        call()
+
+
+def test_integer_valued_indices_of_any_type_are_accepted():
+    assert B3.project([1.0]).equals(Polytope.box([0], [1]))
+    assert B3.project(np.array([2, 0])).n == 2 and B3.slice([np.int64(1)], [0.5]).n == 2
+
+
+@pytest.mark.parametrize(
+    "call, what",
+    [
+        (lambda: B2.volume("exact"), "volume"),
+        (lambda: B2.project([0], method="lift"), "project"),
+        (lambda: invsets.geometry.lp.solve_lp([1.0], [[1.0]], [1.0], backend="gurobi"), "backend"),
+    ],
+)
+def test_unknown_method_names_raise_parameter_error(call, what):
+    with pytest.raises(invsets.ParameterError, match=what):
+        call()
+
+
+def test_polytope_at_matrix_says_what_to_write_instead():
+    with pytest.raises(TypeError, match="M @ P"):
+        B2 @ np.eye(2)
+    assert (np.eye(2) @ B2).equals(B2)
