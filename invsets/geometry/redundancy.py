@@ -516,7 +516,7 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     # The centre is not unique (in a needle it can sit next to the far end), so the smallest
     # tolerance among the touching rows is used.
     touch = br - Ar @ y0 <= radius + 1e-9 * (1.0 + abs(radius))
-    b_touch = float(np.abs(br[touch]).min(initial=0.0))
+    b_touch = float(np.abs(br[touch]).min()) if np.any(touch) else 0.0
     flat_tol = max(10 * tol.bound(b_touch), 1e-12 * (1.0 + float(np.abs(y0).max(initial=0.0))))
     if radius <= flat_tol:
         # flat set: find the implicit equalities and start again in a smaller space

@@ -358,3 +358,15 @@ def test_lost_vertices_are_recovered_by_qhull_and_agree_with_exact_arithmetic(mo
     R = np.abs(V @ A.T - b)
     assert np.max(V @ A.T - b) <= 1e-12  # inside every plane
     assert np.all(np.sum(R <= 1e-12, axis=1) >= 3)  # each on three planes: a vertex
+
+
+@pytest.mark.parametrize("corner, width, dim", [(0.0, 1e-3, 2), (1e6, 1.0, 2), (1e6, 1e-3, 0), (1e8, 1.0, 0)])
+def test_far_from_the_origin_flatness_follows_the_rows_offsets(corner, width, dim):
+    """Thresholds are relative to the rows' offsets (guide, section 7): a square of side 1e-3 at
+    (1e6, 1e6), whose rows are known to 1e-3, is a point, as is a unit square at (1e8, 1e8);
+    whatever the verdict, dimension, vertices and volume agree (no Qhull error on two points)."""
+    P = Polytope.box([corner, corner], [corner + width, corner + width])
+    assert P.dim == dim
+    assert P.n_vertices == (4 if dim == 2 else 1)
+    assert P.volume() == pytest.approx(width**2 if dim == 2 else 0.0, rel=1e-9)
+    assert P.contains([corner + width / 2, corner + width / 2])
