@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, SolverError
 from .cddwrap import v_to_h
 from .polytope import Polytope
 
@@ -54,9 +54,15 @@ def volume(P: Polytope, method: str = "qhull") -> float:
     if P.n == 1:
         return float(V.max() - V.min())
     if method == "qhull":
-        from scipy.spatial import ConvexHull
+        from scipy.spatial import ConvexHull, QhullError
 
-        return float(ConvexHull(V).volume)
+        try:
+            return float(ConvexHull(V).volume)
+        except QhullError as exc:
+            raise SolverError(
+                f"volume: Qhull could not triangulate the {V.shape[0]} vertices of this "
+                f"{P.n}-dimensional set ({str(exc).splitlines()[0]}); try method='cone'"
+            ) from None
     return _cone_volume(V)
 
 
