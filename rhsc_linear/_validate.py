@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
 from invsets import Polytope
+from invsets import _validate as check
 from invsets.errors import (
     AssumptionError,
     DimensionError,
@@ -49,9 +48,7 @@ def vector(name, v, size: int) -> np.ndarray:
 
 
 def horizon(N) -> int:
-    if isinstance(N, bool) or not isinstance(N, numbers.Integral) or N < 1:
-        raise ConfigurationError(f"the horizon N must be an integer >= 1, got {N!r}")
-    return int(N)
+    return check.positive_int(N, "the horizon N", error=ConfigurationError)
 
 
 def polytope(name, P, n: int, bounded: bool = True) -> Polytope:

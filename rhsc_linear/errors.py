@@ -7,14 +7,15 @@ Everything else this package raises on purpose comes from :mod:`invsets.errors`
 
 from __future__ import annotations
 
-from invsets.errors import InvsetsError
+from invsets.errors import ParameterError
 
 __all__ = ["ConfigurationError"]
 
 
-class ConfigurationError(InvsetsError, ValueError):
+class ConfigurationError(ParameterError):
     """A keyword argument or setting has a value outside its documented range.
 
-    Examples: ``N=0``, ``formulation="big"``, ``SolverSettings(max_iter=0)``.
-    (:mod:`invsets.errors` has no class for a bad option value, so it lives here.)
+    Examples: ``N=0``, ``formulation="big"``, ``SolverSettings(max_iter=0)``,
+    ``SolverSettings(check_tol=nan)``.  It is the :class:`invsets.errors.ParameterError`
+    of this package (a subclass), so ``except ParameterError`` catches it too.
     """

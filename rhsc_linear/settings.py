@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from invsets.errors import NonFiniteError
+from invsets import _validate as check
 
 from .errors import ConfigurationError
 
@@ -61,27 +61,17 @@ class SolverSettings:
     check_tol: float = 1e-6
 
     def __post_init__(self) -> None:
-        if self.backend not in BACKENDS:
-            raise ConfigurationError(
-                f"SolverSettings.backend must be one of {BACKENDS}, got {self.backend!r}"
-            )
-        if (
-            isinstance(self.max_iter, bool)
-            or not isinstance(self.max_iter, int)
-            or self.max_iter < 1
-        ):
-            raise ConfigurationError(
-                f"SolverSettings.max_iter must be an integer >= 1, got {self.max_iter!r}"
-            )
+        err = ConfigurationError
+        check.choice(self.backend, "SolverSettings.backend", BACKENDS, error=err)
+        # stored as plain int / float (numpy scalars and fractions are accepted and converted)
+        object.__setattr__(
+            self, "max_iter", check.positive_int(self.max_iter, "SolverSettings.max_iter", error=err)
+        )
         for name in ("tol_gap_abs", "tol_gap_rel", "tol_feas", "check_tol"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or isinstance(v, bool):
-                raise ConfigurationError(f"SolverSettings.{name} must be a number, got {v!r}")
-            if not math.isfinite(v):
-                raise NonFiniteError(f"SolverSettings.{name} must be finite, got {v!r}")
-            if v <= 0:
-                raise ConfigurationError(f"SolverSettings.{name} must be > 0, got {v!r}")
-        if not isinstance(self.time_limit, (int, float)) or not self.time_limit > 0:
+            v = check.positive_float(getattr(self, name), f"SolverSettings.{name}", error=err)
+            object.__setattr__(self, name, v)
+        tl = self.time_limit
+        if isinstance(tl, bool) or not isinstance(tl, (int, float)) or not tl > 0:
             raise ConfigurationError(
                 f"SolverSettings.time_limit must be > 0 (math.inf for none), "
                 f"got {self.time_limit!r}"

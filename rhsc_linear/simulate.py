@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from invsets.errors import DimensionError
+from invsets.errors import DimensionError, ParameterError
 
 from . import _validate as V
 from .result import StepResult
@@ -107,7 +107,7 @@ def _signal(name, value, steps, n, scale_name, scale):
             ) from None
         s = V.vector(scale_name, s, n)
         if np.any(s < 0):
-            raise ValueError(f"{scale_name} must be >= 0, got {scale!r}")
+            raise ParameterError(f"{scale_name} must be >= 0, got {scale!r}")
         return value.uniform(-1.0, 1.0, size=(steps, n)) * s
     arr = V.matrix(name, value)
     if n == 1 and arr.shape == (1, steps):

@@ -35,6 +35,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from invsets import Polytope
+from invsets import _validate as check
 from invsets.errors import (
     AssumptionError,
     DimensionError,
@@ -100,12 +101,9 @@ class NLPSettings:
     derivative_rtol: float = 1e-4
 
     def __post_init__(self) -> None:
-        if self.solver not in SOLVERS:
-            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
-        if self.transcription not in TRANSCRIPTIONS:
-            raise ValueError(
-                f"transcription must be one of {TRANSCRIPTIONS}, got {self.transcription!r}"
-            )
+        check.choice(self.solver, "NLPSettings.solver", SOLVERS)
+        check.choice(self.transcription, "NLPSettings.transcription", TRANSCRIPTIONS)
+        # stored as plain float / int (numpy scalars are accepted and converted)
         for name in (
             "tol",
             "feasibility_tol",
@@ -113,13 +111,9 @@ class NLPSettings:
             "relative_degree_tol",
             "derivative_rtol",
         ):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise NonFiniteError(f"NLPSettings.{name} must be a finite number > 0, got {v!r}")
+            object.__setattr__(self, name, check.positive_float(getattr(self, name), f"NLPSettings.{name}"))
         for name in ("max_iterations", "check_samples"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise DimensionError(f"NLPSettings.{name} must be a positive integer, got {v!r}")
+            object.__setattr__(self, name, check.positive_int(getattr(self, name), f"NLPSettings.{name}"))
 
 
 def _ro(a) -> np.ndarray:
@@ -469,10 +463,8 @@ class RHSC(_HorizonController):
         equivalent_control: Callable | None = None,
         settings: NLPSettings | None = None,
     ) -> None:
-        if formulation not in FORMULATIONS:
-            raise ValueError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
-        if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or N < 1:
-            raise DimensionError(f"N must be a positive integer, got {N!r}")
+        check.choice(formulation, "formulation", FORMULATIONS, func="RHSC")
+        N = check.positive_int(N, "N", func="RHSC")
         if isinstance(operators, DifferenceOperator):
             operators = (operators,)
         self._setup_common(model, X, U, du_max, reference, settings, terminal_set)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from invsets import Polytope
+from invsets import _validate as check
 from invsets.errors import DimensionError, EmptySetError, NonFiniteError
 
 from .controller import NLPSettings, StepResult, _HorizonController, _ro
@@ -81,8 +82,7 @@ class DeltaInputMPC(_HorizonController):
         reference=None,
         settings: NLPSettings | None = None,
     ) -> None:
-        if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or N < 1:
-            raise DimensionError(f"N must be a positive integer, got {N!r}")
+        N = check.positive_int(N, "N", func="DeltaInputMPC")
         self._setup_common(model, X, U, du_max, reference, settings, terminal_set)
         settings = self.settings
         d = self.__dict__

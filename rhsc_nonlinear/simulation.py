@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from invsets import _validate as check
 from invsets.errors import DimensionError, NonFiniteError
 
 from .controller import StepResult, _ro
@@ -103,8 +104,7 @@ def simulate(
     -------
     SimulationResult
     """
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
-        raise DimensionError(f"steps must be a positive integer, got {steps!r}")
+    steps = check.positive_int(steps, "steps", func="simulate")
     mdl = controller.model
     plant = f.step if isinstance(f, NonlinearModel) else f
     if not callable(plant):

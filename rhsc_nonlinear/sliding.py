@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from invsets import Polytope
+from invsets import _validate as check
 from invsets.errors import AssumptionError, DimensionError, NonFiniteError
 
 from .errors import DerivativeError, RelativeDegreeError
@@ -118,7 +119,7 @@ class DifferenceOperator:
             return cls((rho, -1.0))
         if convention == "monic":
             return cls((-rho, 1.0))
-        raise ValueError(f"convention must be 'thesis' or 'monic', got {convention!r}")
+        check.choice(convention, "convention", ("thesis", "monic"), func="DifferenceOperator.first_order")
 
     @classmethod
     def from_poles(cls, poles: Sequence[complex], sign: float = 1.0) -> DifferenceOperator:
@@ -158,9 +159,7 @@ def sliding_q_matrix(operator: DifferenceOperator, N: int) -> np.ndarray:
     ``Q = D^T D`` with the banded ``N x (N + l)`` Toeplitz matrix ``D[t, t+j] =
     alpha_j``; for ``(rho, -1)`` this is the tridiagonal (3.58).
     """
-    if int(N) != N or N < 1:
-        raise DimensionError(f"N must be a positive integer, got {N!r}")
-    N = int(N)
+    N = check.positive_int(N, "N", func="sliding_q_matrix")
     D = np.zeros((N, N + operator.order))
     for t in range(N):
         D[t, t : t + operator.order + 1] = operator.coefficients

@@ -28,6 +28,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from .. import _validate as check
 from ..errors import DimensionError, EmptySetError
 from ..geometry.cddwrap import exact_h_to_v
 from ..geometry.polytope import Polytope
@@ -188,8 +189,13 @@ def mpi_sandwich(A, X: Polytope, c=None, *, tol: float = 1e-6, contraction: floa
     contains the true MPI set.  ``A`` may hold ``Fraction`` entries (then the
     inner set and its certificate use them exactly; see
     :meth:`invsets.SlidingDesign.exact`), and ``constraints_exact`` gives ``X``'s
-    rows as rationals.
+    rows as rationals.  ``tol``, ``contraction`` and ``max_iter`` are checked as
+    in :func:`max_positive_invariant` (:class:`~invsets.errors.ParameterError`).
     """
+    fn = "mpi_sandwich"
+    tol = check.nonneg_float(tol, "tol", func=fn, hint=" (default 1e-6)")
+    contraction = check.open_unit(contraction, "contraction", func=fn, hint=" (default 0.99)")
+    max_iter = check.positive_int(max_iter, "max_iter", func=fn)
     A_in = A
     A, c = _validate(A, X, c)
     outer, oinf = max_positive_invariant(A, X, c, tol=tol, max_iter=max_iter, info=True, warn=False)

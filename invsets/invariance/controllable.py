@@ -19,11 +19,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _validate as check
 from ..errors import DimensionError, NonFiniteError
 from ..geometry.lp import count_lps
 from ..geometry.polytope import Polytope
 from ..geometry.predicates import inclusion_margin
-from ..geometry.projection import project
+from ..geometry.projection import PROJECTION_METHODS, project
 from .mpi import FiniteDeterminationWarning
 
 __all__ = [
@@ -62,7 +63,9 @@ def pre_set(A, B, target: Polytope, X: Polytope | None = None, U: Polytope | Non
     """``Pre(target) = {x : exists u in U, A x + B u in target}``, intersected with ``X`` if given.
 
     ``B=None`` gives the autonomous pre-set ``{x : A x in target}`` (a preimage,
-    no projection).  ``method`` is passed to :func:`invsets.project`.
+    no projection).  ``method`` (one of ``"auto"``, ``"vertex"``, ``"fourier"``,
+    ``"cdd"``) is passed to :func:`invsets.project`; another value raises
+    :class:`~invsets.errors.ParameterError`.
 
     >>> import numpy as np
     >>> from invsets import Polytope, pre_set
@@ -72,6 +75,7 @@ def pre_set(A, B, target: Polytope, X: Polytope | None = None, U: Polytope | Non
     >>> P.contains([-1.0, 1.4]), P.contains([-1.5, 1.6]), P.n_facets   # {|x1 + x2| <= 1, |x2| <= 1.5}
     (True, False, 4)
     """
+    check.choice(method, "method", PROJECTION_METHODS, func="pre_set")
     A, B, n, m = _system(A, B, target, U)
     if X is not None and (not isinstance(X, Polytope) or X.n != n):
         raise DimensionError(f"X must be a Polytope in R^{n}")
@@ -107,12 +111,12 @@ def one_step_controllable_set(A, B, target: Polytope, X: Polytope, U: Polytope) 
 def n_step_controllable_set(A, B, target: Polytope, X: Polytope, U: Polytope, N: int) -> Polytope:
     """``K_N(target)``: states of ``X`` steerable into ``target`` in ``N`` admissible steps.
 
-    ``K_0 = target ∩ X``, ``K_j = Pre(K_{j-1}) ∩ X``.
+    ``K_0 = target ∩ X``, ``K_j = Pre(K_{j-1}) ∩ X``; ``N`` is an integer ``>= 0``
+    (else :class:`~invsets.errors.ParameterError`).
     """
-    if not (isinstance(N, (int, np.integer)) and N >= 0):
-        raise ValueError(f"N must be a non-negative integer, got {N!r}")
+    N = check.nonneg_int(N, "N", func="n_step_controllable_set")
     K = (target & X).minimal()
-    for _ in range(int(N)):
+    for _ in range(N):
         K = pre_set(A, B, K, X=X, U=U)
     return K
 
@@ -136,6 +140,9 @@ def max_control_invariant(A, B, X: Polytope, U: Polytope, *, tol: float = 1e-6, 
     Iterates ``C_{k+1} = C_k ∩ Pre(C_k)`` from ``C_0 = X`` and stops when
     ``C_k ⊆ Pre(C_k)`` up to ``tol`` (then ``C_k`` is control invariant up to
     ``tol``; exactly when the margin is ``>= 0``).  At most ``max_iter`` steps.
+    ``tol`` is a finite number ``>= 0`` (``0``: stop only on an inclusion without
+    tolerance) and ``max_iter`` an integer ``>= 1``; other values raise
+    :class:`~invsets.errors.ParameterError`.
 
     >>> import numpy as np
     >>> from invsets import Polytope, max_control_invariant
@@ -145,12 +152,15 @@ def max_control_invariant(A, B, X: Polytope, U: Polytope, *, tol: float = 1e-6, 
     >>> inf.converged, C.issubset(pre_set(A, B, C, U=U))
     (True, True)
     """
+    fn = "max_control_invariant"
+    tol = check.nonneg_float(tol, "tol", func=fn, hint=" (default 1e-6)")
+    max_iter = check.positive_int(max_iter, "max_iter", func=fn)
     A, B, n, m = _system(A, B, X, U)
     C = X.minimal()
     history = []
     reason, margin, k = "max_iter", -np.inf, 0
     with count_lps() as counter:
-        for k in range(1, int(max_iter) + 1):
+        for k in range(1, max_iter + 1):
             P = pre_set(A, B, C, U=U)
             margin = inclusion_margin(C, P)
             if C.is_empty:

@@ -55,6 +55,7 @@ import cdd
 import cdd.gmp
 import numpy as np
 
+from .. import _validate as check
 from ..errors import AssumptionError, DimensionError, NonFiniteError
 from ..geometry.lp import _use_highspy, count_lps, max_linear
 from ..geometry.polytope import Polytope
@@ -159,6 +160,7 @@ def steady_state_projector(A, atol: float = 1e-9):
     """
     from scipy.linalg import null_space
 
+    atol = check.nonneg_float(atol, "atol", func="steady_state_projector")
     A = np.asarray(A, dtype=float)
     n = A.shape[0]
     ev = np.linalg.eigvals(A)
@@ -228,9 +230,12 @@ def max_positive_invariant(
         Affine term (e.g. the equivalent dynamics (3.60) of the thesis).
     tol : float
         A candidate row is added only if it cuts the current set by more than
-        ``tol`` (a distance: rows are unit-normalised).  Ignored when ``exact``.
+        ``tol`` (a distance: rows are unit-normalised).  A finite number ``>= 0``;
+        ``tol=0`` keeps every row that cuts at all in floating point (with an
+        eigenvalue of modulus 1 the loop then typically runs to ``max_iter``).
+        Ignored when ``exact`` (but still checked).
     max_iter : int
-        Bound on the number of steps; the loop never runs longer.
+        Bound on the number of steps, an integer ``>= 1``; the loop never runs longer.
     contraction : float in (0, 1), optional
         λ of the λ-contractive variant (module docstring): adds
         ``Π x in λ X``, which makes the set finitely determined and exactly
@@ -259,6 +264,11 @@ def max_positive_invariant(
     Polytope, or (Polytope, InvariantSetInfo) with ``info=True``
         The set in irredundant form.
 
+    Raises
+    ------
+    ParameterError
+        ``tol``, ``max_iter`` or ``contraction`` outside the values allowed above.
+
     Examples
     --------
     >>> import numpy as np
@@ -271,11 +281,11 @@ def max_positive_invariant(
     A_in, c_in = A, c
     A, c = _validate(A, X, c)
     n = A.shape[0]
-    if not (isinstance(max_iter, (int, np.integer)) and max_iter >= 1):
-        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+    fn = "max_positive_invariant"
+    tol = check.nonneg_float(tol, "tol", func=fn, hint=" (0: keep every row that cuts at all; default 1e-6)")
+    max_iter = check.positive_int(max_iter, "max_iter", func=fn)
     if contraction is not None:
-        if not (0.0 < float(contraction) < 1.0):
-            raise ValueError(f"contraction must lie in (0, 1), got {contraction!r}")
+        contraction = check.open_unit(contraction, "contraction", func=fn, hint=" (or None for no contraction)")
         if np.any(c != 0):
             raise AssumptionError("contraction= is implemented for linear dynamics (c = 0); shift coordinates first")
     ev = np.linalg.eigvals(A)

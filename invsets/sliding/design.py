@@ -22,6 +22,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .. import _validate as check
 from ..errors import AssumptionError, DimensionError, NonFiniteError
 
 __all__ = ["SlidingDesign", "relative_degrees", "transmission_zeros"]
@@ -50,7 +51,11 @@ def relative_degrees(A, B, C, atol: float = 1e-10) -> tuple[int, ...]:
         If some output is not influenced by the input at all (infinite
         relative degree), or the decoupling matrix ``[c_i A^(d_i-1) B]_i`` is
         singular (the vector relative degree of assumption 4.1 is not defined).
+    ParameterError
+        If ``atol`` (the threshold below which ``c_i A^j B`` counts as zero,
+        relative to the data's scale) is not a finite number ``>= 0``.
     """
+    atol = check.nonneg_float(atol, "atol", func="relative_degrees")
     A, B, C = _mat("A", A), _mat("B", B), _mat("C", C)
     n = A.shape[0]
     scale = max(1.0, np.abs(A).max(), np.abs(B).max(), np.abs(C).max())

@@ -17,8 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _validate as check
 from ..errors import AssumptionError, DimensionError
 from ..geometry.polytope import Polytope
+from ..geometry.projection import PROJECTION_METHODS
 from ..invariance.mpi import max_positive_invariant
 from .design import SlidingDesign
 
@@ -100,7 +102,11 @@ def invariant_sliding_domain(design: SlidingDesign, X: Polytope, U: Polytope, **
 
 
 def sliding_domain_projection(T: Polytope, design: SlidingDesign, method: str = "auto") -> Polytope:
-    """``𝒮 = proj_x 𝒯`` (section 4.2.3): the states for which some artificial reference makes ``[x; r~] in 𝒯``."""
+    """``𝒮 = proj_x 𝒯`` (section 4.2.3): the states for which some artificial reference makes ``[x; r~] in 𝒯``.
+
+    ``method`` is one of ``"auto"``, ``"vertex"``, ``"fourier"``, ``"cdd"`` (see :func:`invsets.project`).
+    """
+    check.choice(method, "method", PROJECTION_METHODS, func="sliding_domain_projection")
     if T.n != design.n + design.m:
         raise DimensionError(f"T must live in R^{design.n + design.m} (w = [x; r~])")
     return T.project(list(range(design.n)), method=method).minimal()

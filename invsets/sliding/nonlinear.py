@@ -30,6 +30,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import _validate as check
 from ..errors import DimensionError, EmptySetError
 from ..geometry.polytope import Polytope
 
@@ -61,15 +62,27 @@ def convex_inner_approximation(indicator: Callable[[np.ndarray], bool], X: Polyt
     center : array_like
         A point with ``indicator(center)`` true and inside ``X``.
     n_directions : int
-        Number of rays (evenly spaced in 2-D, random plus ± unit vectors otherwise).
+        Number of rays (evenly spaced in 2-D, random plus ± unit vectors otherwise), an
+        integer ``>= 1``.
     rel_precision : float
-        Bisection stops when the bracket is shorter than this times the ray length.
+        Bisection stops when the bracket is shorter than this times the ray length
+        (a number in (0, 1)), or when it can no longer be halved in floating point.
+    seed : int
+        Seed of the random directions (``n >= 3``).
 
     Returns
     -------
     Polytope
         ``conv`` of verified member points: contained in the set when it is convex.
+
+    Raises
+    ------
+    ParameterError
+        ``n_directions`` or ``rel_precision`` outside the values allowed above.
     """
+    fn = "convex_inner_approximation"
+    n_directions = check.positive_int(n_directions, "n_directions", func=fn)
+    rel_precision = check.open_unit(rel_precision, "rel_precision", func=fn, hint=" (default 1e-12)")
     c = np.asarray(center, dtype=float).ravel()
     if c.shape != (X.n,):
         raise DimensionError(f"center must have length {X.n}")
@@ -79,7 +92,7 @@ def convex_inner_approximation(indicator: Callable[[np.ndarray], bool], X: Polyt
         raise EmptySetError("convex_inner_approximation: the center is not a member of the set")
     can = X._canonical
     pts = [c]
-    for d in _directions(X.n, int(n_directions), np.random.default_rng(seed)):
+    for d in _directions(X.n, n_directions, np.random.default_rng(seed)):
         ad = can.A @ d
         with np.errstate(divide="ignore"):
             tx = np.min(np.where(ad > 1e-15, (can.b - can.A @ c) / ad, np.inf))
@@ -89,6 +102,8 @@ def convex_inner_approximation(indicator: Callable[[np.ndarray], bool], X: Polyt
             continue
         while hi - lo > rel_precision * max(tx, 1e-300):
             mid = 0.5 * (lo + hi)
+            if not lo < mid < hi:  # adjacent floats: the bracket cannot shrink any more
+                break
             if indicator(c + mid * d):
                 lo = mid
             else:

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from invsets.errors import InvsetsError, NonFiniteError
+from invsets.errors import InvsetsError
 from rhsc_linear import BACKENDS, ConfigurationError, SolverSettings
 
 
@@ -47,7 +47,7 @@ def test_frozen_and_replace():
         ({"max_iter": True}, ConfigurationError),
         ({"tol_feas": -1e-8}, ConfigurationError),
         ({"tol_gap_abs": "small"}, ConfigurationError),
-        ({"check_tol": math.nan}, NonFiniteError),
+        ({"check_tol": math.nan}, ConfigurationError),  # a ParameterError, like every bad option
         ({"time_limit": 0.0}, ConfigurationError),
     ],
 )
@@ -61,3 +61,20 @@ def test_error_hierarchy():
         ConfigurationError, ValueError
     )
     assert BACKENDS == ("clarabel", "cvxpy", "cvxpy-rebuild")
+
+
+def test_bad_options_are_parameter_errors_and_numbers_are_normalised():
+    from invsets import ParameterError
+    from rhsc_linear._validate import horizon
+
+    assert issubclass(ConfigurationError, ParameterError)
+    for kw in ({"check_tol": math.nan}, {"tol_feas": math.inf}, {"max_iter": 0}, {"time_limit": True}):
+        with pytest.raises(ParameterError, match="SolverSettings"):
+            SolverSettings(**kw)
+    with pytest.raises(ParameterError, match=r"the horizon N must be an integer >= 1, got 0"):
+        horizon(0)
+    import numpy as np
+
+    s = SolverSettings(max_iter=np.int64(7), tol_feas=np.float32(1e-7))
+    assert type(s.max_iter) is int and type(s.tol_feas) is float and s.max_iter == 7
+    assert s.clarabel().max_iter == 7

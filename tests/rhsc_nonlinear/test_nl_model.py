@@ -14,6 +14,7 @@ from invsets import (
     EmptySetError,
     InvsetsError,
     NonFiniteError,
+    ParameterError,
     Polytope,
     UnboundedSetError,
 )
@@ -143,7 +144,7 @@ def test_bad_sets_and_weights(osc):
         RHSC(mdl, ops, osc.X, osc.U, 4, W=np.eye(2))
     with pytest.raises(NonFiniteError):
         RHSC(mdl, ops, osc.X, osc.U, 4, W=[np.nan])
-    with pytest.raises(DimensionError, match="N must be"):
+    with pytest.raises(ParameterError, match="N must be"):
         RHSC(mdl, ops, osc.X, osc.U, 0)
     with pytest.raises(ValueError, match="formulation"):
         RHSC(mdl, ops, osc.X, osc.U, 4, formulation="3.22")
@@ -208,3 +209,33 @@ def test_model_nan_during_solve_is_a_status(osc):
     assert res.status == "infeasible" and not res.ok and not res.fallback
     assert "model evaluation failed" in res.solver_message and "NaN" in res.solver_message
     assert np.isnan(res.cost) and np.all(np.isnan(res.X))
+
+
+def test_bad_options_raise_parameter_error(osc):
+    """Options outside their allowed values are ParameterErrors (tol=-1 was a NonFiniteError,
+    max_iterations=0 and N=0 DimensionErrors, solver/formulation plain ValueErrors)."""
+    from rhsc_nonlinear import DeltaInputMPC, sliding_q_matrix
+
+    for kw, name in (
+        ({"tol": -1.0}, "NLPSettings.tol"),
+        ({"feasibility_tol": math.nan}, "NLPSettings.feasibility_tol"),
+        ({"max_iterations": 0}, "NLPSettings.max_iterations"),
+        ({"check_samples": 2.5}, "NLPSettings.check_samples"),
+        ({"solver": "ipopt"}, "NLPSettings.solver"),
+        ({"transcription": "collocation"}, "NLPSettings.transcription"),
+    ):
+        with pytest.raises(ParameterError, match=name):
+            NLPSettings(**kw)
+    assert type(NLPSettings(max_iterations=np.int64(5)).max_iterations) is int
+    mdl = oscillator_model(osc)
+    ops = [DifferenceOperator.first_order(osc.rho)]
+    with pytest.raises(ParameterError, match="RHSC: formulation must be one of"):
+        RHSC(mdl, ops, osc.X, osc.U, 4, formulation="3.22")
+    with pytest.raises(ParameterError, match=r"RHSC: N must be an integer >= 1, got 2.0"):
+        RHSC(mdl, ops, osc.X, osc.U, 2.0)
+    with pytest.raises(ParameterError, match="DeltaInputMPC: N"):
+        DeltaInputMPC(mdl, osc.X, osc.U, 0)
+    with pytest.raises(ParameterError, match="convention"):
+        DifferenceOperator.first_order(0.5, convention="other")
+    with pytest.raises(ParameterError, match="sliding_q_matrix: N"):
+        sliding_q_matrix(ops[0], 0)

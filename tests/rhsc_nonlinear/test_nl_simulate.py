@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from invsets import DimensionError, NonFiniteError
+from invsets import NonFiniteError, ParameterError
 from invsets.report import Row
 from rhsc_nonlinear import simulate
 from rhsc_nonlinear.examples import oscillator_model
@@ -57,7 +57,7 @@ def test_results_are_immutable(ctrl_psi):
 
 
 def test_simulate_bad_arguments(osc, ctrl_psi):
-    with pytest.raises(DimensionError):
+    with pytest.raises(ParameterError, match="steps must be an integer >= 1"):
         simulate(ctrl_psi, osc.f, [0.0, 0.0], steps=0)
     with pytest.raises(NonFiniteError):
         simulate(ctrl_psi, osc.f, [np.nan, 0.0], steps=3)
