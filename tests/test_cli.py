@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from invsets import Polytope
 from invsets.__main__ import main
 from invsets.report import Row, format_table
@@ -42,3 +44,73 @@ def test_thesis_rows_all_agree():
 
     rows = thesis_rows(None)
     assert rows and all(r.ok for r in rows), format_table([r for r in rows if not r.ok])
+
+
+SYSTEM = """A = [[0.7, 0.5], [-0.8, 1.6]]
+B = [[0.0], [0.7]]
+C = [[1.0, 0.0]]
+alphas = [[-0.6, 1.0]]
+[X]
+lo = [-1.0, -1.0]
+hi = [1.0, 1.0]
+[U]
+lo = [-1.0]
+hi = [1.0]
+"""
+
+
+@pytest.mark.parametrize(
+    "options, expected",
+    [
+        ('tol = "abc"', "[options] tol must be a finite number >= 0, got 'abc'"),
+        ("tol = -1.0", "[options] tol must be a finite number >= 0, got -1.0"),
+        ("tol = nan", "[options] tol must be a finite number >= 0, got nan"),
+        ("tol = true", "[options] tol must be a finite number >= 0, got True"),
+        ('contraction = "x"', "[options] contraction must be a number strictly between 0 and 1"),
+        ("contraction = 1.5", "[options] contraction must be a number strictly between 0 and 1, got 1.5"),
+        ("contraction = 0", "[options] contraction must be a number strictly between 0 and 1, got 0"),
+        ("max_iter = 0", "[options] max_iter must be an integer >= 1, got 0"),
+        ("max_iter = 2.5", "[options] max_iter must be an integer >= 1, got 2.5"),
+        ('max_iter = "500"', "[options] max_iter must be an integer >= 1, got '500'"),
+        ("tolerance = 1e-6", "unknown option(s) 'tolerance' under [options]"),
+    ],
+)
+def test_bad_options_give_one_line_and_exit_status_2(tmp_path, capsys, options, expected):
+    # these used to end in a raw traceback with exit status 1 (or, for max_iter = 2.5 and an
+    # unknown key, to be silently truncated / ignored)
+    f = tmp_path / "sys.toml"
+    f.write_text(SYSTEM + "[options]\n" + options + "\n")
+    out = tmp_path / "o"
+    assert main(["compute", str(f), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: ") and "Traceback" not in err
+    assert expected in err and str(f) in err
+    assert not out.exists()  # nothing written for a rejected file
+
+
+def test_options_must_be_a_table(tmp_path, capsys):
+    f = tmp_path / "sys.json"
+    f.write_text('{"A": [[0.5]], "B": [[1.0]], "C": [[1.0]], "alphas": [[1.0]],'
+                 ' "X": {"lo": [-1], "hi": [1]}, "U": {"lo": [-1], "hi": [1]}, "options": 5}')
+    assert main(["compute", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "[options] must be a table" in err
+
+
+def test_non_utf8_file_is_a_format_error(tmp_path, capsys):
+    f = tmp_path / "sys.toml"
+    f.write_bytes(b"A = [[0.5]]\n# \xff\xfe\n")
+    assert main(["compute", str(f), "--out", str(tmp_path / "o")]) == 2
+    assert "cannot parse" in capsys.readouterr().err
+
+
+def test_good_options_are_used(tmp_path, capsys):
+    from invsets.cli import load_system
+
+    f = tmp_path / "sys.toml"
+    f.write_text(SYSTEM + "[options]\ntol = 1e-5\nmax_iter = 7\ncontraction = 0.9\n")
+    assert load_system(f)[3] == {"tol": 1e-5, "max_iter": 7, "contraction": 0.9}
+    # max_iter = 7 is too few steps for the tolerance stop: reported, exit status 0
+    assert main(["compute", str(f), "--out", str(tmp_path / "o")]) == 0
+    summary = (tmp_path / "o" / "summary.txt").read_text()
+    assert "T: max_iter after 7 steps" in summary and "exactly invariant: True" in summary
