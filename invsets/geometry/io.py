@@ -50,9 +50,12 @@ def from_dict(data: dict) -> Polytope:
         raise FormatError(f"not an {FORMAT} document (missing or wrong 'format' key)")
     if data.get("version") != VERSION:
         raise FormatError(f"unsupported {FORMAT} version {data.get('version')!r}; this reader knows {VERSION}")
+    _require(data, _COMMON, "every document")
+    rep = data["representation"]
+    if isinstance(rep, str) and rep in _FIELDS:
+        _require(data, _FIELDS[rep], f"representation {rep!r}")
     try:
         n = int(data["n"])
-        rep = data["representation"]
         if rep == "H":
             A, Ae = _rows(data["A"], n, "A"), _rows(data["Ae"], n, "Ae")
             return Polytope(A, np.array(data["b"], dtype=float), Ae, np.array(data["be"], dtype=float))
@@ -61,6 +64,26 @@ def from_dict(data: dict) -> Polytope:
     except (KeyError, TypeError, ValueError) as exc:
         raise FormatError(f"malformed {FORMAT} document: {exc}") from exc
     raise FormatError(f"unknown representation {rep!r}; expected 'H' or 'V'")
+
+
+# the keys a document needs, with what they hold (for the error messages)
+_COMMON = {"n": "the ambient dimension", "representation": "'H' or 'V'"}
+_FIELDS = {
+    "H": {"A": "rows of A x <= b", "b": "right-hand sides of A x <= b",
+          "Ae": "rows of Ae x = be, [] for none", "be": "right-hand sides of Ae x = be, [] for none"},
+    "V": {"vertices": "points, one per row"},
+}
+
+
+def _require(data: dict, fields: dict, who: str) -> None:
+    """FormatError naming the keys of ``fields`` missing from ``data`` and what each should hold."""
+    missing = [k for k in fields if k not in data]
+    if missing:
+        need = ", ".join(f"{k!r} ({what})" for k, what in fields.items())
+        raise FormatError(
+            f"malformed {FORMAT} document: missing key(s) {', '.join(map(repr, missing))}; "
+            f"{who} needs {need} (format: invsets.geometry.io)"
+        )
 
 
 def _rows(value, n: int, name: str) -> np.ndarray:

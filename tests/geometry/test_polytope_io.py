@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from invsets import FormatError, Polytope
+from invsets.geometry.io import to_dict
 
 AWKWARD = [0.1, 1 / 3, math.pi, -0.0, 1e-300, 2.0**-1074, 123456789.123456789, -7.25e12]
 
@@ -170,3 +171,33 @@ def test_binary_file_raises_format_error(tmp_path):
 def test_missing_file_is_an_os_error(tmp_path):
     with pytest.raises(FileNotFoundError):
         Polytope.load(tmp_path / "does-not-exist.json")
+
+
+@pytest.mark.parametrize(
+    "drop, rep, expected",
+    [
+        (["b"], "H", r"missing key\(s\) 'b'; representation 'H' needs 'A' \(rows of A x <= b\), 'b'"),
+        (["b", "Ae", "be"], "H", r"missing key\(s\) 'b', 'Ae', 'be'"),
+        (["Ae"], "H", r"'Ae' \(rows of Ae x = be, \[\] for none\)"),
+        (["vertices"], "V", r"missing key\(s\) 'vertices'; representation 'V' needs 'vertices'"),
+        (["n"], "H", r"missing key\(s\) 'n'; every document needs 'n' \(the ambient dimension\)"),
+        (["representation"], "H", r"missing key\(s\) 'representation'.*'H' or 'V'"),
+    ],
+)
+def test_missing_field_is_named_with_what_the_format_expects(drop, rep, expected, tmp_path):
+    # a file without "b" used to say only "malformed ...: 'Ae'" (the first KeyError)
+    P = Polytope.box([0, 0], [1, 1]) if rep == "H" else Polytope.from_vertices([[0, 0], [1, 0], [0, 1]])
+    doc = to_dict(P)
+    for key in drop:
+        del doc[key]
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps(doc), encoding="utf-8")
+    with pytest.raises(FormatError, match=expected):
+        Polytope.load(f)
+
+
+def test_unhashable_representation_is_a_format_error(tmp_path):
+    f = tmp_path / "p.json"
+    f.write_text(_doc(representation=["H"]), encoding="utf-8")
+    with pytest.raises(FormatError, match="unknown representation"):
+        Polytope.load(f)
