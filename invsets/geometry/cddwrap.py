@@ -261,6 +261,12 @@ def v_to_h(V, R=None, L=None):
     n = V.shape[1]
     R = np.zeros((0, n)) if R is None else R
     L = np.zeros((0, n)) if L is None else L
+    V_all = V
+    if R.shape[0] == 0 and L.shape[0] == 0 and V.shape[0] > 4 * (n + 1) and n <= QHULL_MAX_DIM:
+        # cddlib's double description slows down quickly with the number of points (a Minkowski
+        # sum lists every pairwise vertex sum: 7000 points in 4-D, 1.5 s); Qhull drops the
+        # interior ones in milliseconds.  The facets are still checked against every point below.
+        V = extreme_points(V)
     arr = np.vstack(
         [
             np.hstack([np.ones((V.shape[0], 1)), V]),
@@ -289,9 +295,13 @@ def v_to_h(V, R=None, L=None):
     H, lin = H[keep], lin[keep]
     A, b = -H[~lin, 1:], H[~lin, 0]
     Ae, be = -H[lin, 1:], H[lin, 0]
-    if R.shape[0] == 0 and L.shape[0] == 0 and not vertices_complete(V, A, b, Ae, be, feas=0.5e-9):
-        # cddlib's floating-point conversion lost facets (or misplaced some): use Qhull
-        return _qhull_hrep(V)
+    if R.shape[0] == 0 and L.shape[0] == 0 and not (
+            vertices_complete(V, A, b, Ae, be, feas=0.5e-9)
+            and (V_all is V or (_rows_hold(V_all, A, b, True, 0.5e-9)
+                                and _rows_hold(V_all, Ae, be, False, 0.5e-9)))):
+        # cddlib's floating-point conversion lost facets (or misplaced some), or a point that
+        # Qhull dropped lies outside them: use Qhull on all the points
+        return _qhull_hrep(V_all)
     return A, b, Ae, be
 
 
@@ -302,7 +312,12 @@ def _affine_frame(V):
     The rank threshold is the one of :attr:`Polytope.dim` (``1e-9 * max(1, max|V|)``).
     """
     x0 = V.mean(axis=0)
-    _, s, Vt = np.linalg.svd(V - x0, full_matrices=True)
+    X = V - x0
+    if X.shape[0] > X.shape[1]:
+        # same singular values and right vectors as X, without the (points x points) left factor
+        # that full_matrices=True builds (7000 points: 5 s instead of milliseconds)
+        X = np.linalg.qr(X, mode="r")
+    _, s, Vt = np.linalg.svd(X, full_matrices=True)
     k = int(np.sum(s > 1e-9 * max(1.0, float(np.abs(V).max()))))
     return x0, Vt[:k].T, Vt[k:]
 

@@ -5,11 +5,13 @@ Two independent routes:
 ``"qhull"`` (default)
     Quickhull triangulation of the vertices (``scipy.spatial.ConvexHull``).
 ``"cone"``
-    Exact cone (pyramid) decomposition over the facets from cddlib,
+    Exact cone (pyramid) decomposition over the facets,
     ``vol_d(P) = sum_F dist(c, F) * vol_{d-1}(F) / d`` with ``c`` an interior
-    point, applied recursively down to segments (Lasserre's formula).  Its only
-    error is floating-point rounding; the test suite checks both routes against
-    each other and against exact volumes.
+    point, applied recursively down to segments (Lasserre's formula), each face
+    measured once.  The facet hyperplanes of each face come from Qhull up to
+    6-D (cddlib above); no triangulation is involved, so its only error is
+    floating-point rounding.  The test suite checks both routes against each
+    other and against exact volumes.
 
 Lower-dimensional and empty sets have volume 0; full-dimensional unbounded
 sets have volume ``inf``.
@@ -22,7 +24,7 @@ import math
 import numpy as np
 
 from ..errors import ParameterError, SolverError
-from .cddwrap import v_to_h
+from .cddwrap import QHULL_MAX_DIM, v_to_h
 from .polytope import Polytope
 
 __all__ = ["volume"]
@@ -93,17 +95,18 @@ def _cone_volume(V: np.ndarray) -> float:
         else:
             _, _, Vt = np.linalg.svd(X, full_matrices=False)
             Y = X @ Vt[:k].T  # coordinates in the face's affine hull, centred at c
-            A, b, _, _ = v_to_h(Y)
-            norms = np.linalg.norm(A, axis=1)
-            A, b = A / norms[:, None], b / norms
+            A, b = _facet_planes(Y)
             r = 0.0
+            done = set()
             for a, bi in zip(A, b):
                 # vertices on the facet: within 1e-9 of its offset from c (a slab 1e-6 thin and
                 # 1e3 long keeps its two sides apart), never below the rounding of the vertices
                 on = np.abs(Y @ a - bi) <= max(1e-9 * (1.0 + abs(bi)), 1e-12 * scale)
-                if np.count_nonzero(on) < k:
-                    continue
-                r += bi * vol(idx[on], k - 1) / k
+                sub = idx[on]
+                if sub.size < k or sub.tobytes() in done:
+                    continue  # not a facet, or one already counted (Qhull splits facets)
+                done.add(sub.tobytes())
+                r += bi * vol(sub, k - 1) / k
         memo[key] = r
         return r
 
@@ -111,3 +114,22 @@ def _cone_volume(V: np.ndarray) -> float:
     if d == 1:
         return float(V.max() - V.min())
     return float(vol(np.arange(V.shape[0]), d))
+
+
+def _facet_planes(Y: np.ndarray):
+    """Unit normals and offsets ``(A, b)`` of the facets of the full-dimensional ``conv(Y)``.
+
+    Qhull's hyperplanes (one per simplex of its triangulated hull, so a facet can appear several
+    times) are accurate to rounding; cddlib's float facets only to about 1e-9, which misplaced
+    vertices on facets.  cddlib is used above ``QHULL_MAX_DIM`` and where Qhull fails."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    if Y.shape[1] <= QHULL_MAX_DIM:
+        try:
+            eq = ConvexHull(Y).equations  # n . y + c <= 0 with |n| = 1
+            return eq[:, :-1], -eq[:, -1]
+        except QhullError:
+            pass
+    A, b, _, _ = v_to_h(Y)
+    norms = np.linalg.norm(A, axis=1)
+    return A / norms[:, None], b / norms

@@ -370,3 +370,18 @@ def test_far_from_the_origin_flatness_follows_the_rows_offsets(corner, width, di
     assert P.n_vertices == (4 if dim == 2 else 1)
     assert P.volume() == pytest.approx(width**2 if dim == 2 else 0.0, rel=1e-9)
     assert P.contains([corner + width / 2, corner + width / 2])
+
+
+@pytest.mark.parametrize("seed", [686, 1129])
+def test_cone_volume_of_integer_polytopes_with_crowded_facets(seed):
+    """4-D integer systems (as in test_geometry_properties) whose facets carry up to 13 vertices.
+    cddlib's float facet offsets are only good to ~1e-9, which left 3 of 13 vertices off a facet
+    and made the cone route 3.5 % low; its value must match the triangulation's."""
+    rng = np.random.default_rng(seed)
+    d, m = 4, int(rng.integers(6, 11))
+    A = rng.integers(-3, 4, (m, d)).astype(float)
+    c = rng.integers(-2, 3, d).astype(float)
+    off = rng.integers(1, 5, m).astype(float)
+    w = float(rng.integers(1, 4))
+    P = Polytope(np.vstack([A, np.eye(d), -np.eye(d)]), np.concatenate([A @ c + off, c + w, -(c - w)]))
+    assert P.volume("cone") == pytest.approx(P.volume("qhull"), rel=1e-12)
