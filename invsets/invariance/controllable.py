@@ -123,14 +123,25 @@ def n_step_controllable_set(A, B, target: Polytope, X: Polytope, U: Polytope, N:
 
 @dataclass(frozen=True)
 class ControlInvariantInfo:
-    """Diagnostics of :func:`max_control_invariant` (fields as in :class:`InvariantSetInfo`)."""
+    """Diagnostics of :func:`max_control_invariant` (fields as in :class:`InvariantSetInfo`).
+
+    ``iterations`` is the number of steps run: step ``k`` compares ``C_{k-1}`` with
+    ``Pre(C_{k-1})``, so a finitely determined stop at step ``k`` means that ``C_{k-1}`` is
+    control invariant (:attr:`determinedness_index` ``= k - 1``).  ``margin`` is the inclusion
+    margin of ``C_k`` in ``Pre(C_k)`` at the stop (``>= -tol`` when converged).
+    """
 
     converged: bool
     reason: str
     iterations: int
-    margin: float  # inclusion margin of C_k in Pre(C_k) at the stop (>= -tol when converged)
+    margin: float
     n_lps: int
     facets_per_iteration: tuple
+
+    @property
+    def determinedness_index(self) -> int | None:
+        """``iterations - 1`` when ``reason == "finitely determined"``, else ``None``."""
+        return self.iterations - 1 if self.reason == "finitely determined" else None
 
 
 def max_control_invariant(A, B, X: Polytope, U: Polytope, *, tol: float = 1e-6, max_iter: int = 200,

@@ -31,7 +31,10 @@ have eigenvalues equal to one (the artificial reference of (4.9) is a state;
 the sliding variable is conserved under (4.13)), and then the exact iteration
 in general never stops: the tolerance stop returns a set that is invariant
 only up to about ``tol``.  :func:`max_positive_invariant` records this in its
-diagnostics and warns.
+diagnostics and warns.  Whatever the eigenvalues, a stop at which every dropped
+row was redundant with a clear margin (all cuts below ``-max(tol, 1e-9)``) is
+exact, since the margins carry over to the later steps: an invariant strip
+along an unstable direction, say.
 
 λ-contraction (``contraction=λ``, after Limon, Alvarado, Alamo & Camacho, "MPC
 for tracking piecewise constant references for constrained linear systems",
@@ -89,14 +92,22 @@ class InvariantSetInfo:
         without tolerance), ``"tolerance"`` (some were redundant only up to
         ``tol``), ``"empty"`` (the set became empty), or ``"max_iter"``.
     iterations : int
-        Number of steps ``k`` taken (the determinedness index when finitely determined).
+        Number of steps ``k = 1, 2, ...`` run, each adding the rows of
+        ``F A^k x <= ...``.  The step that finds nothing left to add counts, so a
+        finitely determined iteration that stops at step ``k`` has
+        ``O_{k-1} = O_k``: its determinedness index is ``k - 1``
+        (:attr:`determinedness_index`).
     max_violation : float
         When converged: the largest amount by which a row dropped as redundant
         still cut the set (``<= tol``; ``<= 1e-10`` for an exact stop); it
-        bounds how far ``A x + c`` can leave the set for ``x`` in it.  With
-        ``reason == "max_iter"``: the largest cut of the last step.
+        bounds how far ``A x + c`` can leave the set for ``x`` in it.  A
+        negative value ``-d`` means that no dropped row cut the set: each was
+        redundant with a margin of at least ``d``.  With ``reason ==
+        "max_iter"``: the largest cut of the last step.
     unit_eigenvalues : tuple of complex
-        Eigenvalues of ``A`` of modulus ``>= 1 - 1e-9``.
+        Eigenvalues of ``A`` of modulus 1 (within ``1e-9``).
+    unstable_eigenvalues : tuple of complex
+        Eigenvalues of ``A`` of modulus ``> 1 + 1e-9``.
     n_lps : int
         LPs solved.
     facets_per_iteration : tuple of int
@@ -114,11 +125,25 @@ class InvariantSetInfo:
     tol: float = 0.0
     contraction: float | None = None
     exact: bool = False
+    unstable_eigenvalues: tuple = ()
 
     @property
     def exactly_invariant(self) -> bool:
         """True when the iteration stopped without using the tolerance."""
         return self.reason == "finitely determined"
+
+    @property
+    def determinedness_index(self) -> int | None:
+        """The smallest ``t`` with ``O_t = O_{t+1}`` (then ``O_t`` is the MPI set), i.e.
+        ``iterations - 1``, when the iteration was finitely determined; ``None`` otherwise.
+
+        >>> import numpy as np
+        >>> from invsets import Polytope, max_positive_invariant
+        >>> _, inf = max_positive_invariant(0.5 * np.eye(2), Polytope.box([-1, -1], [1, 1]), info=True)
+        >>> inf.iterations, inf.determinedness_index   # the box itself is invariant: t* = 0
+        (1, 0)
+        """
+        return self.iterations - 1 if self.reason == "finitely determined" else None
 
 
 def _validate(A, X, c):
@@ -289,15 +314,21 @@ def max_positive_invariant(
         if np.any(c != 0):
             raise AssumptionError("contraction= is implemented for linear dynamics (c = 0); shift coordinates first")
     ev = np.linalg.eigvals(A)
-    unit = tuple(complex(e) for e in ev[np.abs(ev) >= 1 - 1e-9])
+    unit, unstable = _marginal_and_unstable(ev)
     if exact:
         Aq = Q.to_fraction_matrix(np.asarray(A_in, dtype=object) if not isinstance(A_in, np.ndarray) else A_in)
         cq = Q.to_fraction_vector(np.zeros(n) if c_in is None else np.asarray(c_in, dtype=object).ravel())
         n_one = int(np.sum(np.abs(ev - 1.0) <= 1e-7))
+        if contraction is None and unstable:
+            raise AssumptionError(
+                "exact=True needs a finitely determined set, which is not guaranteed when A has "
+                f"eigenvalue(s) of modulus > 1 ({_fmt_eigs(unstable)}); use the floating-point iteration "
+                "(exact=False)"
+            )
         if contraction is None and unit:
             raise AssumptionError(
                 "exact=True needs a finitely determined set, but A has eigenvalue(s) of modulus 1 "
-                f"({', '.join(f'{e.real:.6g}' for e in unit[:4])}); pass contraction=λ<1"
+                f"({_fmt_eigs(unit)}); pass contraction=λ<1"
             )
         n_one_exact = len(_exact_nullspace_one(Aq)) if contraction is not None else n_one
         if n_one_exact != n_one:
@@ -306,29 +337,67 @@ def max_positive_invariant(
                 f"{n_one_exact} exactly equal to 1 as rationals: its entries are roundings. "
                 "Give A with exact fractions.Fraction entries (e.g. SlidingDesign.exact())"
             )
-        O, inf = _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact)
+        O, inf = _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact, unstable)
     else:
-        O, inf = _mpi_float(A, X, c, float(tol), int(max_iter), contraction, unit, ev)
+        O, inf = _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev, unstable)
     if warn and inf.reason in ("tolerance", "max_iter"):
-        if inf.reason == "max_iter":
-            msg = (
-                f"max_positive_invariant: no convergence after {inf.iterations} steps "
-                f"(last step still cut the set by {inf.max_violation:.3g} > tol={tol:g}); the result is an "
-                "outer approximation of the MPI set, not invariant. "
-            )
-        else:
-            msg = (
-                f"max_positive_invariant stopped on its tolerance after {inf.iterations} steps: the set is "
-                f"invariant only up to about {inf.max_violation:.2g} (tol={tol:g}). "
-            )
-        if unit:
-            msg += (
-                f"A has eigenvalue(s) of modulus 1 ({', '.join(f'{e.real:.6g}' for e in unit[:4])}), so the "
-                "exact MPI set is generally not finitely determined. Pass contraction=λ<1 for an exactly "
-                "invariant set."
-            )
-        warnings.warn(msg, FiniteDeterminationWarning, stacklevel=2)
+        warnings.warn(_warning_text(inf, tol, exact), FiniteDeterminationWarning, stacklevel=2)
     return (O, inf) if info else O
+
+
+def _marginal_and_unstable(ev):
+    """Eigenvalues of modulus 1 (within 1e-9) and of modulus > 1 + 1e-9, as tuples of complex."""
+    mod = np.abs(ev)
+    unit = tuple(complex(e) for e in ev[np.abs(mod - 1.0) <= 1e-9])
+    unstable = tuple(complex(e) for e in ev[mod > 1.0 + 1e-9])
+    return unit, unstable
+
+
+def _fmt_eigs(evs, most: int = 4) -> str:
+    """``0.5, 0.98±0.199j``-style list of at most ``most`` eigenvalues (conjugates shown once)."""
+    out = []
+    for e in evs:
+        if abs(e.imag) <= 1e-12:
+            out.append(f"{e.real:.6g}")
+        elif e.imag > 0:
+            out.append(f"{e.real:.6g}±{e.imag:.6g}j")
+    text = ", ".join(out[:most])
+    return text + (", ..." if len(out) > most else "")
+
+
+def _warning_text(inf, tol, exact) -> str:
+    """The :class:`FiniteDeterminationWarning` message for a stop on the tolerance or the bound."""
+    v = inf.max_violation
+    if inf.reason == "max_iter":
+        bound = "" if exact else f" > tol={tol:g}"
+        msg = (
+            f"max_positive_invariant: no convergence after {inf.iterations} steps "
+            f"(last step still cut the set by {v:.3g}{bound}); the result is an "
+            "outer approximation of the MPI set, not invariant. "
+        )
+    elif v > 0:
+        msg = (
+            f"max_positive_invariant stopped on its tolerance after {inf.iterations} steps: the set is "
+            f"invariant only up to about {v:.2g} (tol={tol:g}). "
+        )
+    else:
+        msg = (
+            f"max_positive_invariant stopped after {inf.iterations} steps with no row dropped as redundant "
+            f"cutting the set (largest cut {v:.2g} <= 0), but with a margin within the numerical accuracy "
+            f"(tol={tol:g}) of zero, so exact invariance is not claimed. "
+        )
+    unit, unstable = inf.unit_eigenvalues, inf.unstable_eigenvalues
+    kinds = ([f"of modulus 1 ({_fmt_eigs(unit)})"] if unit else []) + (
+        [f"of modulus > 1 ({_fmt_eigs(unstable)})"] if unstable else [])
+    if kinds:
+        msg += (f"A has eigenvalue(s) {' and '.join(kinds)}, so the exact MPI set is generally not "
+                "finitely determined. ")
+        if unstable or any(abs(e - 1.0) > 1e-7 for e in unit):
+            msg += ("contraction= does not apply (it needs every eigenvalue other than 1 strictly inside "
+                    "the unit circle).")
+        elif inf.contraction is None:
+            msg += "Pass contraction=λ<1 for an exactly invariant set."
+    return msg.rstrip()
 
 
 def _equilibrium_in(A, c, G, g):
@@ -376,12 +445,17 @@ def _ray_points(G, g, x0, D):
     return x0 + (D[:, ok] * t[ok]).T
 
 
-def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
+def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=()):
     """Floating-point Gilbert-Tan iteration with pruning and witnesses (see :func:`max_positive_invariant`)."""
     n = A.shape[0]
+
+    def empty(k, n_lps=0, history=()):
+        return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), tol,
+                                                   contraction, unstable_eigenvalues=unstable)
+
     F, f = _constraint_rows(X)
     if F is None:
-        return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), tol, contraction)
+        return empty(0)
     nrm = np.linalg.norm(F, axis=1)
     F, f = F / nrm[:, None], f / nrm
     G, g = F.copy(), f.copy()
@@ -392,7 +466,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
             tn = np.linalg.norm(T, axis=1)
             ok = tn > 1e-12
             if np.any(contraction * f[~ok] < 0):
-                return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), tol, contraction)
+                return empty(0)
             G = np.vstack([G, T[ok] / tn[ok, None]])
             g = np.concatenate([g, contraction * f[ok] / tn[ok]])
     # origin of the witness rays: a fixed point in X (it is in every iterate), else the
@@ -509,11 +583,15 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
                 oracle = SupportOracle(G, g)
             history.append(G.shape[0])
             if alive.size == 0:
-                # an exact stop is claimed only where the theory allows one: with a unit-modulus
-                # eigenvalue and no contraction the set is in general not finitely determined, and a
-                # row that cuts "nothing" in floating point is an artefact of nearly parallel rows
-                exact_possible = not unit or (contraction is not None and np.all(
+                # an exact stop is claimed only where the theory allows one: with an eigenvalue of
+                # modulus >= 1 and no contraction the set is in general not finitely determined, and a
+                # row that cuts "nothing" in floating point is an artefact of nearly parallel rows.
+                # Rows dropped with a clear margin (every cut < -max(tol, 1e-9)) are no such artefact:
+                # their successors stay redundant with that margin (module docstring), so the stop is
+                # exact whatever the eigenvalues (e.g. an invariant strip along an unstable direction)
+                exact_possible = not (unit or unstable) or (contraction is not None and np.all(
                     (np.abs(np.abs(ev_all) - 1) > 1e-9) | (np.abs(ev_all - 1) <= 1e-7)))
+                exact_possible |= pruned_viol < -max(tol, 1e-9)
                 if pruned_viol <= 1e-10 and not exact_possible and n <= 4:
                     # the set may still be exactly invariant (e.g. X itself): check its vertices
                     exact_possible = _vertex_violation(A, c, G, g) <= 1e-12
@@ -522,11 +600,11 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all):
         n_lps = counter.total
     if reason == "empty":
         _check_not_spuriously_empty(A, c, F, f, G, g, k)
-        return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), tol, contraction)
+        return empty(k, n_lps, history)
     O = Polytope._from_h(G, g).minimal()
     maxviol = step_cut if reason == "max_iter" else pruned_viol
     inf = InvariantSetInfo(reason != "max_iter", reason, k, float(maxviol), unit, n_lps, tuple(history),
-                           tol, contraction)
+                           tol, contraction, unstable_eigenvalues=unstable)
     return O, inf
 
 
@@ -583,15 +661,20 @@ def _exact_nullspace_one(Aq):
     return Q.nullspace([[Aq[i][j] - (1 if i == j else 0) for j in range(n)] for i in range(n)])
 
 
-def _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact=None):
+def _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact=None, unstable=()):
     n = len(Aq)
+
+    def empty(k, n_lps=0, history=()):
+        return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), 0.0,
+                                                   contraction, True, unstable)
+
     if constraints_exact is not None:
         Fq = [list(r) for r in constraints_exact[0]]
         fq = list(constraints_exact[1])
     else:
         F, f = _constraint_rows(X)
         if F is None:
-            return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), 0.0, contraction, True)
+            return empty(0)
         Fq = Q.to_fraction_matrix(F)
         fq = Q.to_fraction_vector(f)
     G, g = [list(r) for r in Fq], list(fq)
@@ -604,7 +687,7 @@ def _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact=None):
                 G.append(row)
                 g.append(lam * fi)
             elif lam * fi < 0:
-                return Polytope.empty(n), InvariantSetInfo(True, "empty", 0, 0.0, unit, 0, (), 0.0, contraction, True)
+                return empty(0)
     Mk = Q.identity(n)
     ck = [Fraction(0)] * n
     history, n_lps = [], 0
@@ -642,11 +725,10 @@ def _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact=None):
             reason = "finitely determined"
             break
     if reason == "empty":
-        return Polytope.empty(n), InvariantSetInfo(True, "empty", k, 0.0, unit, n_lps, tuple(history), 0.0,
-                                                   contraction, True)
+        return empty(k, n_lps, history)
     O = Polytope._from_exact(G, g)
     return O, InvariantSetInfo(reason != "max_iter", reason, k, maxviol, unit, n_lps, tuple(history), 0.0,
-                               contraction, True)
+                               contraction, True, unstable)
 
 
 def _exact_reduce(G, g):

@@ -195,3 +195,103 @@ def test_no_warning_when_finitely_determined():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         max_positive_invariant(np.array([[0.5, 1.0], [0.0, 0.5]]), BOX2)
+
+
+# -- diagnostics: eigenvalue wording, non-positive defects, the determinedness index (audit) ----
+
+STRIP = Polytope([[1.0, 0.0], [-1.0, 0.0]], [1.0, 1.0])  # |x1| <= 1, unbounded along x2
+UNSTABLE = np.diag([0.5, 2.0])
+
+
+def _run(A, X, **kw):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        O, info = max_positive_invariant(A, X, info=True, **kw)
+    msgs = [str(w.message) for w in caught if issubclass(w.category, FiniteDeterminationWarning)]
+    return O, info, msgs
+
+
+def test_invariant_strip_along_an_unstable_direction_is_an_exact_stop():
+    # x1+ = 0.5 x1 keeps |x1| <= 1: the strip is exactly invariant, and the one candidate row
+    # (0.5 x1 <= 1, i.e. x1 <= 2) is redundant by a margin of 1.  This was reported as a
+    # "tolerance" stop "invariant only up to about -1", with 2 listed as "of modulus 1".
+    O, info, msgs = _run(UNSTABLE, STRIP)
+    assert O.equals(STRIP)
+    assert info.reason == "finitely determined" and info.exactly_invariant and not msgs
+    assert info.max_violation == pytest.approx(-1.0)
+    assert info.unit_eigenvalues == () and info.unstable_eigenvalues == (2 + 0j,)
+    assert certify_invariance(STRIP, UNSTABLE).invariant
+
+
+def test_unstable_eigenvalues_are_not_called_modulus_one():
+    # on the box the x2-constraints shrink like 2^-k: a tolerance stop with a positive defect
+    O, info, msgs = _run(UNSTABLE, BOX2)
+    assert info.reason == "tolerance" and 0 < info.max_violation <= 1e-6
+    assert info.unit_eigenvalues == () and info.unstable_eigenvalues == (2 + 0j,)
+    (msg,) = msgs
+    assert "modulus > 1 (2)" in msg and "modulus 1 (" not in msg
+    assert "Pass contraction" not in msg and "contraction= does not apply" in msg
+    assert abs(O.support([0.0, 1.0])) <= 2e-6 and O.support([1.0, 0.0]) == pytest.approx(1.0)
+    # both kinds: each under its own wording
+    _, info2, (msg2,) = _run(np.diag([1.0, 2.0]), BOX2)
+    assert info2.unit_eigenvalues == (1 + 0j,) and info2.unstable_eigenvalues == (2 + 0j,)
+    assert "modulus 1 (1) and of modulus > 1 (2)" in msg2
+    with pytest.raises(AssumptionError, match=r"modulus > 1 \(2\); use the floating-point iteration"):
+        max_positive_invariant(UNSTABLE, BOX2, exact=True)
+
+
+def test_complex_unit_eigenvalues_are_printed_as_complex_and_get_no_contraction_advice():
+    t = 0.2
+    R = np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
+    _, info, (msg,) = _run(R, BOX2, max_iter=20)
+    assert len(info.unit_eigenvalues) == 2 and info.unstable_eigenvalues == ()
+    assert f"modulus 1 ({np.cos(t):.6g}±{np.sin(t):.6g}j)" in msg  # was "(0.980067, 0.980067)"
+    assert "Pass contraction" not in msg  # steady_state_projector refuses rotations
+    with pytest.raises(AssumptionError):
+        max_positive_invariant(R, BOX2, contraction=0.9)
+
+
+def test_a_non_positive_defect_is_never_printed_as_an_invariance_bound():
+    # A = I in R^5: every candidate row equals its predecessor (cut exactly 0); no vertex check
+    # beyond 4 states, so the stop is a tolerance stop -- with a defect of 0, not "up to about 0"
+    A = np.eye(5)
+    O, info, (msg,) = _run(A, Polytope.box([-1] * 5, [1] * 5))
+    assert info.reason == "tolerance" and info.max_violation <= 0
+    assert "invariant only up to about" not in msg
+    assert "no row dropped as redundant cutting the set (largest cut 0 <= 0)" in msg
+    assert "modulus 1 (1, 1, 1, 1, ...)" in msg
+
+
+@pytest.mark.parametrize(
+    "A, t_star",
+    [
+        (0.5 * np.eye(2), 0),  # the box itself is invariant: O_0 = O_1
+        # x+ = (0.5 x1 + x2, 0.5 x2): step 1 adds |0.5 x1 + x2| <= 1 (it cuts (1, 1)); at step 2
+        # max of 0.25 x1 + x2 over O_1 is 0.75 < 1 (at (1, 0.5) and (-1, 1)): O_1 = O_2
+        (np.array([[0.5, 1.0], [0.0, 0.5]]), 1),
+    ],
+)
+def test_determinedness_index_by_hand_and_by_brute_force(A, t_star):
+    O, info = max_positive_invariant(A, BOX2, info=True)
+    assert info.reason == "finitely determined"
+    assert info.determinedness_index == t_star and info.iterations == t_star + 1
+    # brute force: t* is the first t with O_t = O_{t+1}
+    assert brute_force_mpi(A, BOX2, t_star).equals(brute_force_mpi(A, BOX2, t_star + 1))
+    assert t_star == 0 or not brute_force_mpi(A, BOX2, t_star - 1).equals(brute_force_mpi(A, BOX2, t_star))
+    assert O.equals(brute_force_mpi(A, BOX2, t_star))
+    # exact arithmetic counts the same way
+    _, einf = max_positive_invariant(A, BOX2, exact=True, info=True)
+    assert einf.determinedness_index == t_star
+    # no index without an exact stop
+    _, tinf = max_positive_invariant(CONSERVED, BOX2, info=True, warn=False)
+    assert tinf.reason == "tolerance" and tinf.determinedness_index is None
+
+
+def test_control_invariant_determinedness_index():
+    from invsets import max_control_invariant
+
+    # with |u| <= 1 the box |x| <= 1 of x+ = x + u is control invariant (u = 0): C_0 is C_inf
+    C, info = max_control_invariant(np.eye(1), np.eye(1), Polytope.box([-1], [1]), Polytope.box([-1], [1]),
+                                    info=True)
+    assert info.reason == "finitely determined" and info.iterations == 1 and info.determinedness_index == 0
+
