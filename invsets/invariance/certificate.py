@@ -26,6 +26,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
+import math
+
 import numpy as np
 
 from .. import _validate as check
@@ -48,10 +50,14 @@ class InvarianceCertificate:
         Exact verdict: every vertex maps into the set (and rays/lines into its
         recession cone / lineality space) in rational arithmetic.
     max_violation : float
-        Largest normalised amount ``(g_i (A v + c) - g_i) / |g_i|`` over
-        vertices and rows, in floating point (``<= 0``: inside).
-    exact_violation : Fraction
-        The same maximum (unnormalised rows) in exact arithmetic.
+        Largest normalised amount ``(g_i (A v + c) - g_i) / |g_i|`` by which a
+        point of the set is mapped beyond a row, in floating point (``<= 0``:
+        inside).  For an unbounded set it is attained at a vertex, unless a ray
+        or line is mapped out of the recession cone / lineality space: then the
+        images leave the set by arbitrarily much and it is ``inf``.
+    exact_violation : Fraction or None
+        The same maximum (unnormalised rows) in exact arithmetic; ``None`` when
+        it is unbounded (``max_violation == inf``).
     n_vertices, n_rows : int
     source : str
         Which rational H-representation was checked.
@@ -127,16 +133,21 @@ def certify_invariance(P: Polytope, A, c=None) -> InvarianceCertificate:
             worst_f = max(worst_f, float(d) / nr)
             if d > 0:
                 ok = False
+    # a ray r with g_i (A r) > 0 (a line l with g_i (A l) != 0) carries the images A (v + t r) + c
+    # beyond row i by an amount growing linearly in t: the violation has no finite maximum
+    escapes = False
     for ray in R:
         w = Q.matvec(Aq, ray)
         for r, _ in rows:
             if sum((x * y for x, y in zip(r, w)), Fraction(0)) > 0:
-                ok = False
+                escapes = True
     for line in L:
         w = Q.matvec(Aq, line)
         for r, _ in rows:
             if sum((x * y for x, y in zip(r, w)), Fraction(0)) != 0:
-                ok = False
+                escapes = True
+    if escapes:
+        return InvarianceCertificate(False, math.inf, None, len(V), len(rows), source)
     return InvarianceCertificate(ok, float(worst_f), worst_q if worst_q is not None else Fraction(0),
                                  len(V), len(rows), source)
 

@@ -295,3 +295,18 @@ def test_control_invariant_determinedness_index():
                                     info=True)
     assert info.reason == "finitely determined" and info.iterations == 1 and info.determinedness_index == 0
 
+
+def test_certificate_of_unbounded_sets_is_consistent():
+    # invariant strip: verdict and worst violation agree (a vertex (1, 0) maps to (0.5, 0))
+    cert = certify_invariance(STRIP, UNSTABLE)
+    assert cert.invariant and cert.max_violation == pytest.approx(-0.5) and cert.exact_violation < 0
+    # x1+ = 0.5 x1 + x2 is unbounded on the strip: the line along x2 leaves it.  This used to say
+    # invariant=False with max_violation=-0.5 ("inside"); the violation is unbounded
+    cert = certify_invariance(STRIP, np.array([[0.5, 1.0], [0.0, 2.0]]))
+    assert not cert.invariant and cert.max_violation == np.inf and cert.exact_violation is None
+    # a ray leaving the recession cone: the half-plane x1 <= 1 under x -> -x
+    half = Polytope([[1.0, 0.0]], [1.0])
+    cert = certify_invariance(half, -np.eye(2))
+    assert not cert.invariant and cert.max_violation == np.inf
+    cert = certify_invariance(half, 0.5 * np.eye(2))
+    assert cert.invariant and cert.max_violation <= 0
