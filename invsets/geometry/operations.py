@@ -118,7 +118,26 @@ def preimage(P: Polytope, M, t=None) -> Polytope:
         raise DimensionError(f"preimage: M must have {P.n} rows (the set is in R^{P.n}), got {M.shape}")
     t = np.zeros(P.n) if t is None else _vector("t", t, P.n)
     A, b, Ae, be = P._hrep
-    return Polytope._from_h(A @ M, b - A @ t, Ae @ M, be - Ae @ t)
+    nM = float(np.linalg.norm(M, 2)) if M.size else 0.0
+    return Polytope._from_h(_rounding_to_zero(A @ M, A, nM), b - A @ t, _rounding_to_zero(Ae @ M, Ae, nM),
+                            be - Ae @ t)
+
+
+def _rounding_to_zero(AM, A, scale: float = 1.0):
+    """``AM`` (rows of ``A`` restricted or mapped) with the rows that are rounding residue set to 0.
+
+    A row of ``A`` that is orthogonal to the map (or to the kept coordinates) up to rounding, e.g.
+    the facet normal ``(-1.9e-16, 1)`` of a triangle computed from its vertices, restricted to the
+    first coordinate, leaves ``-1.9e-16 z <= 0``; normalised, that is ``z >= 0``, which cut a
+    segment down to a point.  Such rows (below 1e-12 of the row they came from) become the
+    constant rows ``0 <= b`` they are."""
+    if AM.shape[0] == 0:
+        return AM
+    small = np.linalg.norm(AM, axis=1) <= 1e-12 * np.linalg.norm(A, axis=1) * scale
+    if np.any(small):
+        AM = AM.copy()
+        AM[small] = 0.0
+    return AM
 
 
 def slice_set(P: Polytope, dims, values) -> Polytope:
@@ -137,7 +156,8 @@ def slice_set(P: Polytope, dims, values) -> Polytope:
     if not rest:
         raise DimensionError("slice: cannot fix every coordinate; use contains() for a point")
     A, b, Ae, be = P._hrep
-    return Polytope._from_h(A[:, rest], b - A[:, dims] @ values, Ae[:, rest], be - Ae[:, dims] @ values)
+    return Polytope._from_h(_rounding_to_zero(A[:, rest], A), b - A[:, dims] @ values,
+                            _rounding_to_zero(Ae[:, rest], Ae), be - Ae[:, dims] @ values)
 
 
 def _dims(P: Polytope, dims, op: str) -> list[int]:

@@ -288,7 +288,10 @@ def _qhull_vertices(Ar, br, y0):
     from scipy.spatial import HalfspaceIntersection, QhullError
 
     try:
-        hs = HalfspaceIntersection(np.hstack([Ar, -br[:, None]]), y0)
+        # an unbounded set has dual points at infinity: scipy divides by zero offsets and warns;
+        # the resulting infinite "vertices" are detected just below and sent to cddlib's route
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hs = HalfspaceIntersection(np.hstack([Ar, -br[:, None]]), y0)
     except (QhullError, ValueError):
         return None
     P = hs.intersections

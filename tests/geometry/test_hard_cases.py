@@ -385,3 +385,27 @@ def test_cone_volume_of_integer_polytopes_with_crowded_facets(seed):
     w = float(rng.integers(1, 4))
     P = Polytope(np.vstack([A, np.eye(d), -np.eye(d)]), np.concatenate([A @ c + off, c + w, -(c - w)]))
     assert P.volume("cone") == pytest.approx(P.volume("qhull"), rel=1e-12)
+
+
+def test_preimage_and_slice_along_a_facet_of_a_triangle_from_vertices():
+    """The top edge y = 3.5 of the triangle (0, 0), (0, 3.5), (-2.5, 3.5), reached as a preimage
+    (z -> (z, 3.5)) and as a slice: the segment [-2.5, 0].  The facet normal computed from the
+    vertices is (-1.9e-16, 1); its rounding residue, kept as a row -1.9e-16 z <= 0 and then
+    normalised, cut the segment down to the point 0 (found by hypothesis)."""
+    P = Polytope.from_vertices([[0, 3.5], [0, 0], [-2.5, 3.5]])
+    for Q in (P.preimage(np.array([[1.0], [0.0]]), np.array([0.0, 3.5])), P.slice([1], [3.5])):
+        assert Q.dim == 1
+        assert sorted(Q.vertices.ravel().tolist()) == pytest.approx([-2.5, 0.0], abs=1e-12)
+        assert Q.contains([[-1.0]]).all() and not Q.contains([[0.1]]).any()
+
+
+def test_unbounded_sets_in_two_and_three_dimensions_raise_no_numpy_warnings():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # |x1 + x2| <= 5, x2 >= -6: Qhull's dual points at infinity made scipy divide by zero
+        H = Polytope([[1.0, 1], [-1, -1], [0, -1]], [5, 5, 6])
+        assert not H.is_bounded and H.n_facets == 3
+        H3 = Polytope([[1.0, 1, 0], [-1, -1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], [5, 5, 6, 1, 1])
+        assert not H3.is_bounded and H3.n_facets == 5
