@@ -8,6 +8,13 @@ from .controllable import (
     one_step_controllable_set,
     pre_set,
 )
+from .robust import (
+    MinimalRPIInfo,
+    RobustInvariantSetInfo,
+    max_robust_positive_invariant,
+    min_robust_invariant_outer,
+    robust_pre_set,
+)
 from .mpi import (
     FiniteDeterminationWarning,
     InvariantSetInfo,
@@ -20,13 +27,18 @@ __all__ = [
     "FiniteDeterminationWarning",
     "InvarianceCertificate",
     "InvariantSetInfo",
+    "MinimalRPIInfo",
+    "RobustInvariantSetInfo",
     "Sandwich",
     "certify_invariance",
     "max_control_invariant",
     "max_positive_invariant",
+    "max_robust_positive_invariant",
+    "min_robust_invariant_outer",
     "mpi_sandwich",
     "n_step_controllable_set",
     "one_step_controllable_set",
     "pre_set",
+    "robust_pre_set",
     "steady_state_projector",
 ]
