@@ -43,7 +43,7 @@ from ..geometry.lp import count_lps, max_linear
 from ..geometry.polytope import Polytope
 from ..geometry.projection import PROJECTION_METHODS
 from .controllable import pre_set
-from .mpi import FiniteDeterminationWarning
+from .mpi import FiniteDeterminationWarning, _constraint_rows, _fmt_eigs, _marginal_and_unstable
 
 __all__ = [
     "max_robust_positive_invariant",
@@ -182,23 +182,10 @@ def _support_rows(D, V):
 
 def _eigen_split(A):
     ev = np.linalg.eigvals(A)
-    mod = np.abs(ev)
-    unit = tuple(complex(e) for e in ev[np.abs(mod - 1.0) <= 1e-9])
-    unstable = tuple(complex(e) for e in ev[mod > 1.0 + 1e-9])
+    unit, unstable = _marginal_and_unstable(ev)
     return ev, unit, unstable
 
 
-def _fmt(evs, most=4):
-    out = []
-    for e in evs:
-        if abs(e.imag) <= 1e-12:
-            out.append(f"{e.real:.6g}")
-        elif e.imag > 0:
-            out.append(f"{e.real:.6g}±{e.imag:.6g}j")
-    return ", ".join(out[:most]) + (", ..." if len(out) > most else "")
-
-
-# -- the maximal robust positive invariant set ---------------------------------------------
 def max_robust_positive_invariant(A, X: Polytope, W: Polytope, c=None, *, tol: float = 1e-6,
                                   max_iter: int = 500, info: bool = False, warn: bool = True):
     """Maximal robust positive invariant set of ``x+ = A x + c + w``, ``w in W``, subject to ``x in X``.
@@ -345,19 +332,10 @@ def _warning_text(inf, tol):
         if not parts:
             parts.append(f"max_robust_positive_invariant: reason {inf.reason!r}.")
         parts.append(
-            f"A has eigenvalue(s) of modulus >= 1 ({_fmt(bad)}): the maximal robust positive invariant set "
+            f"A has eigenvalue(s) of modulus >= 1 ({_fmt_eigs(bad)}): the maximal robust positive invariant set "
             "is in general not finitely determined, and it is empty when the disturbance acts along such "
             "a direction (the tightening then grows without bound).")
     return " ".join(parts)
-
-
-def _x_rows(X):
-    can = X._canonical
-    if can.empty:
-        return None, None
-    F = np.vstack([can.A, can.Ae, -can.Ae])
-    f = np.concatenate([can.b, can.be, -can.be])
-    return F, f
 
 
 def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable):
@@ -377,7 +355,7 @@ def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable):
             n_lps=n_lps, unit_eigenvalues=unit, unstable_eigenvalues=unstable,
             facets_per_iteration=tuple(history), tol=tol)
 
-    F, f = _x_rows(X)
+    F, f = _constraint_rows(X)
     if F is None:
         return result(Polytope.empty(n), "empty", 0, 0.0, 0, ())
     nrm = np.linalg.norm(F, axis=1)
