@@ -185,20 +185,24 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         V = np.zeros((1, n))
     V = _polish_vertices(V, A, b, Ae, be)
     bounded = not R.shape[0] and not L.shape[0]
-    if verify and bounded and V.shape[0] and not vertices_complete(V, A, b, Ae, be):
-        # cddlib's float run lost vertices.  Qhull's halfspace intersection, an independent code,
-        # usually gets them in milliseconds where the exact run takes seconds or minutes (a 4-D
-        # zonotope with 1120 facets: 0.03 s against more than 35 s); its answer is accepted only
-        # if it passes the same completeness check
-        Vq = _qhull_h_to_v(A, b) if Ae.shape[0] == 0 else None
+    if verify and bounded and V.shape[0]:
+        # Is anything missing?  Qhull's halfspace intersection, an independent code, answers in
+        # milliseconds; when it lists the same points, the two agree and that settles it.  The
+        # full check (facets of conv(V) against the rows) triangulates conv(V), which takes
+        # seconds in 6-D (3592 vertices: 356 000 simplices, 3.9 s).
+        Vq = _qhull_h_to_v(A, b) if Ae.shape[0] == 0 and 2 <= n <= QHULL_MAX_DIM else None
         if Vq is not None:
             Vq = _polish_vertices(Vq, A, b, Ae, be)
+            if (_same_points(V, Vq) and _rows_hold(V, A, b, True, 1e-8)) or vertices_complete(V, A, b, Ae, be):
+                return V, R, L
+            # cddlib's float run lost vertices (it does between nearly parallel rows); Qhull's
+            # list is taken when it passes the full check itself: milliseconds where the exact
+            # run takes seconds or minutes (a 4-D zonotope with 1120 facets: 0.09 s against >35 s)
             if vertices_complete(Vq, A, b, Ae, be):
                 return Vq, R, L
-    if verify and (
-        (bounded and V.shape[0] and not vertices_complete(V, A, b, Ae, be))
-        or (not bounded and not _recession_directions_valid(A, Ae, R, L))
-    ):
+        elif vertices_complete(V, A, b, Ae, be):
+            return V, R, L
+    if verify and (bounded and V.shape[0] or not bounded and not _recession_directions_valid(A, Ae, R, L)):
         Vx, Rx, Lx = exact_h_to_v(A, b, Ae, be)
         z = np.zeros((0, n))
         V = np.array(Vx, dtype=float).reshape(-1, n)
@@ -207,6 +211,19 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         if V.shape[0] == 0 and (R.shape[0] or L.shape[0]) and not np.any(b) and not np.any(be):
             V = np.zeros((1, n))  # the apex of a cone, as above
     return V, R, L
+
+
+def _same_points(V, W, rel: float = 1e-7) -> bool:
+    """Whether the point sets ``V`` and ``W`` (rows) agree: every point of each within
+    ``rel * (1 + max|V|)`` of a point of the other."""
+    from scipy.spatial import cKDTree
+
+    if V.shape[0] == 0 or W.shape[0] == 0:
+        return V.shape[0] == W.shape[0]
+    r = rel * (1.0 + float(np.abs(V).max(initial=0.0)))
+    d1, _ = cKDTree(W).query(V, distance_upper_bound=2 * r)
+    d2, _ = cKDTree(V).query(W, distance_upper_bound=2 * r)
+    return bool(np.all(d1 <= r) and np.all(d2 <= r))
 
 
 def _qhull_h_to_v(A, b):

@@ -409,3 +409,20 @@ def test_unbounded_sets_in_two_and_three_dimensions_raise_no_numpy_warnings():
         assert not H.is_bounded and H.n_facets == 3
         H3 = Polytope([[1.0, 1, 0], [-1, -1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], [5, 5, 6, 1, 1])
         assert not H3.is_bounded and H3.n_facets == 5
+
+
+@pytest.mark.parametrize("d, m", [(4, 40), (5, 30)])
+def test_vertices_agree_with_exact_arithmetic_when_cddlib_and_qhull_agree(d, m):
+    """Random polytopes: the float vertices (accepted when cddlib and Qhull list the same points,
+    without triangulating conv(V), which takes seconds in 6-D) are those of cddlib's exact run."""
+    from invsets.geometry import cddwrap
+
+    rng = np.random.default_rng(5 + d)
+    A = rng.standard_normal((m, d))
+    A /= np.linalg.norm(A, axis=1)[:, None]
+    b = rng.uniform(1, 2, m)
+    V = Polytope(A, b).vertices
+    Vx = np.array(cddwrap.exact_h_to_v(A, b)[0], dtype=float)
+    assert len(V) == len(Vx)
+    d_min = np.linalg.norm(V[:, None, :] - Vx[None, :, :], axis=2)
+    assert d_min.min(axis=1).max() <= 1e-9 and d_min.min(axis=0).max() <= 1e-9
