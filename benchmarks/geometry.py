@@ -322,7 +322,10 @@ def write_report(path, red, proj, info, total_s):
     w("")
     w("- toolkit: `Polytope(A, b).project([0, 1], method).n_facets` on a fresh object per "
       f"repetition (up to {PROJ_REPS} repetitions, fewer once a case has used {PROJ_BUDGET_S:.0f} s); "
-      "`auto` resolves to `vertex` for n <= 4 and to `fourier` for n >= 5 on a fresh H-polytope;")
+      "`auto` resolves to `vertex` for bounded sets (all of these; its extra LPs decide boundedness "
+      "through the minimal form) and to `fourier` for unbounded ones; the toolkit's vertices come from "
+      "cddlib, cross-checked against Qhull's halfspace intersection (two codes, where the baseline "
+      "trusts one);")
     w("- baseline (qhull): Chebyshev centre by one HiGHS LP, vertices by "
       "`scipy.spatial.HalfspaceIntersection`, the vertices projected, `scipy.spatial.ConvexHull` "
       "in 2-D; it is the obvious way to project a bounded polytope with scipy alone.  "
@@ -350,7 +353,7 @@ def write_report(path, red, proj, info, total_s):
           f"{cell(r['vertex'], q['t'])} | {cell(r['auto'], q['t'])} | {_ms(q['t'])}{qruns} |")
     w("")
     skipped = ", ".join(f"n={n}, m={m}" for n, m in sorted(FOURIER_SKIP))
-    w(f"`skipped`: Fourier-Motzkin (and `auto`, which resolves to it) is not run for {skipped}.  "
+    w(f"`skipped`: Fourier-Motzkin is not run for {skipped}.  "
       "Measured separately at commit `acf4ca2` on the same seeds (not part of this run): "
       "n=6, m=50 took 114 s and 15.9 GB peak memory for one run, and returned a wrong projection "
       "(33 facets instead of 34; it sticks out of the true projection by 0.57); n=6, m=100 aborts "
