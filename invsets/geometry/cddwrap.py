@@ -170,7 +170,15 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
     try:
         poly = cdd.polyhedron_from_matrix(_h_matrix(A, b, Ae, be))
         gen = cdd.copy_generators(poly)
-    except RuntimeError as exc:  # cddlib's floating-point run failed: redo it in exact arithmetic
+    except RuntimeError as exc:  # cddlib's floating-point run failed: Qhull, else exact arithmetic
+        # ("numerical inconsistency" on the degenerate lifted sets of pre_set: the exact run
+        # took 0.7 s each, 3.6 of the 3.8 s of a 3-state maximal control invariant set)
+        Vq = _qhull_h_to_v(A, b) if Ae.shape[0] == 0 and 2 <= n <= QHULL_MAX_DIM else None
+        if Vq is not None:
+            Vq = _polish_vertices(Vq, A, b, Ae, be)
+            if vertices_complete(Vq, A, b, Ae, be):
+                z = np.zeros((0, n))
+                return Vq, z, z
         try:
             Vx, Rx, Lx = exact_h_to_v(A, b, Ae if Ae.shape[0] else None, be if Ae.shape[0] else None)
         except RuntimeError as exc2:

@@ -14,6 +14,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from geom_helpers import assert_same_rows, cdd_irredundant_count, rng_for, tangent_line_depths
@@ -426,3 +428,30 @@ def test_vertices_agree_with_exact_arithmetic_when_cddlib_and_qhull_agree(d, m):
     assert len(V) == len(Vx)
     d_min = np.linalg.norm(V[:, None, :] - Vx[None, :, :], axis=2)
     assert d_min.min(axis=1).max() <= 1e-9 and d_min.min(axis=0).max() <= 1e-9
+
+
+def test_a_failed_cddlib_run_is_repaired_by_qhull_and_agrees_with_exact_arithmetic(monkeypatch):
+    """A lifted set {(x, u)} in R^5 from the pre-sets of a 3-state, 2-input maximal control
+    invariant set, on which cddlib's float double description raises "numerical inconsistency".
+    Qhull's vertices (checked complete) replace the exact run, which took 0.7 s per set and 3.6 of
+    the 3.8 s of the whole computation; they are the exact vertices up to 1e-9 (Qhull merges
+    vertices closer than 1e-10, which the exact list keeps apart)."""
+    import cdd
+
+    from invsets.geometry import cddwrap
+
+    data = np.load(Path(__file__).parent / "data" / "cdd_inconsistent_5d.npz")
+    A, b = data["A"], data["b"]
+    none = (np.zeros((0, 5)), np.zeros(0))
+    with pytest.raises(RuntimeError):  # the fixture still defeats cddlib's float run
+        cdd.copy_generators(cdd.polyhedron_from_matrix(cddwrap._h_matrix(A, b, *none)))
+    V_exact = np.array(cddwrap.exact_h_to_v(A, b)[0], dtype=float)
+
+    def no_exact(*args, **kwargs):
+        raise AssertionError("the exact enumeration should not be needed")
+
+    monkeypatch.setattr(cddwrap, "exact_h_to_v", no_exact)
+    V = cddwrap.h_to_v(A, b, *none)[0]
+    d = np.linalg.norm(V[:, None, :] - V_exact[None, :, :], axis=2)
+    assert d.min(axis=1).max() <= 1e-9 and d.min(axis=0).max() <= 1e-9
+    assert np.max(V @ A.T - b) <= 1e-9
