@@ -72,7 +72,10 @@ _DEFAULT_BACKEND = "cdd"
 # at 30 rows, 1.4 ms at 50, 5.5 ms at 100; highspy 0.4-0.6 ms throughout; 6 variables: the
 # crossover lies between 50 and 110 rows; measured on sliding-domain LPs, see
 # benchmarks/results/invsets.md).  Rows needed for highspy, by number of variables:
-_HIGHSPY_MIN_ROWS = {5: 70, 6: 70}  # and 40 from 7 variables on; cddlib below 5 variables
+# 7 variables: 60 rows, from medians of 11 runs of the sliding domains of benchmarks/invsets.py
+# with 7-dimensional LPs (SISO n=6 𝒯 9.4 -> 6.5 ms, MIMO n=5 𝒯 14.6 -> 11.4 ms, SISO n=7 𝒮̄
+# 20.9 -> 13.9 ms; Intel Xeon, 2026-12-15); the same change at 8 variables was a wash.
+_HIGHSPY_MIN_ROWS = {5: 70, 6: 70, 7: 60}  # and 40 from 8 variables on; cddlib below 5 variables
 
 
 def _use_highspy(n: int, m: int) -> bool:
