@@ -23,13 +23,12 @@ example are in ``docs/robust.md``.
 
 from __future__ import annotations
 
-import math
-import numbers
 import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validate import choice, positive_float, positive_int
 from ..errors import (
     AssumptionError,
     DimensionError,
@@ -115,19 +114,6 @@ class RobustInvariantSetInfo:
 
 
 # -- validation ------------------------------------------------------------------------------
-def _positive_float(value, name, fn, hint=""):
-    ok = not isinstance(value, bool) and isinstance(value, numbers.Real)
-    if not (ok and math.isfinite(float(value)) and float(value) > 0):
-        raise ParameterError(f"{fn}: {name} must be a finite number > 0, got {value!r}{hint}")
-    return float(value)
-
-
-def _positive_int(value, name, fn):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-        raise ParameterError(f"{fn}: {name} must be an integer >= 1, got {value!r}")
-    return int(value)
-
-
 def _matrix_A(A, fn):
     try:
         A = np.atleast_2d(np.asarray(A, dtype=float))
@@ -304,8 +290,8 @@ def max_robust_positive_invariant(A, X: Polytope, W: Polytope, c=None, *, tol: f
     _set_in(X, "X", n, fn)
     V = _disturbance(W, n, fn)
     c = _offset(c, n, fn)
-    tol = _positive_float(tol, "tol", fn, " (default 1e-6)")
-    max_iter = _positive_int(max_iter, "max_iter", fn)
+    tol = positive_float(tol, "tol", func=fn, hint=" (default 1e-6)")
+    max_iter = positive_int(max_iter, "max_iter", func=fn)
     ev, unit, unstable = _eigen_split(A)
     O, inf = _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable)
     if warn:
@@ -554,8 +540,8 @@ def min_robust_invariant_outer(A, W: Polytope, epsilon: float = 1e-4, *, max_ter
     A = _matrix_A(A, fn)
     n = A.shape[0]
     V = _disturbance(W, n, fn)
-    epsilon = _positive_float(epsilon, "epsilon", fn, " (default 1e-4)")
-    max_terms = _positive_int(max_terms, "max_terms", fn)
+    epsilon = positive_float(epsilon, "epsilon", func=fn, hint=" (default 1e-4)")
+    max_terms = positive_int(max_terms, "max_terms", func=fn)
     rho = float(np.max(np.abs(np.linalg.eigvals(A))))
     if rho >= 1.0 - 1e-12:
         raise AssumptionError(
@@ -640,8 +626,7 @@ def robust_pre_set(A, B, target: Polytope, X: Polytope | None, U: Polytope | Non
     True
     """
     fn = "robust_pre_set"
-    if not (isinstance(method, str) and method in PROJECTION_METHODS):
-        raise ParameterError(f"{fn}: method must be one of {PROJECTION_METHODS}, got {method!r}")
+    choice(method, "method", PROJECTION_METHODS, func=fn)
     A = _matrix_A(A, fn)
     n = A.shape[0]
     _set_in(target, "target", n, fn)
