@@ -35,7 +35,6 @@ from ..errors import (
     EmptySetError,
     NonFiniteError,
     NotConvergedError,
-    ParameterError,
     UnboundedSetError,
 )
 from ..geometry.lp import count_lps, max_linear
