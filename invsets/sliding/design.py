@@ -52,35 +52,55 @@ def relative_degrees(A, B, C, atol: float = 1e-10) -> tuple[int, ...]:
         relative degree), or the decoupling matrix ``[c_i A^(d_i-1) B]_i`` is
         singular (the vector relative degree of assumption 4.1 is not defined).
     ParameterError
-        If ``atol`` (the threshold below which ``c_i A^j B`` counts as zero,
-        relative to the data's scale) is not a finite number ``>= 0``.
+        If ``atol`` (the threshold below which ``c_i A^j B`` counts as zero, relative to
+        ``|c_i| |A|^j |B|``, spectral norms) is not a finite number ``>= 0``.
     """
     atol = check.nonneg_float(atol, "atol", func="relative_degrees")
     A, B, C = _mat("A", A), _mat("B", B), _mat("C", C)
     n = A.shape[0]
-    scale = max(1.0, np.abs(A).max(), np.abs(B).max(), np.abs(C).max())
+    # c_i A^(d-1) B counts as zero when it is below atol times the bound |c_i| |A|^(d-1) |B| on
+    # its rounding error: the test is then unchanged by a change of units of the state, the
+    # inputs or the outputs (a threshold on the largest entry of A, B, C rejected the SISO
+    # example with its second state in other units and accepted a non-minimum-phase system)
+    nA, nB = np.linalg.norm(A, 2), np.linalg.norm(B, 2)
     degs, rows = [], []
     for i, ci in enumerate(C):
         v = ci.copy()
+        bound = np.linalg.norm(ci) * nB
         for d in range(1, n + 1):
             row = v @ B
-            if np.max(np.abs(row)) > atol * scale ** (d + 1):
+            if np.max(np.abs(row)) > atol * bound:
                 degs.append(d)
                 rows.append(row)
                 break
             v = v @ A
+            bound *= nA
         else:
             raise AssumptionError(
                 f"output {i} (row {i} of C) is not affected by any input (c_i A^j B = 0 for j < n): "
                 "its relative degree is not defined (assumption 4.1)"
             )
     D = np.array(rows)
-    if D.shape[0] == D.shape[1] and abs(np.linalg.det(D)) <= atol * max(1.0, np.abs(D).max()) ** D.shape[0]:
+    if D.shape[0] == D.shape[1] and _singular(D, 10 * atol):
         raise AssumptionError(
-            f"the decoupling matrix [c_i A^(d_i-1) B] for relative degrees {tuple(degs)} is singular: "
-            "the vector relative degree of assumption 4.1 is not well defined"
+            f"the decoupling matrix [c_i A^(d_i-1) B] for relative degrees {tuple(degs)} is "
+            "singular: the vector relative degree of assumption 4.1 is not well defined"
         )
     return tuple(degs)
+
+
+def _singular(M, rtol: float) -> bool:
+    """Whether the square ``M`` is singular once equilibrated (columns, then rows, scaled to unit
+    norm): the verdict does not depend on the units of inputs and outputs (``1e-5 I`` is not
+    singular); a zero row or column is."""
+    cn = np.linalg.norm(M, axis=0)
+    if np.any(cn == 0):
+        return True
+    Mn = M / cn
+    rn = np.linalg.norm(Mn, axis=1)
+    if np.any(rn == 0):
+        return True
+    return bool(np.linalg.svd(Mn / rn[:, None], compute_uv=False).min() <= rtol)
 
 
 def transmission_zeros(A, B, C) -> np.ndarray:
@@ -220,7 +240,7 @@ class SlidingDesign:
         object.__setattr__(self, "alphas", tuple(tuple(a) for a in alist))
         object.__setattr__(self, "relative_degrees", degs)
         object.__setattr__(self, "zeros", zeros)
-        if abs(np.linalg.det(self.G @ self.B)) < 1e-12:
+        if _singular(self.G @ self.B, 1e-9):
             raise AssumptionError("G B is singular: the equivalent control (4.8) does not exist")
 
     @classmethod

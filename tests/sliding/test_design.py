@@ -111,3 +111,38 @@ def test_immutable_and_exact_version():
     assert ex.G == [[Fraction(1, 10), Fraction(1, 2)]] and ex.H == [[Fraction(2, 5)]]
     np.testing.assert_allclose(np.array(ex.Kbar, dtype=float), d.Kbar, atol=1e-15)
     np.testing.assert_allclose(np.array(ex.A_eq, dtype=float), d.A_eq, atol=1e-15)
+
+
+def test_relative_degree_of_a_system_with_large_entries():
+    """CB = 0.5, so d = 1, although A and B hold entries of 1e5; G(z) = (0.5 z + 1e10) / z^2 has
+    its zero at -2e10, so the system is not minimum phase and must be refused (a threshold on
+    the largest entry called CB zero, took d = 2 and found no zeros)."""
+    from invsets.sliding.design import relative_degrees
+
+    A, B, C = [[0, 1e5], [0, 0]], [[0.5], [1e5]], [[1, 0]]
+    assert relative_degrees(A, B, C) == (1,)
+    with pytest.raises(AssumptionError, match="not minimum phase"):
+        SlidingDesign(A, B, C, [[1.0]])
+
+
+@pytest.mark.parametrize("case", ["state", "input_up", "input_and_output_down", "mimo_input"])
+def test_a_change_of_units_changes_nothing(case):
+    """The design is the same up to the change of units: state x' = T^-1 x, inputs scaled by 1e6,
+    inputs and outputs by 1e-6, the MIMO example's inputs by 1e-5 (all were refused)."""
+    from invsets import examples
+
+    ex = examples.mimo() if case == "mimo_input" else examples.siso()
+    A, B, C = np.asarray(ex.A), np.asarray(ex.B), np.asarray(ex.C)
+    ref = SlidingDesign(A, B, C, ex.alphas)
+    if case == "state":
+        T = np.diag([1.0, 1e4])
+        d = SlidingDesign(np.linalg.inv(T) @ A @ T, np.linalg.inv(T) @ B, C @ T, ex.alphas)
+        assert np.allclose(d.G @ np.linalg.inv(T), ref.G, rtol=1e-9)
+    elif case == "input_up":
+        d = SlidingDesign(A, B * 1e6, C, ex.alphas)
+    elif case == "input_and_output_down":
+        d = SlidingDesign(A, B * 1e-6, C * 1e-6, ex.alphas)
+    else:
+        d = SlidingDesign(A, B * 1e-5, C, ex.alphas)
+    assert d.relative_degrees == ref.relative_degrees
+    assert np.allclose(np.sort_complex(d.zeros), np.sort_complex(ref.zeros), atol=1e-8)
