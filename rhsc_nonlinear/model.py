@@ -155,8 +155,13 @@ class NonlinearModel:
         except NonFiniteError as exc:
             raise NonFiniteError(f"{exc} at x = {x.tolist()}") from None
 
-    def jacobians(self, x, u) -> tuple[np.ndarray, np.ndarray]:
-        """``(A, B) = (∂f/∂x, ∂f/∂u)`` at ``(x, u)``: ``f_jac`` or central differences."""
+    def jacobians(self, x, u, *, x_scale=None, u_scale=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, B) = (∂f/∂x, ∂f/∂u)`` at ``(x, u)``: ``f_jac`` or central differences.
+
+        ``x_scale``, ``u_scale`` (positive, one entry per coordinate, default 1)
+        are the typical sizes of the coordinates: the difference step of
+        coordinate ``j`` is ``eps^(1/3) * max(scale_j, |z_j|)``.
+        """
         x = np.asarray(x, dtype=float).reshape(self.n)
         u = np.asarray(u, dtype=float).reshape(self.m)
         if self.f_jac is not None:
@@ -168,7 +173,15 @@ class NonlinearModel:
                 _as_matrix(f"{self.name}: f_jac B", out[1], (self.n, self.m)),
             )
         z = np.concatenate([x, u])
-        J = self._central(lambda zz: self.step(zz[: self.n], zz[self.n :]), z, self.n)
+        scale = None
+        if x_scale is not None or u_scale is not None:
+            scale = np.concatenate(
+                [
+                    np.ones(self.n) if x_scale is None else np.asarray(x_scale, dtype=float),
+                    np.ones(self.m) if u_scale is None else np.asarray(u_scale, dtype=float),
+                ]
+            )
+        J = self._central(lambda zz: self.step(zz[: self.n], zz[self.n :]), z, self.n, scale)
         return J[:, : self.n], J[:, self.n :]
 
     def output_jacobian(self, x) -> np.ndarray:
@@ -179,10 +192,10 @@ class NonlinearModel:
         return self._central(self.output, x, self.p)
 
     @staticmethod
-    def _central(fun, z: np.ndarray, rows: int) -> np.ndarray:
+    def _central(fun, z: np.ndarray, rows: int, scale=None) -> np.ndarray:
         J = np.empty((rows, z.size))
         for j in range(z.size):
-            hj = _EPS3 * max(1.0, abs(z[j]))
+            hj = _EPS3 * max(1.0 if scale is None else float(scale[j]), abs(z[j]))
             zp, zm = z.copy(), z.copy()
             zp[j] += hj
             zm[j] -= hj

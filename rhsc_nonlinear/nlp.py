@@ -18,6 +18,14 @@ Two transcriptions:
 Both give the same optimum (up to the solver tolerance); the benchmark
 ``benchmarks/rhsc_nonlinear.py`` measures which is faster.  Axis-aligned rows
 of a polytope become variable bounds, the others general linear constraints.
+
+Scaling: the solver works on ``ũ = u / d_u`` (and ``x̃ = x / d_x`` for the
+simultaneous states), ``d_u`` the half-widths of the bounding box of 𝒰 and
+``d_x`` those of the state sets (1 in unbounded directions), with every
+constraint row renormalised in the scaled variables and the model equalities
+divided by ``d_x``.  The problem the solver sees is thus the same whatever
+units the inputs and states are given in; plans are returned in the user's
+units.  Finite-difference Jacobians use steps relative to the same scales.
 """
 
 from __future__ import annotations
@@ -63,6 +71,24 @@ def _rows(P: Polytope | None, n: int):
     )
 
 
+def _half_widths(sets, n: int) -> np.ndarray:
+    """Per-coordinate half-width of the bounding box of the polytopes in ``sets`` (1 if unbounded/flat)."""
+    w = np.zeros(n)
+    seen = set()
+    for P in sets:
+        if P is None or id(P) in seen:
+            continue
+        seen.add(id(P))
+        for j in range(n):
+            e = np.zeros(n)
+            e[j] = 1.0
+            hi, lo = P.support(e), -P.support(-e)
+            if np.isfinite(hi) and np.isfinite(lo) and hi >= lo:
+                w[j] = max(w[j], 0.5 * (hi - lo), 1e-3 * max(abs(hi), abs(lo)))
+    w[~(w > 0)] = 1.0
+    return w
+
+
 def _split_box(A, b):
     """Axis-aligned rows -> ``(lo, hi)``; the remaining general rows."""
     n = A.shape[1]
@@ -84,6 +110,16 @@ def _split_box(A, b):
     else:
         G, g = np.zeros((0, n)), np.zeros(0)
     return lo, hi, G, g
+
+
+def _scaled_rows(G, g, D):
+    """Rows ``G z <= g`` in ``z̃ = z / D``: ``(G D) z̃ <= g``, renormalised to unit rows."""
+    if not G.shape[0]:
+        return G, g
+    Gs = G * D
+    nrm = np.linalg.norm(Gs, axis=1)
+    nrm[nrm == 0] = 1.0
+    return Gs / nrm[:, None], g / nrm
 
 
 @dataclass(frozen=True)
@@ -141,12 +177,19 @@ class HorizonNLP:
         self._stage = [_rows(P, n) for P in state_sets]
         Au, bu, Aue, bue = _rows(U, m)
         self._urows = (Au, bu, Aue, bue)
+        # variable scales (see the module docstring): z = D * z̃
+        self.u_scale = _half_widths([U], m)
+        self.x_scale = _half_widths(state_sets, n)
         self.du_max = None if du_max is None else np.asarray(du_max, dtype=float).reshape(m)
         ulo, uhi, Gu, gu = _split_box(Au, bu)
         self._ubox = (ulo, uhi)
         self._ugen = (Gu, gu)
         nu = self.M * m
         self.nz = nu + (self.M * n if transcription == "simultaneous" else 0)
+        self._D = np.concatenate(
+            [np.tile(self.u_scale, self.M)]
+            + ([np.tile(self.x_scale, self.M)] if transcription == "simultaneous" else [])
+        )
         lo = [np.tile(ulo, self.M)]
         hi = [np.tile(uhi, self.M)]
         # general linear constraints in z (rows G z <= g), equality rows Ge z = ge
@@ -262,7 +305,10 @@ class HorizonNLP:
             key = z.tobytes()
             if cache.get("dkey") != key:
                 X, U = c["X"], c["U"]
-                AB = [mdl.jacobians(X[i], U[i]) for i in range(M)]
+                AB = [
+                    mdl.jacobians(X[i], U[i], x_scale=self.x_scale, u_scale=self.u_scale)
+                    for i in range(M)
+                ]
                 J, gX, gU = cost(X, U, True)
                 c.update(dkey=key, AB=AB, J=J, gX=gX, gU=gU)
                 if not sim:
@@ -341,12 +387,46 @@ class HorizonNLP:
                     c = derivs(z)
                     return np.vstack([Ae @ c["Sx"][i + 1] for i, Ae, _ in self._serows])
 
-        z0 = np.clip(self.pack(X_guess, U_guess), self._lo, self._hi)
-        bounds = Bounds(self._lo, self._hi)
+        # the scaled problem in z̃ = z / D (module docstring): rows renormalised in z̃
+        D = self._D
+        Gs, gs = _scaled_rows(G, g, D)
+        Ges, ges = _scaled_rows(self._Ge, self._ge, D)
+        if sim:
+            eq_w = 1.0 / np.tile(self.x_scale, M)
+        elif nl_eq is not None:
+            eq_w = np.concatenate([1.0 / np.linalg.norm(Ae * self.x_scale, axis=1) for _, Ae, _ in self._serows])
+        if nl_ineq is not None:
+            in_w = np.concatenate([1.0 / np.linalg.norm(A * self.x_scale, axis=1) for _, A, _ in self._srows])
+
+        def fun_s(zt):
+            return fun(D * zt)
+
+        def grad_s(zt):
+            return grad(D * zt) * D
+
+        eq_s = eq_jac_s = in_s = in_jac_s = None
+        if nl_eq is not None:
+
+            def eq_s(zt):
+                return eq_w * nl_eq(D * zt)
+
+            def eq_jac_s(zt):
+                return (eq_w[:, None] * nl_eq_jac(D * zt)) * D
+
+        if nl_ineq is not None:
+
+            def in_s(zt):
+                return in_w * nl_ineq(D * zt)
+
+            def in_jac_s(zt):
+                return (in_w[:, None] * nl_ineq_jac(D * zt)) * D
+
+        z0 = np.clip(self.pack(X_guess, U_guess), self._lo, self._hi) / D
+        bounds = Bounds(self._lo / D, self._hi / D)
         t0 = time.perf_counter()
         try:
             res, iterations = self._minimize(
-                fun, grad, z0, bounds, G, g, nl_eq, nl_eq_jac, nl_ineq, nl_ineq_jac, sim
+                fun_s, grad_s, z0, bounds, Gs, gs, Ges, ges, eq_s, eq_jac_s, in_s, in_jac_s, sim
             )
         except NonFiniteError as exc:  # the model returned NaN/inf at a trial point: a status
             return NLPOutcome(
@@ -360,7 +440,7 @@ class HorizonNLP:
                 solve_time=time.perf_counter() - t0,
             )
         elapsed = time.perf_counter() - t0
-        z = np.asarray(res.x, dtype=float)
+        z = D * np.asarray(res.x, dtype=float)
         U = z[:nu].reshape(M, m).copy()
         Xs = np.vstack([x0, z[nu:].reshape(M, n)]) if sim else None
         return NLPOutcome(
@@ -374,21 +454,17 @@ class HorizonNLP:
             solve_time=elapsed,
         )
 
-    def _minimize(self, fun, grad, z0, bounds, G, g, nl_eq, nl_eq_jac, nl_ineq, nl_ineq_jac, sim):
+    def _minimize(
+        self, fun, grad, z0, bounds, G, g, Ge, ge, nl_eq, nl_eq_jac, nl_ineq, nl_ineq_jac, sim
+    ):
         """Call scipy with the constraints in the form the chosen method takes."""
         M, n = self.M, self.model.n
         if self.solver == "slsqp":
             cons = []
             if G.shape[0]:
                 cons.append({"type": "ineq", "fun": lambda z: g - G @ z, "jac": lambda z: -G})
-            if self._Ge.shape[0]:
-                cons.append(
-                    {
-                        "type": "eq",
-                        "fun": lambda z: self._Ge @ z - self._ge,
-                        "jac": lambda z: self._Ge,
-                    }
-                )
+            if Ge.shape[0]:
+                cons.append({"type": "eq", "fun": lambda z: Ge @ z - ge, "jac": lambda z: Ge})
             if nl_eq is not None:
                 cons.append({"type": "eq", "fun": nl_eq, "jac": nl_eq_jac})
             if nl_ineq is not None:
@@ -407,8 +483,8 @@ class HorizonNLP:
             cons = []
             if G.shape[0]:
                 cons.append(LinearConstraint(G, -np.inf, g))
-            if self._Ge.shape[0]:
-                cons.append(LinearConstraint(self._Ge, self._ge, self._ge))
+            if Ge.shape[0]:
+                cons.append(LinearConstraint(Ge, ge, ge))
             if nl_eq is not None:
                 k = M * n if sim else sum(Ae.shape[0] for _, Ae, _ in self._serows)
                 cons.append(
