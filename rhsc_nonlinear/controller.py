@@ -44,9 +44,9 @@ from invsets.errors import (
     UnboundedSetError,
 )
 
-from .equivalent import equivalent_control
+from .equivalent import equivalent_control, explicit_value
 from .errors import EquivalentControlError
-from .model import NonlinearModel
+from .model import NonlinearModel, _as_vector
 from .nlp import SOLVERS, TRANSCRIPTIONS, HorizonNLP
 from .sliding import DifferenceOperator, SlidingSurface, sample_points
 
@@ -265,6 +265,22 @@ class _HorizonController:
             raise NonFiniteError(f"x contains NaN or inf: {x.tolist()}")
         return x
 
+    def _plan(self, U) -> np.ndarray:
+        """An input sequence of the horizon's ``M`` rows, checked (shape, numbers, finiteness)."""
+        M, m = self.nlp.M, self.model.m
+        try:
+            U = np.asarray(U, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise DimensionError(f"U must be numeric ({exc})") from None
+        if U.size != M * m:
+            raise DimensionError(
+                f"U must have {M} rows of {m} inputs (the horizon), got shape {U.shape}"
+            )
+        U = U.reshape(M, m)
+        if not np.all(np.isfinite(U)):
+            raise NonFiniteError("U contains NaN or inf")
+        return U
+
     def _window(self, r, rows: int) -> np.ndarray:
         """Reference rows ``r_k .. r_{k+rows-1}``: ``None`` (default), a constant, or a preview (held at the end)."""
         p = self.model.p
@@ -288,10 +304,7 @@ class _HorizonController:
         if previous is not None and not isinstance(previous, StepResult):
             raise DimensionError(f"previous must be a StepResult, got {type(previous).__name__}")
         if u_prev is not None:
-            u = np.asarray(u_prev, dtype=float).reshape(self.model.m)
-            if not np.all(np.isfinite(u)):
-                raise NonFiniteError("u_prev contains NaN or inf")
-            return u
+            return _as_vector("u_prev", u_prev, self.model.m)
         if previous is not None:
             return np.asarray(previous.u, dtype=float)
         return None
@@ -520,9 +533,12 @@ class RHSC(_HorizonController):
         if equivalent_control is not None:
             R1 = np.broadcast_to(self.reference, (self.l + 1, p))
             for xs in sample_points(X, settings.check_samples):
-                u = np.atleast_1d(np.asarray(equivalent_control(xs, R1), dtype=float)).reshape(
-                    model.m
-                )
+                u = explicit_value(equivalent_control, xs, R1, model.m)
+                if not np.all(np.isfinite(u)):
+                    raise NonFiniteError(
+                        f"the explicit equivalent control returned NaN or inf at "
+                        f"x = {np.round(xs, 6).tolist()}: u = {u.tolist()}"
+                    )
                 s = surface.next_sliding(xs, u, R1)
                 if np.max(np.abs(s)) > 1e-6 * (1.0 + np.max(np.abs(xs))):
                     raise AssumptionError(
@@ -636,7 +652,7 @@ class RHSC(_HorizonController):
     def cost_of(self, x, U, r=None) -> float:
         """``V(x, U) = ||W S_{k+1}||_F^2`` (3.29)/(3.46) of an input sequence ``U`` (``M`` rows)."""
         x = self._x(x)
-        U = np.asarray(U, dtype=float).reshape(self.horizon, self.model.m)
+        U = self._plan(U)
         R = self._window(r, self.horizon + self.l + 1)
         return float(self._cost(R)(self.model.rollout(x, U), U, False))
 
@@ -655,9 +671,7 @@ class RHSC(_HorizonController):
             lo, hi = self._u_box
             if self.explicit_equivalent_control is not None:
                 u = np.clip(
-                    np.asarray(self.explicit_equivalent_control(x, R1), dtype=float).reshape(-1),
-                    lo,
-                    hi,
+                    explicit_value(self.explicit_equivalent_control, x, R1, self.model.m), lo, hi
                 )
             else:
 

@@ -153,9 +153,10 @@ class DeltaInputMPC(_HorizonController):
     def cost_of(self, x, U, r=None, u_prev=None) -> float:
         """The objective of (2.33) for an input sequence ``U`` (``N`` rows)."""
         x = self._x(x)
-        U = np.asarray(U, dtype=float).reshape(self.N, self.model.m)
+        U = self._plan(U)
         Rref = self._window(r, self.N + 1)
-        return float(self._cost(Rref, u_prev)(self.model.rollout(x, U), U, False))
+        up = self._u_prev(u_prev, None)
+        return float(self._cost(Rref, up)(self.model.rollout(x, U), U, False))
 
     def _cold(self, x, Rref, u_prev=None):
         u0 = self._u_center if u_prev is None else np.asarray(u_prev, dtype=float)

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import brentq, root
 
 from invsets import Polytope
-from invsets.errors import AssumptionError
+from invsets.errors import AssumptionError, DimensionError
 
 from .errors import EquivalentControlError
 from .sliding import SlidingSurface
@@ -78,7 +78,7 @@ def equivalent_control(
     x = np.asarray(x, dtype=float).reshape(mdl.n)
     R1 = surface._window(R1)
     if explicit is not None:
-        u = np.atleast_1d(np.asarray(explicit(x, R1), dtype=float)).reshape(mdl.m)
+        u = explicit_value(explicit, x, R1, mdl.m)
         if not np.all(np.isfinite(u)):
             raise EquivalentControlError(
                 f"the explicit equivalent control is not finite at x = {x.tolist()}"
@@ -97,6 +97,32 @@ def equivalent_control(
     if mdl.m == 1:
         return _siso(surface, x, R1, U, u_guess, tol, grid)
     return _mimo(surface, x, R1, U, u_guess, tol)
+
+
+def explicit_value(explicit: Callable, x, R1, m: int) -> np.ndarray:
+    """``explicit(x, R1)`` as a float vector of ``m`` entries (NaN/inf are left to the caller).
+
+    Raises
+    ------
+    DimensionError
+        When it returns ``None``, something non-numeric, or the wrong number of entries.
+    """
+    v = explicit(x, R1)
+    if v is None:
+        raise DimensionError(
+            f"equivalent_control(x, R1) returned None at x = {np.asarray(x).tolist()}; "
+            f"it must return the input u ({m} entries)"
+        )
+    try:
+        u = np.asarray(v, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise DimensionError(f"equivalent_control(x, R1) must return numbers ({exc})") from None
+    if u.size != m:
+        raise DimensionError(
+            f"equivalent_control(x, R1) must return {m} entries (one per input), "
+            f"got shape {u.shape} at x = {np.asarray(x).tolist()}"
+        )
+    return u.reshape(m)
 
 
 def _siso(surface, x, R1, U, u_guess, tol, grid) -> np.ndarray:

@@ -18,7 +18,7 @@ from invsets import _validate as check
 from invsets.errors import DimensionError, NonFiniteError
 
 from .controller import StepResult, _ro
-from .model import NonlinearModel
+from .model import NonlinearModel, _as_vector
 
 __all__ = ["simulate", "SimulationResult"]
 
@@ -103,6 +103,13 @@ def simulate(
     Returns
     -------
     SimulationResult
+
+    Raises
+    ------
+    DimensionError
+        ``x0``, ``u_prev``, ``r`` or the plant's value of the wrong shape (or not numeric).
+    NonFiniteError
+        NaN or inf in ``x0``, ``u_prev``, ``r`` or the plant's value.
     """
     steps = check.positive_int(steps, "steps", func="simulate")
     mdl = controller.model
@@ -110,9 +117,7 @@ def simulate(
     if not callable(plant):
         raise DimensionError("f must be callable f(x, u) or a NonlinearModel")
     n, m, p = mdl.n, mdl.m, mdl.p
-    x = np.asarray(x0, dtype=float).reshape(n)
-    if not np.all(np.isfinite(x)):
-        raise NonFiniteError(f"x0 contains NaN or inf: {x.tolist()}")
+    x = _as_vector("x0", x0, n)
     if r is None:
         Rall = np.tile(np.asarray(controller.reference), (1, 1))
     else:
@@ -133,7 +138,7 @@ def simulate(
     X[0] = x
     results = []
     prev: StepResult | None = None
-    up = None if u_prev is None else np.asarray(u_prev, dtype=float).reshape(m)
+    up = None if u_prev is None else _as_vector("u_prev", u_prev, m)
     for k in range(steps):
         rk = Rall[min(k, Rall.shape[0] - 1) :] if preview else Rall[0]
         res = controller.step(X[k], rk, u_prev=up, previous=prev)
@@ -141,12 +146,15 @@ def simulate(
         Uapp[k] = res.u
         Y[k] = mdl.output(X[k])
         Rk[k] = np.atleast_2d(rk)[0]
-        X[k + 1] = np.asarray(plant(X[k], res.u), dtype=float).reshape(n)
-        if not np.all(np.isfinite(X[k + 1])):
+        try:
+            X[k + 1] = _as_vector("the plant f(x, u)", plant(X[k], res.u), n)
+        except DimensionError as exc:
+            raise DimensionError(f"{exc} (step {k}, x = {X[k].tolist()})") from None
+        except NonFiniteError:
             raise NonFiniteError(
                 f"the plant returned NaN or inf at step {k}: x = {X[k].tolist()}, "
                 f"u = {res.u.tolist()}"
-            )
+            ) from None
         prev, up = res, np.array(res.u)
     return SimulationResult(
         x=_ro(X),
