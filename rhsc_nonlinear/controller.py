@@ -527,9 +527,11 @@ class RHSC(_HorizonController):
             )
         if equivalent_control is not None and not callable(equivalent_control):
             raise DimensionError("equivalent_control must be callable u_eq(x, R1) or None")
-        surface.check_relative_degrees(X, U, settings.check_samples, settings.relative_degree_tol)
+        # wrong user Jacobians first: the relative-degree test uses them (a wrong B would be
+        # reported as a singular decoupling matrix)
         if model.f_jac is not None or model.h_jac is not None:
             surface.check_derivatives(X, U, rtol=settings.derivative_rtol)
+        surface.check_relative_degrees(X, U, settings.check_samples, settings.relative_degree_tol)
         if equivalent_control is not None:
             R1 = np.broadcast_to(self.reference, (self.l + 1, p))
             for xs in sample_points(X, settings.check_samples):

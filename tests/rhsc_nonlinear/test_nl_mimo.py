@@ -139,3 +139,15 @@ def test_mimo_analytic_derivatives_same_optimum():
     ra, rb = a.step([1.0, -0.5, 0.3]), b.step([1.0, -0.5, 0.3])
     assert ra.cost == pytest.approx(rb.cost, rel=1e-8, abs=1e-14)
     np.testing.assert_allclose(ra.u, rb.u, atol=1e-6)
+
+
+def test_wrong_mimo_jacobian_is_a_derivative_error():
+    """B = 0 from f_jac: DerivativeError (docs/nonlinear.md), not a singular decoupling matrix."""
+    from rhsc_nonlinear import DerivativeError, NonlinearModel
+
+    good = mimo_model(True)
+    bad = NonlinearModel(
+        good.f, good.h, 3, 2, 2, f_jac=lambda x, u: (good.f_jac(x, u)[0], np.zeros((3, 2))), h_jac=good.h_jac
+    )
+    with pytest.raises(DerivativeError, match="f_jac"):
+        RHSC(bad, OPS, X, U, 5)
