@@ -41,6 +41,7 @@ from invsets.errors import (
     DimensionError,
     EmptySetError,
     NonFiniteError,
+    ParameterError,
     UnboundedSetError,
 )
 
@@ -77,7 +78,7 @@ class NLPSettings:
         verified after the solve.
     warm_start : bool
         Start from the shifted plan (3.33); ``False`` starts every step cold
-        (and disables the fallback).
+        (and disables the fallback).  Must be a bool (``"no"`` is rejected).
     cost_rtol : float
         The solver's point replaces the shifted plan only when its cost is at
         most ``J_shift * (1 + cost_rtol) + 1e-14``.
@@ -114,6 +115,11 @@ class NLPSettings:
             object.__setattr__(self, name, check.positive_float(getattr(self, name), f"NLPSettings.{name}"))
         for name in ("max_iterations", "check_samples"):
             object.__setattr__(self, name, check.positive_int(getattr(self, name), f"NLPSettings.{name}"))
+        if not isinstance(self.warm_start, (bool, np.bool_)):
+            raise ParameterError(
+                f"NLPSettings.warm_start must be True or False, got {self.warm_start!r}"
+            )
+        object.__setattr__(self, "warm_start", bool(self.warm_start))
 
 
 def _ro(a) -> np.ndarray:
@@ -454,6 +460,8 @@ class RHSC(_HorizonController):
         not solve (3.14).
     DerivativeError
         User Jacobians that disagree with finite differences.
+    ParameterError
+        An all-zero ``W``.
 
     Examples
     --------
@@ -518,6 +526,11 @@ class RHSC(_HorizonController):
                 )
             if not np.all(np.isfinite(Wm)):
                 raise NonFiniteError("W contains NaN or inf")
+            if not np.any(Wm):
+                raise ParameterError(
+                    "W is all zeros: the cost ||W S||^2 would be identically 0 and every feasible "
+                    "plan optimal; give nonzero weights (identity by default)"
+                )
         d["W"] = _ro(Wm)
         d["_WtW"] = Wm.T @ Wm
         if equivalent_control is None and model.m != p:

@@ -55,3 +55,23 @@ def test_explicit_equivalent_control_nan_is_named(osc):
             4,
             equivalent_control=lambda x, R: np.nan,
         )
+
+
+@pytest.mark.parametrize("value", ["no", 0, 1, None])
+def test_warm_start_must_be_bool(value):
+    from invsets.errors import ParameterError
+    from rhsc_nonlinear import NLPSettings
+
+    with pytest.raises(ParameterError, match="warm_start must be True or False"):
+        NLPSettings(warm_start=value)
+    assert NLPSettings(warm_start=np.bool_(False)).warm_start is False
+
+
+def test_all_zero_weight_rejected(osc):
+    from invsets.errors import ParameterError
+
+    op = [DifferenceOperator.first_order(0.8)]
+    with pytest.raises(ParameterError, match="W is all zeros"):
+        RHSC(oscillator_model(), op, osc.X, osc.U, 4, W=[0.0])
+    with pytest.raises(ParameterError, match="W is all zeros"):
+        RHSC(oscillator_model(), op, osc.X, osc.U, 4, W=[[0.0]])
