@@ -18,6 +18,7 @@ A subclass provides the problem through a handful of hooks:
 from __future__ import annotations
 
 import abc
+import threading
 import time
 import warnings
 from dataclasses import dataclass
@@ -44,11 +45,15 @@ class CvxpyModel:
     problem : cvxpy.Problem
     x0, r : cvxpy.Parameter (or numpy arrays when built with constants)
         The measured state and the reference (``r`` holds ``θ`` for (2.27)).
-    X : cvxpy.Variable, shape (n, N + 1)
-        Predicted states as columns (column 0 is constrained to ``x0``).
-    U : cvxpy.Variable, shape (m, N)
-    aux : cvxpy.Variable or None
-        ``r~`` of (4.22), ``θ~`` of (2.27), ``None`` for (4.23).
+    X : cvxpy expression, shape (n, N + 1)
+        Predicted states as columns (column 0 is constrained to ``x0``); a
+        Variable scaled entrywise by the extents of 𝒳 (``D ⊙ X~``, see
+        :mod:`rhsc_linear.qp`), so that the solver sees variables of order one.
+    U : cvxpy expression, shape (m, N)
+        The inputs, a Variable scaled by the extents of 𝒰.
+    aux : cvxpy expression or None
+        ``r~`` of (4.22), ``θ~`` of (2.27) (scaled by the extents of the
+        terminal set), ``None`` for (4.23).
     """
 
     problem: object
@@ -81,8 +86,25 @@ class RecedingHorizonController(abc.ABC):
         self._Urows = V.Rows(self.U)
         self._Trows = V.Rows(self.terminal_set)
         self._qp = self._assemble()
-        self._clarabel = ClarabelQP(self._qp, settings) if settings.backend == "clarabel" else None
+        self._scale = self._variable_scale()
+        self._clarabel = (
+            ClarabelQP(self._qp, settings, scale=self._scale)
+            if settings.backend == "clarabel"
+            else None
+        )
+        self._lock = threading.RLock()
         self._frozen = True
+
+    # -- copying and pickling: the solver objects are rebuilt, cached cvxpy models dropped ------
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        for k in ("_lock", "cvxpy_problem", "_U_projector"):
+            state.pop(k, None)
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self.__dict__["_lock"] = threading.RLock()
 
     # -- public ---------------------------------------------------------------------------------
     @property
@@ -178,11 +200,12 @@ class RecedingHorizonController(abc.ABC):
                 return None, float("nan"), status, iters, stime, time.perf_counter() - t0
             # the QP's rows are the plan's constraints (dynamics, 𝒰, 𝒳, terminal set) and the norm
             # rows
-            viol = self._qp.residual(z, p, b=self._clarabel.last_b)
+            viol = self._qp.residual(z, p)
             return self._unpack(z, x), viol, status, iters, stime, time.perf_counter() - t0
-        plan, status, iters, stime, wall = self._solve_cvxpy(
-            x, r, rebuild=backend == "cvxpy-rebuild"
-        )
+        with self._lock:  # the cvxpy Parameters of cvxpy_problem are shared state
+            plan, status, iters, stime, wall = self._solve_cvxpy(
+                x, r, rebuild=backend == "cvxpy-rebuild"
+            )
         return (
             plan,
             (self._violation(*plan) if plan is not None else float("nan")),
@@ -279,6 +302,41 @@ class RecedingHorizonController(abc.ABC):
         if z is None:
             return np.asarray(self.U.chebyshev_center()[0], dtype=float)
         return z
+
+    # -- scaling ---------------------------------------------------------------------------------
+    @staticmethod
+    def _extent(P, coords=None):
+        """``max |w_i|`` over the polytope ``P`` for the coordinates ``coords`` (all by default)."""
+        idx = range(P.n) if coords is None else coords
+        e = np.eye(P.n)
+        out = np.array([max(abs(P.support(e[i])), abs(P.support(-e[i]))) for i in idx])
+        return np.where(np.isfinite(out) & (out > 0), out, 1.0)
+
+    def _variable_scale(self) -> np.ndarray:
+        """The diagonal ``D`` (``z = D z~``) of :class:`~rhsc_linear.qp.ClarabelQP`: the extents of
+        𝒳 for the states, of 𝒰 for the inputs and :meth:`_aux_extent` for the rest."""
+        b = self._qp.blocks
+        d = np.ones(self._qp.P.shape[0])
+        d[b["x"]] = np.tile(self._extent(self.X), self.N)
+        d[b["u"]] = np.tile(self._extent(self.U), self.N)
+        for name, ext in self._aux_extent().items():
+            d[b[name]] = ext
+        return d
+
+    def _scaled_cvxpy_variables(self, cp):
+        """``X, U, aux`` of the cvxpy model as ``D ⊙ Variable`` (the scaling of the Clarabel QP)."""
+        b, d, n, m, N = self._qp.blocks, self._scale, self.n, self.m, self.N
+        dx, du, da = d[b["x"]][:n], d[b["u"]][:m], d[b["aux"]]
+        X = cp.multiply(dx[:, None] @ np.ones((1, N + 1)), cp.Variable((n, N + 1), name="X"))
+        U = cp.multiply(du[:, None] @ np.ones((1, N)), cp.Variable((m, N), name="U"))
+        aux = None
+        if da.size:
+            name = "r_tilde" if self.p == self.m and self._theta(da) is None else "theta_tilde"
+            aux = cp.multiply(da, cp.Variable(da.size, name=name))
+        return X, U, aux
+
+    def _aux_extent(self) -> dict:
+        return {}
 
     # -- per-controller hooks (overridden) ---------------------------------------------------------
     @abc.abstractmethod

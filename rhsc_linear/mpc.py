@@ -31,6 +31,7 @@ from invsets.errors import AssumptionError, DimensionError, EmptySetError
 from . import _validate as V
 from ._controller import CvxpyModel, RecedingHorizonController
 from .qp import QPAssembler
+from .tracking import _clip_reference, _warn_if_max_iter
 from .settings import SolverSettings
 
 __all__ = ["TrackingMPC", "dlqr", "steady_state_parametrisation"]
@@ -144,7 +145,10 @@ class TrackingMPC(RecedingHorizonController):
         A precomputed 𝒯 in ``R^(n+l)`` (``w = [x; θ]``).  By default the
         maximal positive invariant set of (2.23) in 𝒲 (2.25) from
         :func:`invsets.max_positive_invariant` (tolerance stop ``1e-6``; the
-        eigenvalue one of ``θ`` makes it invariant up to about ``1e-6``).
+        eigenvalue one of ``θ`` makes it invariant up to about ``1e-6``).  If
+        the iteration stops at its bound instead, invariance is not
+        guaranteed and a :class:`invsets.FiniteDeterminationWarning` is
+        emitted (see ``terminal_set_info``).
     contraction : float in (0, 1), optional
         Passed to :func:`invsets.max_positive_invariant` for the λ-contractive
         (exactly invariant) variant of Limon et al.
@@ -157,6 +161,12 @@ class TrackingMPC(RecedingHorizonController):
     L : ``-K N_θ + M_θ``
     A_aug : the augmented closed loop (2.23)
     terminal_set : 𝒯 (2.26)
+    terminal_set_info : invsets.InvariantSetInfo or None
+        How the default 𝒯 was obtained (``reason``: ``"finitely
+        determined"``, ``"tolerance"`` or ``"max_iter"``); ``None`` when given.
+
+    :meth:`step` may be called from several threads (solves are serialised by
+    a lock); controllers can be pickled and deep-copied.
 
     Examples
     --------
@@ -186,6 +196,7 @@ class TrackingMPC(RecedingHorizonController):
         contraction: float | None = None,
         settings: SolverSettings | None = None,
     ):
+        self.terminal_set_info = None
         A = V.matrix("A", A)
         n = A.shape[0]
         if A.shape != (n, n):
@@ -219,9 +230,10 @@ class TrackingMPC(RecedingHorizonController):
             W = self.X.preimage(np.hstack([np.eye(n), np.zeros((n, nl))])) & self.U.preimage(
                 np.hstack([self.K, self.L])
             )
-            terminal_set = max_positive_invariant(
-                self.A_aug, W, tol=1e-6, contraction=contraction, warn=False
+            terminal_set, self.terminal_set_info = max_positive_invariant(
+                self.A_aug, W, tol=1e-6, contraction=contraction, warn=False, info=True
             )
+            _warn_if_max_iter(self.terminal_set_info, "𝒯 (2.26)")
             if terminal_set.is_empty:
                 raise EmptySetError(
                     "the invariant set for tracking (2.26) is empty for these constraints"
@@ -238,6 +250,9 @@ class TrackingMPC(RecedingHorizonController):
                 )
             V.polytope("terminal_set", terminal_set, n + nl)
         self.terminal_set = terminal_set.minimal()
+        Dv = np.hstack([np.zeros((nl, n)), self.T])  # range of T θ~ over 𝒯 (see _param)
+        self._Tv_hi = np.array([self.terminal_set.support(d) for d in Dv])
+        self._Tv_lo = np.array([-self.terminal_set.support(-d) for d in Dv])
         self._LQ = np.linalg.cholesky(self.Q).T  # ||v||_Q^2 = ||LQ v||^2
         self._LR = np.linalg.cholesky(self.R).T
         self._LP = np.linalg.cholesky(0.5 * (self.P + self.P.T)).T
@@ -252,7 +267,7 @@ class TrackingMPC(RecedingHorizonController):
     def with_settings(self, settings: SolverSettings | None = None, **changes) -> TrackingMPC:
         """The same controller (same terminal set) with other solver settings."""
         s = (settings or self.settings).replace(**changes)
-        return TrackingMPC(
+        new = TrackingMPC(
             self.A,
             self.B,
             self.C,
@@ -265,6 +280,8 @@ class TrackingMPC(RecedingHorizonController):
             terminal_set=self.terminal_set,
             settings=s,
         )
+        new.__dict__["terminal_set_info"] = self.terminal_set_info  # same set, same provenance
+        return new
 
     def theta(self, r) -> np.ndarray:
         """``θ`` with ``r = G_θ θ`` (least squares when ``G_θ`` is not invertible)."""
@@ -272,7 +289,20 @@ class TrackingMPC(RecedingHorizonController):
 
     # -- the QP ------------------------------------------------------------------------------------
     def _param(self, x, r):
-        return np.concatenate([x, self._theta_of_r @ r])
+        theta = self._theta_of_r @ r
+        if self.l == 1:
+            # ||T (θ~ - θ)||_∞ = |T (θ~ - θ)| is affine in θ~ over 𝒯 when T θ is outside the range
+            # of T θ~ there: moving it to within a margin changes the cost by a constant only (as
+            # in TrackingRHSC._param); with l > 1 the max does not allow this
+            theta = _clip_reference(theta, self.T, self._Tv_lo, self._Tv_hi)
+        return np.concatenate([x, theta])
+
+    def _aux_extent(self):
+        ext_v = np.maximum(np.abs(self._Tv_lo), np.abs(self._Tv_hi))
+        return {
+            "aux": self._extent(self.terminal_set, range(self.n, self.n + self.l)),
+            "t": np.array([max(float(ext_v.max()), 1e-12) if ext_v.size else 1.0]),
+        }
 
     def _assemble(self):
         n, m, nl, N = self.n, self.m, self.l, self.N
@@ -323,9 +353,8 @@ class TrackingMPC(RecedingHorizonController):
         import cvxpy as cp
 
         n, m, nl, N = self.n, self.m, self.l, self.N
-        X = cp.Variable((n, N + 1), name="X")
-        U = cp.Variable((m, N), name="U")
-        th = cp.Variable(nl, name="theta_tilde")
+        X, U, aux_var = self._scaled_cvxpy_variables(cp)
+        th = aux_var
         cons = [X[:, 0] == x0, X[:, 1:] == self.A @ X[:, :-1] + self.B @ U]
         from .tracking import _polytope_constraints
 

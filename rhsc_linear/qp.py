@@ -13,6 +13,14 @@ vectors of the problem::
 once from block terms; :class:`ClarabelQP` keeps one persistent
 ``clarabel.DefaultSolver`` and per step only updates ``q`` and ``b``
 (``DefaultSolver.update``, which requires presolve to be off) before solving.
+
+Scaling: :class:`ClarabelQP` hands Clarabel the problem in the variables
+``z = D z~`` (``D`` a positive diagonal, e.g. the extents of 𝒳, 𝒰 and the
+terminal set, so that ``z~`` is of order one whatever the units of the data)
+with every constraint row divided by its largest coefficient.  Both are exact
+reformulations; solutions are mapped back to ``z`` and checked against the
+unscaled rows.  Without it, an input in other units (``B/s``, ``s·𝒰``) makes
+Clarabel stop at a point it reports solved that is not optimal.
 """
 
 from __future__ import annotations
@@ -166,35 +174,77 @@ class QPAssembler:
 class ClarabelQP:
     """A persistent Clarabel solver for a :class:`ParametricQP`; :meth:`solve` updates ``q``, ``b``.
 
-    Not thread-safe (the solver object is reused); results do not depend on
-    earlier solves (an interior-point method starts from scratch each time).
+    ``scale`` (positive, one entry per variable, default ones) is the
+    diagonal ``D`` of the module docstring.  Results do not depend on earlier
+    solves (an interior-point method starts from scratch each time).
+    :meth:`solve` holds a lock (one solve at a time per object, safe to call
+    from several threads); pickling and ``copy.deepcopy`` rebuild the solver.
     """
 
-    def __init__(self, qp: ParametricQP, settings):
-        import clarabel
+    def __init__(self, qp: ParametricQP, settings, scale=None):
+        import threading
 
         self.qp = qp
+        self.settings = settings
+        nz = qp.P.shape[0]
+        d = np.ones(nz) if scale is None else np.asarray(scale, dtype=float).reshape(nz)
+        if not np.all(np.isfinite(d) & (d > 0)):
+            raise ValueError("scale must be positive and finite")
+        self.scale = d
+        Ds = sp.diags(d)
+        A = (qp.A @ Ds).tocsc()
+        rn = np.asarray(abs(A).max(axis=1).todense()).ravel() if A.shape[0] else np.zeros(0)
+        rn[rn <= 0] = 1.0
+        self._row = 1.0 / rn
+        E = sp.diags(self._row)
+        self._A = (E @ A).tocsc()
+        self._P = sp.triu(Ds @ qp.P @ Ds).tocsc()
+        self._q0, self._Qp = d * qp.q0, d[:, None] * qp.Qp
+        self._b0, self._Bp = self._row * qp.b0, self._row[:, None] * qp.Bp
+        self._update_q = qp.q_depends_on_p
+        self._lock = threading.Lock()
+        self._build()
+
+    def _build(self):
+        import clarabel
+
+        qp = self.qp
         cones = []
         if qp.n_eq:
             cones.append(clarabel.ZeroConeT(qp.n_eq))
         if qp.n_ineq:
             cones.append(clarabel.NonnegativeConeT(qp.n_ineq))
-        p0 = np.zeros(qp.Qp.shape[1])
         self._solver = clarabel.DefaultSolver(
-            qp.P, qp.q(p0), qp.A, qp.b(p0), cones, settings.clarabel()
+            self._P, self._q0.copy(), self._A, self._b0.copy(), cones, self.settings.clarabel()
         )
-        self._update_q = qp.q_depends_on_p
-        self.last_b = None
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        del state["_solver"], state["_lock"]
+        return state
+
+    def __setstate__(self, state):
+        import threading
+
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
+        self._build()
 
     def solve(self, p):
-        """Solve for ``p``; return ``(z or None, status, iterations, solver_time, wall_time)``."""
+        """Solve for ``p``; return ``(z or None, status, iterations, solver_time, wall_time)``.
+
+        ``z`` is in the unscaled variables of :attr:`qp`.
+        """
         t0 = time.perf_counter()
-        b = self.last_b = self.qp.b(p)
-        if self._update_q:
-            self._solver.update(q=self.qp.q(p), b=b)
-        else:
-            self._solver.update(b=b)
-        sol = self._solver.solve()
-        status = str(sol.status)
-        z = np.array(sol.x) if status == "Solved" else None
-        return z, status, int(sol.iterations), float(sol.solve_time), time.perf_counter() - t0
+        p = np.asarray(p, dtype=float)
+        b = self._b0 + self._Bp @ p
+        with self._lock:
+            if self._update_q:
+                self._solver.update(q=self._q0 + self._Qp @ p, b=b)
+            else:
+                self._solver.update(b=b)
+            sol = self._solver.solve()
+            status = str(sol.status)
+            z = self.scale * np.array(sol.x) if status == "Solved" else None
+            iters, stime = int(sol.iterations), float(sol.solve_time)
+        return z, status, iters, stime, time.perf_counter() - t0

@@ -22,9 +22,12 @@ only the measured state, which no decision can change, and is not imposed;
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from invsets import (
+    FiniteDeterminationWarning,
     Polytope,
     SlidingDesign,
     invariant_sliding_domain,
@@ -98,10 +101,25 @@ class TrackingRHSC(RecedingHorizonController):
         between controllers or to use a λ-contractive (exactly invariant)
         set.  By default it is computed with
         :func:`invsets.reduced_invariant_sliding_domain` /
-        :func:`invsets.invariant_sliding_domain` (tolerance stop ``1e-6``,
-        warning silenced: the set is invariant up to about ``1e-6``).
+        :func:`invsets.invariant_sliding_domain`.  When that iteration stops
+        by its tolerance (``1e-6``, the usual case) the set is invariant up to
+        about ``1e-6``, and no warning is shown; when it stops at its
+        iteration bound (e.g. a sliding pole near 1) nothing is guaranteed
+        and a :class:`invsets.FiniteDeterminationWarning` is emitted; read
+        :attr:`terminal_set_info` for the details.
     settings : SolverSettings, optional
         Backend and solver options.
+
+    Attributes
+    ----------
+    terminal_set_info : invsets.InvariantSetInfo or None
+        How the default terminal set was obtained (``reason`` is
+        ``"finitely determined"``, ``"tolerance"`` or ``"max_iter"``);
+        ``None`` for a ``terminal_set`` passed in.
+
+    Thread safety and copies: :meth:`step` may be called from several threads
+    (solves of one controller are serialised by a lock); controllers can be
+    pickled and deep-copied (the solver is rebuilt).
 
     Raises
     ------
@@ -156,11 +174,18 @@ class TrackingRHSC(RecedingHorizonController):
         self.W = np.linalg.solve(design.H, design.G)  # r~ = W x on the surface, (4.12)
         self._Gt, self._H = np.array(design.G, dtype=float).T, np.array(design.H, dtype=float)
         dim = n if formulation == "reduced" else n + m
+        self.terminal_set_info = None
         if terminal_set is None:
-            if formulation == "reduced":
-                terminal_set = reduced_invariant_sliding_domain(design, self.X, self.U, warn=False)
-            else:
-                terminal_set = invariant_sliding_domain(design, self.X, self.U, warn=False)
+            fn = (
+                reduced_invariant_sliding_domain
+                if formulation == "reduced"
+                else invariant_sliding_domain
+            )
+            terminal_set, self.terminal_set_info = fn(
+                design, self.X, self.U, warn=False, info=True
+            )
+            what = "𝒮̄ (4.16)" if formulation == "reduced" else "𝒯 (4.11)"
+            _warn_if_max_iter(self.terminal_set_info, what)
             if terminal_set.is_empty:
                 raise EmptySetError(
                     f"the terminal set of {self._eq} is empty for these constraints"
@@ -180,6 +205,13 @@ class TrackingRHSC(RecedingHorizonController):
             V.origin_interior("X", self.X)
             V.origin_interior("U", self.U)
         self.terminal_set = terminal_set.minimal()
+        # range [lo, hi] of T v over the terminal set (v = H^-1 G x_N or r~): see _param
+        if formulation == "reduced":
+            Dv = np.asarray(self.T @ self.W)
+        else:
+            Dv = np.hstack([np.zeros((m, n)), self.T])
+        self._Tv_hi = np.array([self.terminal_set.support(d) for d in Dv])
+        self._Tv_lo = np.array([-self.terminal_set.support(-d) for d in Dv])
         self._finish_init(settings)
 
     @property
@@ -202,7 +234,7 @@ class TrackingRHSC(RecedingHorizonController):
         True
         """
         s = (settings or self.settings).replace(**changes)
-        return TrackingRHSC(
+        new = TrackingRHSC(
             self.design,
             self.X,
             self.U,
@@ -212,10 +244,24 @@ class TrackingRHSC(RecedingHorizonController):
             terminal_set=self.terminal_set,
             settings=s,
         )
+        new.__dict__["terminal_set_info"] = self.terminal_set_info  # same set, same provenance
+        return new
 
     # -- the QP ------------------------------------------------------------------------------------
     def _param(self, x, r):
-        return np.concatenate([x, r])
+        # Each term |T (v - r)|_j of the 1-norm is affine in v over the terminal set when (T r)_j
+        # lies outside the range [lo_j, hi_j] of (T v)_j there, so moving (T r)_j to within a
+        # margin of that range changes the cost by a constant only: the same minimiser, and the
+        # QP data stay of the order of the constraints (a reference of 1e6 otherwise makes
+        # Clarabel report PrimalInfeasible).  StepResult.cost is evaluated with the given r.
+        return np.concatenate([x, _clip_reference(r, self.T, self._Tv_lo, self._Tv_hi)])
+
+    def _aux_extent(self):
+        ext_v = np.maximum(np.abs(self._Tv_lo), np.abs(self._Tv_hi))
+        out = {"t": np.where(ext_v > 0, ext_v, 1.0)}
+        if self.formulation == "augmented":
+            out["aux"] = self._extent(self.terminal_set, range(self.n, self.n + self.m))
+        return out
 
     def _assemble(self):
         n, m, N = self.n, self.m, self.N
@@ -276,8 +322,7 @@ class TrackingRHSC(RecedingHorizonController):
 
         n, m, N = self.n, self.m, self.N
         G, H, T = np.asarray(self.design.G), np.asarray(self.design.H), self.T
-        X = cp.Variable((n, N + 1), name="X")
-        U = cp.Variable((m, N), name="U")
+        X, U, aux_var = self._scaled_cvxpy_variables(cp)
         cons = [X[:, 0] == x0, X[:, 1:] == self.A @ X[:, :-1] + self.B @ U]
         cons += _polytope_constraints(self._Urows, U)
         if N > 1:
@@ -294,7 +339,7 @@ class TrackingRHSC(RecedingHorizonController):
             offset = cp.norm1(T @ (self.W @ xN - r))
             cons += _polytope_constraints(self._Trows, cp.reshape(xN, (n, 1), order="F"))
         else:
-            aux = cp.Variable(m, name="r_tilde")
+            aux = aux_var
             S = G @ X[:, 1:] - cp.reshape(H @ aux, (m, 1), order="F") @ ones(N)
             offset = cp.norm1(T @ (aux - r))
             cons += _polytope_constraints(
@@ -335,6 +380,28 @@ class TrackingRHSC(RecedingHorizonController):
 
     def _r_tilde(self, xs, aux):
         return self.W @ xs[-1] if self.formulation == "reduced" else aux
+
+
+def _warn_if_max_iter(info, what):
+    """Warn when a default terminal set came from the iteration bound, not a convergence test."""
+    if info is not None and info.reason == "max_iter":
+        warnings.warn(
+            f"the terminal set {what} stopped at max_iter={info.iterations} iterations without "
+            "converging: its invariance is not guaranteed (see terminal_set_info); pass a "
+            "terminal_set, e.g. a λ-contractive one",
+            FiniteDeterminationWarning,
+            stacklevel=3,
+        )
+
+
+def _clip_reference(r, T, lo, hi):
+    """``r`` with each ``(T r)_j`` moved into ``[lo_j - w_j, hi_j + w_j]``, ``w_j = hi_j - lo_j``."""
+    c = T @ r
+    w = np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.maximum(np.abs(lo), np.abs(hi))))
+    cc = np.clip(c, lo - w, hi + w)
+    if np.array_equal(cc, c):
+        return r
+    return r + np.linalg.solve(T, cc - c)
 
 
 def _polytope_constraints(rows, W):
