@@ -42,15 +42,35 @@ from .geometry.polytope import Polytope
 
 __all__ = ["compute_from_file", "load_system"]
 
+_COUNT_VERTICES_UP_TO = 4  # summary lines count vertices of sets up to this dimension (higher: thousands)
+
+
+def _numbers(value, where):
+    """``value`` (a number or nested lists of numbers) as a float array; strings and booleans,
+    which numpy would convert, are refused."""
+    def ok(v):
+        if isinstance(v, list):
+            return all(ok(w) for w in v)
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    if not ok(value):
+        raise FormatError(f"{where} must hold numbers only (lists of lists for matrices), got {value!r}")
+    try:
+        return np.asarray(value, dtype=float)
+    except ValueError as exc:  # ragged lists
+        raise FormatError(f"{where}: {exc}") from None
+
 
 def _polytope(spec, name, n=None):
     if not isinstance(spec, dict):
         raise FormatError(f"[{name}] must be a table with lo/hi or A/b")
-    if "lo" in spec and "hi" in spec:
-        return Polytope.box(spec["lo"], spec["hi"])
-    if "A" in spec and "b" in spec:
-        return Polytope(spec["A"], spec["b"])
-    raise FormatError(f"[{name}] needs either lo and hi (a box) or A and b (A x <= b)")
+    keys = set(spec)
+    if keys == {"lo", "hi"}:
+        return Polytope.box(_numbers(spec["lo"], f"[{name}] lo"), _numbers(spec["hi"], f"[{name}] hi"))
+    if keys == {"A", "b"}:
+        return Polytope(_numbers(spec["A"], f"[{name}] A"), _numbers(spec["b"], f"[{name}] b"))
+    raise FormatError(f"[{name}] needs exactly lo and hi (a box) or exactly A and b (A x <= b); "
+                      f"got the keys {sorted(keys)}")
 
 
 #: The keys allowed under ``[options]``: their checks (``invsets._validate``) and hints.
@@ -78,6 +98,14 @@ def _options(raw, path) -> dict:
     return out
 
 
+def _alist(value, where):
+    """``alphas`` or ``poles``: a list of lists of numbers (a flat list for one output)."""
+    if not isinstance(value, list) or not value:
+        raise FormatError(f"{where} must be a list of lists of numbers (one list per output), got {value!r}")
+    _numbers(value, where)
+    return value
+
+
 def load_system(path):
     """Read a system file; returns ``(design, X, U, options)``.
 
@@ -92,27 +120,44 @@ def load_system(path):
     raw = path.read_bytes()
     try:
         text = raw.decode("utf-8")
-        if path.suffix == ".toml":
+        if path.suffix.lower() == ".toml":
             import tomllib
 
             data = tomllib.loads(text)
-        else:
+        elif path.suffix.lower() == ".json":
             data = json.loads(text)
+        else:
+            raise ValueError(f"unknown file type {path.suffix!r}: name the file *.toml or *.json")
     except Exception as exc:  # noqa: BLE001 - report any parse error as a format error
         raise FormatError(f"{path}: cannot parse ({exc})") from exc
     if not isinstance(data, dict):
         raise FormatError(f"{path}: the file must hold a table (a JSON object) of keys A, B, C, X, U, ...")
+    unknown = sorted(set(data) - {"A", "B", "C", "alphas", "poles", "X", "U", "options"})
+    if unknown:
+        raise FormatError(f"{path}: unknown key(s) {', '.join(map(repr, unknown))}; the keys are A, B, C, "
+                          "alphas or poles, X, U and the table [options] (options go under [options])")
+    if "alphas" in data and "poles" in data:
+        raise FormatError(f"{path}: give either 'alphas' or 'poles', not both")
     for key in ("A", "B", "C", "X", "U"):
         if key not in data:
             raise FormatError(f"{path}: missing key {key!r} (see `python -m invsets compute --help`)")
     options = _options(data.get("options", {}), path)
+    try:
+        A, B, C = (_numbers(data[k], k) for k in ("A", "B", "C"))
+        X, U = _polytope(data["X"], "X"), _polytope(data["U"], "U")
+        if "alphas" in data:
+            alphas = _alist(data["alphas"], "alphas")
+        elif "poles" in data:
+            poles = _alist(data["poles"], "poles")
+        else:
+            raise FormatError("give 'alphas' (Schur polynomial coefficients) or 'poles'")
+    except FormatError as exc:
+        raise FormatError(f"{path}: {exc}") from None
     if "alphas" in data:
-        design = SlidingDesign(data["A"], data["B"], data["C"], data["alphas"])
-    elif "poles" in data:
-        design = SlidingDesign.from_poles(data["A"], data["B"], data["C"], data["poles"])
+        design = SlidingDesign(A, B, C, alphas)
     else:
-        raise FormatError(f"{path}: give 'alphas' (Schur polynomial coefficients) or 'poles'")
-    return design, _polytope(data["X"], "X"), _polytope(data["U"], "U"), options
+        design = SlidingDesign.from_poles(A, B, C, poles)
+    return design, X, U, options
 
 
 def compute_from_file(system, out) -> int:
@@ -132,6 +177,9 @@ def compute_from_file(system, out) -> int:
         design, X, U, opts = load_system(system)
     except (InvsetsError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except (ValueError, TypeError) as exc:  # a value that slipped past the checks above
+        print(f"error: {system}: {exc}", file=sys.stderr)
         return 2
     tol = opts.get("tol", 1e-6)
     max_iter = opts.get("max_iter", 500)
@@ -156,12 +204,24 @@ def compute_from_file(system, out) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"error: cannot create the output directory {out}: {exc}", file=sys.stderr)
+        return 2
+    written = []
     results = {"T": T, "S": S, "Sbar": Sb, "Xss": Xss}
     for name, P in results.items():
         P.save(out / f"{name}.json")
+        written.append(f"{name}.json")
+        if not P.is_bounded:
+            verts = " (unbounded)"
+        elif P.dim <= _COUNT_VERTICES_UP_TO:
+            verts = f" vertices={P.n_vertices}"
+        else:  # thousands of vertices from 5-D on: not worth an enumeration for a summary line
+            verts = f" (vertices not counted above {_COUNT_VERTICES_UP_TO} dimensions)"
         lines.append(f"{name}: n={P.n} dim={P.dim} inequalities={P.n_facets} equalities={P.n_equalities}"
-                     + (f" vertices={P.n_vertices}" if P.is_bounded else " (unbounded)"))
+                     + verts)
     lines.append(f"T: {tinf.reason} after {tinf.iterations} steps, last-step violation {tinf.max_violation:.2e}")
     lines.append(f"Sbar: {sinf.reason} after {sinf.iterations} steps, last-step violation {sinf.max_violation:.2e}")
     for w in caught:
@@ -169,9 +229,11 @@ def compute_from_file(system, out) -> int:
     if lam is not None:
         Tc.save(out / "T_contractive.json")
         Sc.save(out / "Sbar_contractive.json")
+        written += ["T_contractive.json", "Sbar_contractive.json"]
         lines.append(f"T (λ={lam}): {Tc.n_facets} inequalities, exactly invariant: {cT.invariant}")
         lines.append(f"Sbar (λ={lam}): {Sc.n_facets} inequalities, exactly invariant: {cS.invariant}")
     (out / "summary.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    written.append("summary.txt")
     if design.n in (2, 3):
         import matplotlib
 
@@ -186,6 +248,7 @@ def compute_from_file(system, out) -> int:
         ax.set_title("S = proj_x T (cyan) and Sbar (blue)")
         fig.savefig(out / "sets.png", dpi=120)
         plt.close(fig)
+        written.append("sets.png")
     print("\n".join(lines))
-    print(f"wrote {', '.join(sorted(p.name for p in out.iterdir()))} to {out}/")
+    print(f"wrote {', '.join(sorted(written))} to {out}/")
     return 0

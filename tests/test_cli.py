@@ -114,3 +114,44 @@ def test_good_options_are_used(tmp_path, capsys):
     assert main(["compute", str(f), "--out", str(tmp_path / "o")]) == 0
     summary = (tmp_path / "o" / "summary.txt").read_text()
     assert "T: max_iter after 7 steps" in summary and "exactly invariant: True" in summary
+
+
+@pytest.mark.parametrize(
+    "edit, expected",
+    [
+        (lambda s: "tol = 1e-2\n" + s, "unknown key(s) 'tol'"),  # an option outside [options]
+        (lambda s: s.replace("alphas = [[-0.6, 1.0]]", "alphas = [[-0.6, 1.0]]\npoles = [[0.6]]"),
+         "either 'alphas' or 'poles', not both"),
+        (lambda s: s.replace("lo = [-1.0, -1.0]", 'lo = ["a", "b"]'), "[X] lo must hold numbers only"),
+        (lambda s: s.replace("hi = [1.0]\n", "hi = [1.0]\nA = [[1.0]]\n"), "[U] needs exactly lo and hi"),
+        (lambda s: s.replace("alphas = [[-0.6, 1.0]]", "poles = 0.6"), "poles must be a list of lists"),
+        (lambda s: s.replace("B = [[0.0], [0.7]]", "B = [[false], [0.7]]"), "B must hold numbers only"),
+    ],
+)
+def test_ambiguous_or_mistyped_files_are_refused_in_one_line(tmp_path, capsys, edit, expected):
+    # each of these was silently ignored, taken as numbers, or ended in a traceback (audit)
+    f = tmp_path / "sys.toml"
+    f.write_text(edit(SYSTEM))
+    assert main(["compute", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: ") and expected in err and str(f) in err
+
+
+def test_file_type_output_directory_and_the_list_of_written_files(tmp_path, capsys):
+    txt = tmp_path / "sys.txt"
+    txt.write_text(SYSTEM)
+    assert main(["compute", str(txt), "--out", str(tmp_path / "o")]) == 2
+    assert "name the file *.toml or *.json" in capsys.readouterr().err
+    upper = tmp_path / "sys.TOML"  # the suffix is read case-insensitively
+    upper.write_text(SYSTEM)
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    assert main(["compute", str(upper), "--out", str(blocker)]) == 2  # --out names a file
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot create the output directory" in err
+    out = tmp_path / "o2"
+    out.mkdir()
+    (out / "T_contractive.json").write_text("stale")  # from an earlier run with contraction
+    assert main(["compute", str(upper), "--out", str(out)]) == 0
+    wrote = [line for line in capsys.readouterr().out.splitlines() if line.startswith("wrote ")][0]
+    assert "T_contractive" not in wrote and "T.json" in wrote and "summary.txt" in wrote

@@ -19,18 +19,23 @@ Three algorithms, chosen automatically or by ``method=``:
     wrong projections once observed with it came from reading cddlib's output
     with the eliminated columns still assumed present (fixed).
 
-``"auto"`` uses ``"vertex"`` for bounded sets and ``"fourier"`` for unbounded
-ones.  Measured on random polytopes (``benchmarks/results/geometry.md``): even in
-6-D the vertex route is one to two orders of magnitude faster than Fourier-Motzkin,
-whose intermediate systems grow quadratically per eliminated variable.
+``"auto"`` uses ``"fourier"`` for unbounded sets, when one variable is eliminated,
+and when two are eliminated from a set of more than 6 dimensions; otherwise
+``"vertex"``, and ``"fourier"`` if the vertex enumeration fails.  Measured on random
+polytopes (``benchmarks/results/geometry.md``): in 4 to 6 dimensions the vertex route
+is one to two orders of magnitude faster than Fourier-Motzkin for several
+eliminations, whose intermediate systems grow quadratically per eliminated
+variable; one elimination costs at most ``m^2 / 4`` rows before the redundancy
+removal, while a 7-D set can have thousands of vertices.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DimensionError, ParameterError
+from ..errors import DimensionError, ParameterError, SolverError
 from ..tolerance import as_tolerance
+from .cddwrap import QHULL_MAX_DIM
 from .polytope import Polytope, _coordinate_indices
 from .redundancy import minimal_hrep
 
@@ -68,7 +73,16 @@ def project(P: Polytope, dims, method: str = "auto") -> Polytope:
     if P.is_empty:
         return Polytope.empty(len(dims))
     if method == "auto":
-        method = "vertex" if P.is_bounded else "fourier"
+        gone = P.n - len(dims)
+        if not P.is_bounded or gone <= 1 or (gone <= 2 and P.n > QHULL_MAX_DIM):
+            # one or two eliminations keep Fourier-Motzkin small, while the vertices of a set in
+            # 7-D can number thousands (the 𝒯 of a 6-state chain: 5831, 31 s and a cddlib failure)
+            method = "fourier"
+        else:
+            try:
+                return Polytope.from_vertices(P.vertices[:, dims])
+            except SolverError:
+                method = "fourier"  # the vertex enumeration failed: eliminate instead
     if method == "vertex":
         return Polytope.from_vertices(P.vertices[:, dims])
     if method == "cdd":

@@ -231,3 +231,19 @@ def test_random_feedback_lifted_sets(nx, nu):
         Qu = L.project(u_dims, method=method)
         assert_polytopes_equal(Qu, ref_u, atol=1e-7)
         assert Qu.n_facets == ref_u.n_facets
+
+
+def test_auto_eliminates_one_variable_by_fourier_and_agrees_with_the_vertex_route(monkeypatch):
+    """``auto`` uses Fourier-Motzkin for one elimination (a 7-D 𝒯 with 5831 vertices took 31 s and
+    then failed in cddlib by the vertex route); the answer is the vertex route's."""
+    import invsets.geometry.projection as proj
+
+    rng = np.random.default_rng(11)
+    A = rng.standard_normal((40, 4))
+    P = Polytope(A / np.linalg.norm(A, axis=1)[:, None], rng.uniform(1, 2, 40))
+    calls = []
+    orig = proj._project_fourier
+    monkeypatch.setattr(proj, "_project_fourier", lambda P, dims: calls.append(dims) or orig(P, dims))
+    Q = P.project([0, 1, 3])
+    assert calls == [[0, 1, 3]]
+    assert Q.equals(P.project([0, 1, 3], method="vertex"))
