@@ -322,8 +322,8 @@ def write_report(path, red, proj, info, total_s):
     w("")
     w("- toolkit: `Polytope(A, b).project([0, 1], method).n_facets` on a fresh object per "
       f"repetition (up to {PROJ_REPS} repetitions, fewer once a case has used {PROJ_BUDGET_S:.0f} s); "
-      "`auto` resolves to `vertex` for bounded sets (all of these; its extra LPs decide boundedness "
-      "through the minimal form) and to `fourier` for unbounded ones; the toolkit's vertices come from "
+      "`auto` resolves to `fourier` where one variable is eliminated (n = 3 here) and to `vertex` "
+      "otherwise (its extra LPs decide boundedness through the minimal form); the toolkit's vertices come from "
       "cddlib, cross-checked against Qhull's halfspace intersection (two codes, where the baseline "
       "trusts one);")
     w("- baseline (qhull): Chebyshev centre by one HiGHS LP, vertices by "
