@@ -160,9 +160,12 @@ def _rows_hold(V, A, b, inequality: bool, feas: float) -> bool:
 def h_to_v(A, b, Ae, be, verify: bool = True):
     """Generators ``(V, R, L)`` of ``{x : A x <= b, Ae x = be}`` in float arithmetic.
 
-    With ``verify`` (default), the vertex list of a bounded set is checked with
-    :func:`vertices_complete`, and recomputed in exact rational arithmetic when cddlib's
-    floating-point enumeration has lost vertices.
+    With ``verify`` (default), the vertex list of a bounded set is checked.  It is accepted when
+    Qhull's halfspace intersection (up to :data:`QHULL_MAX_DIM` dimensions, full-dimensional sets)
+    lists the same points, or else when :func:`vertices_complete` holds.  When cddlib's float run
+    has lost vertices or failed, Qhull's list is taken if it passes :func:`vertices_complete`
+    itself, and cddlib's exact rational run is the last resort.  Unbounded sets: the rays and
+    lines are checked (:func:`_recession_directions_valid`), with the same exact fallback.
     """
     n = A.shape[1]
     if A.shape[0] == 0 and Ae.shape[0] == 0:  # the whole space: cddlib returns no generator at all
