@@ -43,7 +43,15 @@ def _check(design: SlidingDesign, X: Polytope, U: Polytope, need_origin: bool = 
         raise DimensionError(f"U must be a Polytope in R^{design.m}")
     if need_origin:
         for name, S in (("X", X), ("U", U)):
-            if S.is_empty or not S.is_full_dim or not S.contains(np.zeros(S.n), tol=0.0) or any(
+            if S.is_empty:
+                raise AssumptionError(f"{name} is empty; the sets of chapter 4 need the origin in its interior")
+            if not S.is_full_dim:
+                raise AssumptionError(
+                    f"{name} is flat: it has dimension {S.dim} in R^{S.n} within the tolerance policy (a set "
+                    "thinner than about 1e-8 counts as flat, guide section 7); rescale the variables so that "
+                    f"{name} has a size well above 1e-8, or give it full dimension"
+                )
+            if not S.contains(np.zeros(S.n), tol=0.0) or any(
                 S.minimal().b <= 0
             ):
                 raise AssumptionError(

@@ -182,3 +182,15 @@ def test_equivalent_constraint_set_definition():
     w = rng.uniform(-1.5, 1.5, size=(500, 3))
     expect = np.all(np.abs(w[:, :2]) <= 1, axis=1) & (np.abs(w[:, :2] @ d.K.T + w[:, 2:] @ d.L.T) <= 1).ravel()
     assert np.array_equal(W.contains(w), expect)
+
+
+def test_a_flat_or_empty_constraint_set_is_named_as_such():
+    """A box of half-width 1e-8 is flat under the tolerance policy: the message says so instead of
+    claiming that the origin is not inside (audit)."""
+    from invsets import AssumptionError, Polytope, examples, reduced_invariant_sliding_domain
+
+    ex = examples.siso()
+    with pytest.raises(AssumptionError, match="X is flat"):
+        reduced_invariant_sliding_domain(ex.design, Polytope.box([-1e-8] * 2, [1e-8] * 2), ex.U)
+    with pytest.raises(AssumptionError, match="U is empty"):
+        reduced_invariant_sliding_domain(ex.design, ex.X, Polytope.empty(1))
