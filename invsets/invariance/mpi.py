@@ -129,7 +129,13 @@ class InvariantSetInfo:
 
     @property
     def exactly_invariant(self) -> bool:
-        """True when the iteration stopped without using the tolerance."""
+        """True when the iteration stopped without using the tolerance.
+
+        With ``exact=True`` this is a proof (rational arithmetic throughout).  In floating point
+        it says that no row was dropped with a cut above the LP accuracy (1e-10): the set is then
+        invariant up to rounding, and :func:`invsets.certify_invariance` of its float
+        H-representation can still fail by about 1e-16.  For a certified set use ``exact=True``
+        (with ``contraction=`` where A has eigenvalues of modulus 1)."""
         return self.reason == "finitely determined"
 
     @property
