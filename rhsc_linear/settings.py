@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, replace
+
+import numpy as np
 
 from invsets import _validate as check
 
@@ -71,11 +74,12 @@ class SolverSettings:
             v = check.positive_float(getattr(self, name), f"SolverSettings.{name}", error=err)
             object.__setattr__(self, name, v)
         tl = self.time_limit
-        if isinstance(tl, bool) or not isinstance(tl, (int, float)) or not tl > 0:
+        if isinstance(tl, (bool, np.bool_)) or not isinstance(tl, numbers.Real) or not float(tl) > 0:
             raise ConfigurationError(
                 f"SolverSettings.time_limit must be > 0 (math.inf for none), "
                 f"got {self.time_limit!r}"
             )
+        object.__setattr__(self, "time_limit", float(tl))  # numpy scalars stored as float
 
     def replace(self, **changes) -> SolverSettings:
         """A copy with some fields changed (``dataclasses.replace``)."""

@@ -78,3 +78,15 @@ def test_bad_options_are_parameter_errors_and_numbers_are_normalised():
     s = SolverSettings(max_iter=np.int64(7), tol_feas=np.float32(1e-7))
     assert type(s.max_iter) is int and type(s.tol_feas) is float and s.max_iter == 7
     assert s.clarabel().max_iter == 7
+
+
+def test_time_limit_accepts_any_real_number_type():
+    import math
+
+    import numpy as np
+
+    from rhsc_linear import SolverSettings
+
+    for v in (np.float32(1), np.int32(2), 3, math.inf):
+        tl = SolverSettings(time_limit=v).time_limit
+        assert isinstance(tl, float) and tl == float(v)
