@@ -347,7 +347,7 @@ def max_positive_invariant(
     else:
         O, inf = _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev, unstable)
     if warn and inf.reason in ("tolerance", "max_iter"):
-        warnings.warn(_warning_text(inf, tol, exact), FiniteDeterminationWarning, stacklevel=2)
+        warnings.warn(_warning_text(inf, tol, exact, _face_distance(O)), FiniteDeterminationWarning, stacklevel=2)
     return (O, inf) if info else O
 
 
@@ -371,8 +371,19 @@ def _fmt_eigs(evs, most: int = 4) -> str:
     return text + (", ..." if len(out) > most else "")
 
 
-def _warning_text(inf, tol, exact) -> str:
-    """The :class:`FiniteDeterminationWarning` message for a stop on the tolerance or the bound."""
+def _face_distance(P) -> float:
+    """The size a violation is compared with in the warning: the smallest distance from the
+    Chebyshev centre of ``P`` to its facets (its inradius), or nan when it has none."""
+    try:
+        _, r = P.chebyshev_center()
+    except Exception:  # noqa: BLE001 - empty, unbounded or degenerate: no relative figure
+        return float("nan")
+    return float(r) if np.isfinite(r) and r > 0 else float("nan")
+
+
+def _warning_text(inf, tol, exact, size=float("nan")) -> str:
+    """The :class:`FiniteDeterminationWarning` message for a stop on the tolerance or the bound;
+    ``size`` (the set's inradius) turns the violation into a relative figure when it is large."""
     v = inf.max_violation
     if inf.reason == "max_iter":
         bound = "" if exact else f" > tol={tol:g}"
@@ -386,6 +397,11 @@ def _warning_text(inf, tol, exact) -> str:
             f"max_positive_invariant stopped on its tolerance after {inf.iterations} steps: the set is "
             f"invariant only up to about {v:.2g} (tol={tol:g}). "
         )
+        if np.isfinite(size) and v > 1e-3 * size:
+            # tol is a distance: against a small set it is a large error (a box of half-width
+            # 1e-5 with tol=1e-6 was invariant only to 10 % of its size)
+            msg += (f"That is {v / size:.1%} of the set's inradius ({size:.2g}): pass a smaller tol, "
+                    "or rescale the problem. ")
     else:
         msg = (
             f"max_positive_invariant stopped after {inf.iterations} steps with no row dropped as redundant "

@@ -194,3 +194,18 @@ def test_a_flat_or_empty_constraint_set_is_named_as_such():
         reduced_invariant_sliding_domain(ex.design, Polytope.box([-1e-8] * 2, [1e-8] * 2), ex.U)
     with pytest.raises(AssumptionError, match="U is empty"):
         reduced_invariant_sliding_domain(ex.design, ex.X, Polytope.empty(1))
+
+
+def test_the_tolerance_warning_gives_a_relative_figure_for_small_sets():
+    """tol is a distance: for constraints of half-width 1e-5 the default 1e-6 leaves a defect of
+    about 15 % of the set's size, and the warning says so (audit); for the thesis' sets it does not."""
+    from invsets import FiniteDeterminationWarning, Polytope, examples, reduced_invariant_sliding_domain
+
+    ex = examples.siso()
+    with pytest.warns(FiniteDeterminationWarning, match=r"of the set's inradius"):
+        reduced_invariant_sliding_domain(ex.design, Polytope.box([-1e-5] * 2, [1e-5] * 2),
+                                         Polytope.box([-1e-5], [1e-5]))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        reduced_invariant_sliding_domain(ex.design, ex.X, ex.U)
+    assert caught and all("inradius" not in str(w.message) for w in caught)
