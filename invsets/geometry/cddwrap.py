@@ -176,9 +176,8 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
     except RuntimeError as exc:  # cddlib's floating-point run failed: Qhull, else exact arithmetic
         # ("numerical inconsistency" on the degenerate lifted sets of pre_set: the exact run
         # took 0.7 s each, 3.6 of the 3.8 s of a 3-state maximal control invariant set)
-        Vq = _qhull_h_to_v(A, b) if Ae.shape[0] == 0 and 2 <= n <= QHULL_MAX_DIM else None
+        Vq = _qhull_h_to_v(A, b, Ae, be)
         if Vq is not None:
-            Vq = _polish_vertices(Vq, A, b, Ae, be)
             if vertices_complete(Vq, A, b, Ae, be):
                 z = np.zeros((0, n))
                 return Vq, z, z
@@ -201,9 +200,8 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         # milliseconds; when it lists the same points, the two agree and that settles it.  The
         # full check (facets of conv(V) against the rows) triangulates conv(V), which takes
         # seconds in 6-D (3592 vertices: 356 000 simplices, 3.9 s).
-        Vq = _qhull_h_to_v(A, b) if Ae.shape[0] == 0 and 2 <= n <= QHULL_MAX_DIM else None
+        Vq = _qhull_h_to_v(A, b, Ae, be)
         if Vq is not None:
-            Vq = _polish_vertices(Vq, A, b, Ae, be)
             if (_same_points(V, Vq) and _rows_hold(V, A, b, True, 1e-8)) or vertices_complete(V, A, b, Ae, be):
                 return V, R, L
             # cddlib's float run lost vertices (it does between nearly parallel rows); Qhull's
@@ -237,12 +235,16 @@ def _same_points(V, W, rel: float = 1e-7) -> bool:
     return bool(np.all(d1 <= r) and np.all(d2 <= r))
 
 
-def _qhull_h_to_v(A, b):
-    """Vertices of the bounded, full-dimensional ``{x : A x <= b}`` by Qhull from its Chebyshev
-    centre, with repeated copies merged; ``None`` when the set is not full-dimensional or Qhull
-    fails."""
+def _qhull_h_to_v(A, b, Ae, be):
+    """Polished vertices of the bounded, full-dimensional ``{x : A x <= b}`` (``Ae`` empty, 2 to
+    :data:`QHULL_MAX_DIM` dimensions) by Qhull's halfspace intersection from the Chebyshev
+    centre, with repeated copies merged; ``None`` outside that scope, when the set is not
+    full-dimensional, or when Qhull fails."""
     from .redundancy import _chebyshev, _qhull_vertices
 
+    n = A.shape[1]
+    if Ae.shape[0] or not 2 <= n <= QHULL_MAX_DIM:
+        return None
     nm = np.linalg.norm(A, axis=1)
     ok = nm > 0
     if np.any(b[~ok] < 0):
@@ -256,7 +258,9 @@ def _qhull_h_to_v(A, b):
         return None
     # a vertex lies on at least d rows; Qhull "vertices" on fewer are rounding artefacts
     on = np.abs(V @ An.T - bn) <= 1e-9 * (1.0 + np.abs(bn))
-    return V if on.sum(axis=1).min() >= A.shape[1] else None
+    if on.sum(axis=1).min() < n:
+        return None
+    return _polish_vertices(V, A, b, Ae, be)
 
 
 def _recession_directions_valid(A, Ae, R, L, eps: float = 1e-10) -> bool:
