@@ -18,6 +18,7 @@ from .mpc import TrackingMPC, dlqr, steady_state_parametrisation
 from .result import QPSize, StepResult
 from .settings import BACKENDS, SolverSettings
 from .simulate import ClosedLoopResult, simulate
+from .steady import best_feasible_output
 from .tracking import TrackingRHSC, offset_weight_matrix
 
 __all__ = [
@@ -29,6 +30,7 @@ __all__ = [
     "StepResult",
     "TrackingMPC",
     "TrackingRHSC",
+    "best_feasible_output",
     "dlqr",
     "offset_weight_matrix",
     "simulate",
