@@ -1,16 +1,15 @@
 """Command line of the toolkit.
 
-``python -m invsets thesis [--figdir DIR]``
-    The main job: computes every set and closed loop of the thesis' examples
-    (sections 3.5, 4.4.1, 4.4.2), prints the table "quantity · thesis · computed
-    · ✓/✗" and writes the figures (default ``figures/``).  Exit status 1 if a
-    row fails.
 ``python -m invsets compute SYSTEM.toml [--out DIR]``
     Computes 𝒯, 𝒮 = proj_x 𝒯, 𝒮̄ and 𝒳ˢˢ for your own linear system described
     in a TOML or JSON file (see ``docs/cli.md``), saves them with
     ``Polytope.save`` and draws a figure.
 ``python -m invsets demo``
     Builds a few polytopes, prints their counts and writes ``figures/demo.png``.
+
+The main job, the thesis reproduction, is not part of the library: it is the ``thesis/``
+package at the repository root, run there as ``python -m thesis`` (or ``./run.sh``).
+``python -m invsets thesis`` only says so, with exit status 2.
 """
 
 from __future__ import annotations
@@ -79,31 +78,13 @@ def _rotation():
     return Rz @ Rx
 
 
-def _thesis(args) -> int:
-    import importlib
-    import time
+MOVED = ("python -m invsets thesis has moved: run `python -m thesis [--figdir DIR]` from the "
+         "repository root (or ./run.sh)")
 
-    from invsets.report import format_table
 
-    t0 = time.perf_counter()
-    rows = []
-    for mod in ("invsets.thesis", "rhsc_linear.thesis", "rhsc_nonlinear.thesis"):
-        try:
-            m = importlib.import_module(mod)
-        except ModuleNotFoundError as exc:
-            if exc.name and mod.startswith(exc.name):
-                print(f"(skipping {mod}: not installed)")
-                continue
-            raise
-        t = time.perf_counter()
-        rows += m.thesis_rows(args.figdir)
-        print(f"{mod}: {time.perf_counter() - t:.1f} s", flush=True)
-    print()
-    print(format_table(rows))
-    bad = [r for r in rows if not r.ok]
-    print(f"\n{len(rows) - len(bad)} of {len(rows)} rows agree; figures in {args.figdir}/; "
-          f"{time.perf_counter() - t0:.0f} s in all")
-    return 1 if bad else 0
+def _thesis_moved() -> int:
+    print(MOVED, file=sys.stderr)
+    return 2
 
 
 def _compute(args) -> int:
@@ -116,9 +97,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m invsets", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("thesis", help="compute the thesis' examples, print the comparison table, write figures")
-    p.add_argument("--figdir", default="figures")
-    p.set_defaults(func=_thesis)
+    sub.add_parser("thesis", help="moved: run `python -m thesis` from the repository root")
     p = sub.add_parser("compute", help="sets for your own system given in a TOML/JSON file")
     p.add_argument("system", help="path to a .toml or .json system description")
     p.add_argument("--out", default="invsets_out", help="output directory (default: invsets_out)")
@@ -126,6 +105,9 @@ def main(argv=None) -> int:
     p = sub.add_parser("demo", help="build a few polytopes, print counts, write a figure")
     p.add_argument("--out", default="figures/demo.png")
     p.set_defaults(func=_demo)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["thesis"]:  # whatever follows (--figdir DIR, ...)
+        return _thesis_moved()
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -12,9 +12,21 @@ from __future__ import annotations
 import math
 import numbers
 
-from .errors import ParameterError
+import numpy as np
 
-__all__ = ["nonneg_float", "positive_float", "positive_int", "nonneg_int", "open_unit", "choice"]
+from .errors import DimensionError, NonFiniteError, ParameterError
+
+__all__ = [
+    "nonneg_float",
+    "positive_float",
+    "positive_int",
+    "nonneg_int",
+    "open_unit",
+    "choice",
+    "readonly",
+    "as_matrix",
+    "as_vector",
+]
 
 
 def _where(func: str | None, name: str) -> str:
@@ -84,3 +96,60 @@ def choice(value, name: str, choices, *, func: str | None = None, error=Paramete
     if not (isinstance(value, str) and value in choices):
         raise error(f"{_where(func, name)} must be one of {tuple(choices)}, got {value!r}")
     return value
+
+
+# -- arrays: the one set of array checks of the toolkit (rhsc_core.validate builds on these) ------
+
+
+def readonly(a, dtype=float):
+    """A read-only copy of ``a`` as an array (``None`` stays ``None``)."""
+    if a is None:
+        return None
+    a = np.array(a, dtype=dtype, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+def _numeric(name, value, what):
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise DimensionError(f"{name} must be numeric: {what} ({exc})") from None
+
+
+def as_matrix(name: str, M, shape=None) -> np.ndarray:
+    """``M`` as a finite 2-D float array, of ``shape`` if given.
+
+    Scalars and vectors become one-row matrices; a vector with as many entries as a required
+    ``(k, 1)`` or ``(1, k)`` shape is reshaped to it.  Raises :class:`DimensionError` for
+    non-numeric input and wrong shapes, :class:`NonFiniteError` for NaN or inf.
+    """
+    a = _numeric(name, M, "a matrix")
+    if shape is not None:
+        shape = tuple(int(s) for s in shape)
+        if a.shape != shape and a.ndim <= 2 and a.size == shape[0] * shape[1] and 1 in shape:
+            a = a.reshape(shape)
+    if a.ndim < 2:
+        a = np.atleast_2d(a)
+    if a.ndim != 2:
+        raise DimensionError(f"{name} must be a 2-D matrix, got an array of shape {a.shape}")
+    if shape is not None and a.shape != shape:
+        raise DimensionError(f"{name} must have shape {shape}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise NonFiniteError(f"{name} contains NaN or inf")
+    return a
+
+
+def as_vector(name: str, v, size: int) -> np.ndarray:
+    """``v`` as a finite float vector of length ``size`` (a scalar when ``size == 1``, a row or
+    column matrix of ``size`` entries are accepted)."""
+    a = _numeric(name, v, f"a vector of length {size}")
+    if a.ndim == 0 and size == 1:
+        a = a.reshape(1)
+    elif a.ndim == 2 and 1 in a.shape:
+        a = a.ravel()
+    if a.shape != (size,):
+        raise DimensionError(f"{name} must be a vector of length {size}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise NonFiniteError(f"{name} contains NaN or inf: {a.tolist()}")
+    return a

@@ -26,6 +26,7 @@ __all__ = [
     "SolverError",
     "FormatError",
     "ParameterError",
+    "ArgumentTypeError",
 ]
 
 
@@ -69,3 +70,13 @@ class ParameterError(InvsetsError, ValueError):
     """An option outside its allowed values: a tolerance that is not a positive finite number, an
     iteration bound that is not a positive integer, a contraction factor outside (0, 1), an
     unknown method name."""
+
+
+class ArgumentTypeError(DimensionError, TypeError):
+    """An argument of the wrong kind: a list where a :class:`~invsets.Polytope` is needed, a
+    dict where a result object is expected, a non-callable plant.
+
+    It is a :class:`TypeError`, so generic handlers keep working, and a
+    :class:`DimensionError` (the class the controller packages used for these mistakes before
+    they shared one validator module), so ``except DimensionError`` keeps catching it.
+    """

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .errors import NonFiniteError
+from .errors import ArgumentTypeError, NonFiniteError
 
 __all__ = ["Tolerance", "DEFAULT_TOL", "as_tolerance"]
 
@@ -73,4 +73,4 @@ def as_tolerance(tol: Tolerance | float | None) -> Tolerance:
         return tol
     if isinstance(tol, (int, float)) and not isinstance(tol, bool):
         return Tolerance(atol=float(tol), rtol=float(tol))
-    raise TypeError(f"tol must be a Tolerance, a float or None, got {type(tol).__name__}")
+    raise ArgumentTypeError(f"tol must be a Tolerance, a float or None, got {type(tol).__name__}")

@@ -27,7 +27,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..errors import DimensionError, NonFiniteError, UnboundedSetError
+from ..errors import ArgumentTypeError, DimensionError, NonFiniteError, UnboundedSetError
 from ..tolerance import Tolerance, as_tolerance
 from . import cddwrap
 from .lp import solve_lp
@@ -518,7 +518,7 @@ class Polytope:
         return self.affine_map(M)
 
     def __matmul__(self, M):
-        raise TypeError(
+        raise ArgumentTypeError(
             "Polytope @ M is not defined: write M @ P for the image {M x : x in P}, or "
             "P.preimage(M) for the preimage {x : M x in P}"
         )

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DimensionError, EmptySetError, NonFiniteError
+from ..errors import ArgumentTypeError, DimensionError, EmptySetError, NonFiniteError
 from ..tolerance import Tolerance, as_tolerance
 from .lp import solve_lp
 from .polytope import Polytope
@@ -18,7 +18,7 @@ __all__ = ["contains", "support", "chebyshev_center", "issubset", "equals", "inc
 
 def _check_same_space(P: Polytope, Q: Polytope, op: str) -> None:
     if not isinstance(Q, Polytope):
-        raise TypeError(f"{op} needs a Polytope, got {type(Q).__name__}")
+        raise ArgumentTypeError(f"{op} needs a Polytope, got {type(Q).__name__}")
     if P.n != Q.n:
         raise DimensionError(f"{op}: the sets live in R^{P.n} and R^{Q.n}; they must share the ambient space")
 

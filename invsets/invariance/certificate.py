@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from .. import _validate as check
-from ..errors import DimensionError, EmptySetError
+from ..errors import ArgumentTypeError, DimensionError, EmptySetError
 from ..geometry.cddwrap import exact_h_to_v
 from ..geometry.polytope import Polytope
 from . import rational as Q
@@ -108,7 +108,7 @@ def certify_invariance(P: Polytope, A, c=None) -> InvarianceCertificate:
     (True, 0.0)
     """
     if not isinstance(P, Polytope):
-        raise TypeError(f"P must be a Polytope, got {type(P).__name__}")
+        raise ArgumentTypeError(f"P must be a Polytope, got {type(P).__name__}")
     n = P.n
     Aobj = np.asarray(A, dtype=object) if not isinstance(A, np.ndarray) else A
     if Aobj.shape != (n, n):

@@ -59,7 +59,7 @@ import cdd.gmp
 import numpy as np
 
 from .. import _validate as check
-from ..errors import AssumptionError, DimensionError, NonFiniteError
+from ..errors import ArgumentTypeError, AssumptionError, DimensionError, NonFiniteError
 from ..geometry.lp import _use_highspy, count_lps, max_linear
 from ..geometry.polytope import Polytope
 from ..geometry.support_oracle import SupportOracle
@@ -162,7 +162,7 @@ def _validate(A, X, c):
     if not np.all(np.isfinite(A)):
         raise NonFiniteError("A contains NaN or inf")
     if not isinstance(X, Polytope):
-        raise TypeError(f"X must be a Polytope, got {type(X).__name__}")
+        raise ArgumentTypeError(f"X must be a Polytope, got {type(X).__name__}")
     if X.n != A.shape[0]:
         raise DimensionError(f"X lives in R^{X.n} but A is {A.shape[0]}x{A.shape[0]}")
     n = A.shape[0]

@@ -30,6 +30,7 @@ import numpy as np
 
 from .._validate import choice, positive_float, positive_int
 from ..errors import (
+    ArgumentTypeError,
     AssumptionError,
     DimensionError,
     EmptySetError,
@@ -127,7 +128,7 @@ def _matrix_A(A, fn):
 
 def _set_in(P, name, n, fn):
     if not isinstance(P, Polytope):
-        raise TypeError(f"{fn}: {name} must be a Polytope, got {type(P).__name__}")
+        raise ArgumentTypeError(f"{fn}: {name} must be a Polytope, got {type(P).__name__}")
     if P.n != n:
         raise DimensionError(f"{fn}: {name} lives in R^{P.n} but A is {n}x{n}")
     return P

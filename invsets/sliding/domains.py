@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as check
-from ..errors import AssumptionError, DimensionError
+from ..errors import ArgumentTypeError, AssumptionError, DimensionError
 from ..geometry.polytope import Polytope
 from ..geometry.projection import PROJECTION_METHODS
 from ..invariance.mpi import max_positive_invariant
@@ -36,7 +36,7 @@ __all__ = [
 
 def _check(design: SlidingDesign, X: Polytope, U: Polytope, need_origin: bool = True):
     if not isinstance(design, SlidingDesign):
-        raise TypeError(f"design must be a SlidingDesign, got {type(design).__name__}")
+        raise ArgumentTypeError(f"design must be a SlidingDesign, got {type(design).__name__}")
     if not isinstance(X, Polytope) or X.n != design.n:
         raise DimensionError(f"X must be a Polytope in R^{design.n}")
     if not isinstance(U, Polytope) or U.n != design.m:
