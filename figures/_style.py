@@ -1,11 +1,28 @@
-"""Shared style of the thesis figures (colours named after the thesis' captions)."""
+"""Shared style and entry point of the thesis figures (colours named after the thesis' captions).
+
+* the colours below and the matplotlib settings every figure is drawn with (Agg backend);
+* :func:`save` -- write a figure into an output directory;
+* :func:`main` -- the one entry convention: every figure module has ``make(outdir)`` returning
+  the path (or list of paths) it wrote, and ends with
+  ``if __name__ == "__main__": _style.main(make)``, so that
+  ``.venv/bin/python -m figures.fig_4_1 [OUTDIR]`` writes into ``OUTDIR`` (default: this folder).
+"""
 
 from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+__all__ = ["HERE", "plt", "save", "main", "LIGHT_GRAY", "DARK_GRAY", "LIGHT_CYAN", "CYAN",
+           "DARK_CYAN", "BLUE", "RED", "MAGENTA"]
+
+HERE = Path(__file__).resolve().parent  # the default output directory
 
 LIGHT_GRAY = "#d9d9d9"
 DARK_GRAY = "#7f7f7f"
@@ -25,11 +42,28 @@ plt.rcParams.update({
 })
 
 
-def save(fig, outdir, name):
-    from pathlib import Path
+def save(fig, outdir, name, *, dpi=None, bbox="tight") -> Path:
+    """Write ``fig`` to ``outdir/name`` (creating ``outdir``), close it and return the path.
 
+    ``dpi`` defaults to ``savefig.dpi`` (150); ``bbox=None`` keeps the figure's own size
+    (for figures laid out with ``fig.tight_layout()``).
+    """
     out = Path(outdir) / name
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, bbox_inches="tight")
+    kwargs = {} if dpi is None else {"dpi": dpi}
+    fig.savefig(out, bbox_inches=bbox, **kwargs)
     plt.close(fig)
     return out
+
+
+def main(make, argv=None) -> None:
+    """Command line of a figure module: ``[OUTDIR]`` (default: ``figures/``); prints what it wrote."""
+    module = sys.modules.get(make.__module__)
+    parser = argparse.ArgumentParser(description=getattr(module, "__doc__", None),
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("outdir", nargs="?", default=HERE, type=Path,
+                        help="output directory (default: the figures/ folder)")
+    args = parser.parse_args(argv)
+    written = make(args.outdir)
+    for path in [written] if isinstance(written, (str, Path)) else written:
+        print(f"wrote {path}")

@@ -9,19 +9,16 @@ sliding surface 𝒮̄ (black, solid) and the equilibrium point (black, dot).
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
-import _style  # noqa: E402
-from _style import plt  # noqa: E402
-
-from invsets.examples import oscillator, oscillator_sets  # noqa: E402
+from figures import _style
+from figures._style import plt
+from invsets.examples import oscillator, oscillator_sets
 
 
-def make(outdir=Path(__file__).parent) -> Path:
+def make(outdir=_style.HERE) -> Path:
     osc = oscillator()
     sets = oscillator_sets()
     fig, ax = plt.subplots(figsize=(7.4, 5.2))
@@ -54,4 +51,4 @@ def make(outdir=Path(__file__).parent) -> Path:
 
 
 if __name__ == "__main__":
-    print(make())
+    _style.main(make)

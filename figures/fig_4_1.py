@@ -6,20 +6,17 @@ s = 0 within the slices (black, solid) and the equilibrium points (black, dot).
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
-import _style  # noqa: E402
-from _style import plt  # noqa: E402
-
-from invsets import Polytope, invariant_sliding_domain  # noqa: E402
-from invsets.examples import siso  # noqa: E402
+from figures import _style
+from figures._style import plt
+from invsets import Polytope, invariant_sliding_domain
+from invsets.examples import siso
 
 
-def make(outdir=Path(__file__).parent) -> Path:
+def make(outdir=_style.HERE) -> Path:
     ex = siso()
     d = ex.design
     T = invariant_sliding_domain(d, ex.X, ex.U, warn=False)
@@ -42,4 +39,4 @@ def make(outdir=Path(__file__).parent) -> Path:
 
 
 if __name__ == "__main__":
-    print(make())
+    _style.main(make)

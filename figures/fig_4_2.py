@@ -6,25 +6,22 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
-import _style  # noqa: E402
-from _style import plt  # noqa: E402
-
-from invsets import (  # noqa: E402
+from figures import _style
+from figures._style import plt
+from invsets import (
     Polytope,
     invariant_sliding_domain,
     reduced_invariant_sliding_domain,
     sliding_domain_projection,
 )
-from invsets.examples import siso  # noqa: E402
+from invsets.examples import siso
 
 
-def make(outdir=Path(__file__).parent) -> Path:
+def make(outdir=_style.HERE) -> Path:
     ex = siso()
     d = ex.design
     T = invariant_sliding_domain(d, ex.X, ex.U, warn=False)
@@ -49,4 +46,4 @@ def make(outdir=Path(__file__).parent) -> Path:
 
 
 if __name__ == "__main__":
-    print(make())
+    _style.main(make)

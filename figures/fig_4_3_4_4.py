@@ -10,22 +10,20 @@ reference taking the values of figures 4.1, 4.2: ``r = 0.5`` (k = 0..24),
   bounds on u (black, dash-dotted).
 
 Uses only the public API of ``invsets`` and ``rhsc_linear``.  Run
-``.venv/bin/python figures/fig_4_3_4_4.py [OUTDIR]`` (default: this folder).
+``.venv/bin/python -m figures.fig_4_3_4_4 [OUTDIR]`` from the repository root (default:
+``figures/``).
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from invsets import examples  # noqa: E402
-from rhsc_linear import TrackingRHSC, simulate  # noqa: E402
+from figures import _style
+from figures._style import plt
+from invsets import examples
+from rhsc_linear import TrackingRHSC, simulate
 
 X0 = (0.0, 0.0)
 SEGMENTS = ((0.5, 25), (-0.5, 25), (0.0, 25))
@@ -118,24 +116,20 @@ def _bounds(U, i):
 
 def _save(fig, path) -> Path:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _style.save(fig, path.parent, path.name, dpi=130, bbox=None)
 
 
-def main(figdir=None, loops: dict | None = None) -> list[Path]:
-    """Run the closed loops (unless given); write ``fig_4_3.png``, ``fig_4_4.png`` to ``figdir``."""
-    figdir = Path(__file__).resolve().parent if figdir is None else Path(figdir)
+def make(outdir=_style.HERE, loops: dict | None = None) -> list[Path]:
+    """Run the closed loops (unless given); write ``fig_4_3.png``, ``fig_4_4.png`` into ``outdir``."""
+    outdir = Path(outdir)
     loops = run() if loops is None else loops
     U = examples.siso().U
     return [
-        plot_fig_4_3(loops, figdir / "fig_4_3.png"),
-        plot_fig_4_4(loops, U, figdir / "fig_4_4.png"),
+        plot_fig_4_3(loops, outdir / "fig_4_3.png"),
+        plot_fig_4_4(loops, U, outdir / "fig_4_4.png"),
     ]
 
 
 if __name__ == "__main__":
-    for p in main(sys.argv[1] if len(sys.argv) > 1 else None):
-        print(f"wrote {p}")
+    _style.main(make)

@@ -7,23 +7,20 @@ Feasible set 𝒳 (light gray), invariant sliding domains 𝒮 = proj_x 𝒯 (cy
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-import _style  # noqa: E402
-from _style import plt  # noqa: E402
-
-from invsets import (  # noqa: E402
+from figures import _style
+from figures._style import plt
+from invsets import (
     invariant_sliding_domain,
     reduced_invariant_sliding_domain,
     sliding_domain_projection,
     steady_state_sets,
 )
-from invsets.examples import mimo  # noqa: E402
+from invsets.examples import mimo
 
 
-def make(outdir=Path(__file__).parent) -> Path:
+def make(outdir=_style.HERE) -> Path:
     ex = mimo()
     d = ex.design
     S = sliding_domain_projection(invariant_sliding_domain(d, ex.X, ex.U, warn=False), d)
@@ -49,4 +46,4 @@ def make(outdir=Path(__file__).parent) -> Path:
 
 
 if __name__ == "__main__":
-    print(make())
+    _style.main(make)

@@ -11,22 +11,20 @@ There the output converges to the best feasible setpoint (about
 * ``fig_4_7.png``: u_1(k), u_2(k) (red, solid) and the bounds (black, dash-dotted).
 
 Uses only the public API of ``invsets`` and ``rhsc_linear``.  Run
-``.venv/bin/python figures/fig_4_6_4_7.py [OUTDIR]`` (default: this folder).
+``.venv/bin/python -m figures.fig_4_6_4_7 [OUTDIR]`` from the repository root (default:
+``figures/``).
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from invsets import examples  # noqa: E402
-from rhsc_linear import TrackingRHSC, simulate  # noqa: E402
+from figures import _style
+from figures._style import plt
+from invsets import examples
+from rhsc_linear import TrackingRHSC, simulate
 
 X0 = (0.0, 0.0, 0.0)
 SEGMENTS = (((0.4, -0.5), 25), ((-0.3, 0.6), 25), ((0.8, 0.3), 25), ((0.0, 0.0), 25))
@@ -124,24 +122,20 @@ def _bounds(U, i):
 
 def _save(fig, path) -> Path:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _style.save(fig, path.parent, path.name, dpi=130, bbox=None)
 
 
-def main(figdir=None, loop=None) -> list[Path]:
-    """Run the closed loop (unless given); write ``fig_4_6.png``, ``fig_4_7.png`` to ``figdir``."""
-    figdir = Path(__file__).resolve().parent if figdir is None else Path(figdir)
+def make(outdir=_style.HERE, loop=None) -> list[Path]:
+    """Run the closed loop (unless given); write ``fig_4_6.png``, ``fig_4_7.png`` into ``outdir``."""
+    outdir = Path(outdir)
     loop = run() if loop is None else loop
     U = examples.mimo().U
     return [
-        plot_fig_4_6(loop, figdir / "fig_4_6.png"),
-        plot_fig_4_7(loop, U, figdir / "fig_4_7.png"),
+        plot_fig_4_6(loop, outdir / "fig_4_6.png"),
+        plot_fig_4_7(loop, U, outdir / "fig_4_7.png"),
     ]
 
 
 if __name__ == "__main__":
-    for p in main(sys.argv[1] if len(sys.argv) > 1 else None):
-        print(f"wrote {p}")
+    _style.main(make)

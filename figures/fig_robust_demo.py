@@ -7,22 +7,20 @@ invariant set ``O∞(W)`` (cyan), the outer ε-approximation ``F(α, s)`` of the
 positive invariant set (red, ε = 1e-3), a few disturbed trajectories from vertices of ``O∞(W)``
 (black), and ``W`` itself at the origin (magenta).
 
-Usage: ``.venv/bin/python figures/fig_robust_demo.py`` writes ``figures/fig_robust_demo.png``.
+Usage, from the repository root: ``.venv/bin/python -m figures.fig_robust_demo [OUTDIR]`` writes
+``fig_robust_demo.png`` (default: into ``figures/``).
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
-import _style  # noqa: E402
-from _style import plt  # noqa: E402
-
-from invsets import Polytope, max_positive_invariant  # noqa: E402
-from invsets.invariance.robust import max_robust_positive_invariant, min_robust_invariant_outer  # noqa: E402
+from figures import _style
+from figures._style import plt
+from invsets import Polytope, max_positive_invariant
+from invsets.invariance.robust import max_robust_positive_invariant, min_robust_invariant_outer
 
 
 def sets():
@@ -37,7 +35,7 @@ def sets():
     return AK, Xcl, W, O0, OW, F
 
 
-def make(outdir=Path(__file__).parent) -> Path:
+def make(outdir=_style.HERE) -> Path:
     AK, Xcl, W, O0, OW, F = sets()
     fig, ax = plt.subplots(figsize=(7.6, 4.6))
     Xcl.plot(ax, facecolor=_style.LIGHT_GRAY, edgecolor="black", linewidth=0.8)
@@ -71,4 +69,4 @@ def make(outdir=Path(__file__).parent) -> Path:
 
 
 if __name__ == "__main__":
-    print(make())
+    _style.main(make)

@@ -10,7 +10,6 @@
 * :class:`DeltaInputMPC` -- the delta-input MPC baseline (2.33).
 * :func:`simulate` -- closed loop (algorithm 2/3), :class:`SimulationResult`.
 * :mod:`rhsc_nonlinear.examples` -- the oscillator of section 3.5.
-* :mod:`rhsc_nonlinear.thesis` -- rows for the thesis-vs-computed table and figure 3.6.
 
 Errors belong to the toolkit's hierarchy (:mod:`invsets.errors`); see
 :mod:`rhsc_nonlinear.errors`.

@@ -1,4 +1,7 @@
-"""The command line: the compute subcommand on the thesis' SISO file, errors, and the main job's rows."""
+"""The command line: the compute subcommand on the thesis' SISO file, errors, and the moved thesis command.
+
+The main job's rows and table are tested in tests/test_thesis.py (the ``thesis/`` harness).
+"""
 
 from __future__ import annotations
 
@@ -8,7 +11,6 @@ import pytest
 
 from invsets import Polytope
 from invsets.__main__ import main
-from invsets.report import Row, format_table
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -34,16 +36,15 @@ def test_compute_reports_bad_files(tmp_path, capsys):
     assert "last (highest-power) coefficient 1" in capsys.readouterr().err
 
 
-def test_format_table():
-    txt = format_table([Row("a", "1", "1", True), Row("bb", "2", "3", False)])
-    assert txt.splitlines()[2].endswith("✓") and txt.splitlines()[3].endswith("✗")
-
-
-def test_thesis_rows_all_agree():
-    from invsets.thesis import thesis_rows
-
-    rows = thesis_rows(None)
-    assert rows and all(r.ok for r in rows), format_table([r for r in rows if not r.ok])
+@pytest.mark.parametrize("argv", [["thesis"], ["thesis", "--figdir", "somewhere"], ["thesis", "-h"]])
+def test_thesis_command_moved_to_python_m_thesis(tmp_path, capsys, monkeypatch, argv):
+    # the harness sits above the libraries: invsets only points to it (exit status 2)
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1
+    assert "python -m thesis" in err and "./run.sh" in err
+    assert not list(tmp_path.iterdir())  # nothing computed, nothing written
 
 
 SYSTEM = """A = [[0.7, 0.5], [-0.8, 1.6]]

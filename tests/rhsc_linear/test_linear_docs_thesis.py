@@ -1,6 +1,8 @@
-"""Docstring examples of rhsc_linear, and the main job's rows and figures (rhsc_linear/thesis.py).
+"""Docstring examples of rhsc_linear, and the best feasible setpoint (4.28) (rhsc_linear/steady.py).
 
-The docstrings run as doctests here because pyproject's doctest paths cover invsets/ only.
+The docstrings run as doctests here because pyproject's doctest paths cover invsets/ only.  The
+main job's rows and figures of chapter 4 (formerly rhsc_linear/thesis.py) are tested in
+tests/test_thesis.py, with the harness (thesis/linear.py).
 """
 
 import doctest
@@ -22,21 +24,9 @@ def test_docstring_examples(module):
     assert result.failed == 0
 
 
-def test_thesis_rows_and_figures(tmp_path):
-    from invsets.report import Row
-    from rhsc_linear.thesis import best_feasible_output, thesis_rows
-
-    rows = thesis_rows(tmp_path)
-    assert rows and all(isinstance(r, Row) for r in rows)
-    bad = [r for r in rows if not r.ok]
-    assert not bad, bad
-    for name in ("fig_4_3", "fig_4_4", "fig_4_6", "fig_4_7"):
-        png = tmp_path / f"{name}.png"
-        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
-    quantities = " ".join(r.quantity for r in rows)
-    for needle in ("(4.22) vs (4.23)", "infeasible", "QP variables/constraints", "max violation"):
-        assert needle in quantities
+def test_best_feasible_output():
     from invsets import examples
+    from rhsc_linear import best_feasible_output
 
     ex = examples.mimo()
     # the helper's LP against the hand value ((1 + 0.3 * 0.3) / 1.7, 0.3) for r = (0.8, 0.3), T = H
@@ -45,10 +35,3 @@ def test_thesis_rows_and_figures(tmp_path):
         [1.09 / 1.7, 0.3],
         atol=1e-9,
     )
-
-
-def test_figure_script_missing_is_a_clear_error():
-    from rhsc_linear.thesis import figure_script
-
-    with pytest.raises(FileNotFoundError, match="figure script"):
-        figure_script("fig_does_not_exist")

@@ -1,17 +1,15 @@
-"""simulate(), result objects, immutability, and the thesis rows / figure 3.6."""
+"""simulate(), result objects and immutability (the thesis rows / figure 3.6: tests/test_thesis.py)."""
 
 from __future__ import annotations
 
 import dataclasses
 import doctest
 import importlib
-import time
 
 import numpy as np
 import pytest
 
 from invsets import NonFiniteError, ParameterError
-from invsets.report import Row
 from rhsc_nonlinear import simulate
 from rhsc_nonlinear.examples import oscillator_model
 
@@ -63,23 +61,6 @@ def test_simulate_bad_arguments(osc, ctrl_psi):
         simulate(ctrl_psi, osc.f, [np.nan, 0.0], steps=3)
     with pytest.raises(NonFiniteError, match="plant returned NaN"):
         simulate(ctrl_psi, lambda x, u: np.array([np.nan, 0.0]), [0.0, 0.0], steps=3)
-
-
-def test_thesis_rows(tmp_path):
-    from rhsc_nonlinear.thesis import STEPS, thesis_rows
-
-    t0 = time.perf_counter()
-    rows = thesis_rows(tmp_path)
-    elapsed = time.perf_counter() - t0
-    assert elapsed < 60.0
-    assert all(isinstance(r, Row) for r in rows) and len(rows) >= 10
-    bad = [r for r in rows if not r.ok]
-    assert not bad, bad
-    by = {r.quantity: r for r in rows}
-    err = float(by[f"3.5 closed loop |y - r| at end (k = {STEPS})"].computed)
-    assert 0 < err < 1e-3
-    png = tmp_path / "fig_3_6.png"
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
 
 
 @pytest.mark.parametrize("module", ["model", "sliding", "examples"])

@@ -1,9 +1,10 @@
-"""Thesis-vs-computed rows of the nonlinear layer (section 3.5) and figure 3.6.
+"""Thesis-vs-computed rows of the nonlinear controller (section 3.5) and figure 3.6.
 
 :func:`thesis_rows` runs the oscillator's closed loop of section 3.5 from the
 state at rest ``x0 = [0, 0]`` with both formulations (3.22) and (3.25), writes
-``fig_3_6.png`` into ``figdir`` and returns :class:`invsets.report.Row` items
-for the main job's table.  It takes a few seconds.
+``fig_3_6.png`` into ``figdir`` (the loop of (3.22) is :func:`figures.fig_3_6.run`,
+simulated once and drawn by :func:`figures.fig_3_6.make`) and returns
+:class:`thesis.report.Row` items for the main job's table.  It takes a few seconds.
 """
 
 from __future__ import annotations
@@ -12,19 +13,18 @@ import pathlib
 
 import numpy as np
 
+from figures import fig_3_6
 from invsets.examples import oscillator
-from invsets.report import Row
+from rhsc_nonlinear import equivalent_control, simulate, sliding_q_matrix
+from rhsc_nonlinear.examples import oscillator_rhsc, oscillator_terminal_set
+from rhsc_nonlinear.sliding import sample_points
 
-from .equivalent import equivalent_control
-from .examples import oscillator_rhsc, oscillator_terminal_set
-from .plotting import figure_3_6
-from .simulation import simulate
-from .sliding import sample_points, sliding_q_matrix
+from .report import Row
 
 __all__ = ["thesis_rows", "STEPS", "X0"]
 
-STEPS = 50
-X0 = (0.0, 0.0)
+STEPS = fig_3_6.STEPS  # 50
+X0 = fig_3_6.X0  # (0, 0), at rest
 
 
 def thesis_rows(figdir) -> list[Row]:
@@ -35,11 +35,10 @@ def thesis_rows(figdir) -> list[Row]:
     S = oscillator_terminal_set()
     ctrl = oscillator_rhsc(N=osc.N, formulation="psi")
     ctrl_d = oscillator_rhsc(N=osc.N, formulation="difference")
-    sim = simulate(ctrl, osc.f, X0, steps=STEPS)
+    sim = fig_3_6.run(ctrl)
     sim_d = simulate(ctrl_d, osc.f, X0, steps=STEPS)
     u_lo, u_hi = float(osc.U.vertices.min()), float(osc.U.vertices.max())
-    path = figdir / "fig_3_6.png"
-    figure_3_6(sim, path, Ts=osc.Ts, u_bounds=(u_lo, u_hi))
+    path = fig_3_6.make(figdir, sim)
     rows = []
 
     first = sim.results[0]

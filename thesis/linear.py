@@ -3,7 +3,8 @@
 :func:`thesis_rows` runs the closed loops of sections 4.4.1 (SISO, N = 5,
 (4.23) and (4.22)) and 4.4.2 (MIMO, N = 10, (4.23), with an infeasible
 reference for k = 50..74), writes the four figures with the functions of the
-figure scripts ``figures/fig_4_3_4_4.py`` and ``figures/fig_4_6_4_7.py``,
+figure modules :mod:`figures.fig_4_3_4_4` and :mod:`figures.fig_4_6_4_7` (whose
+``run()`` gives the closed loops, simulated once and drawn by their ``make``),
 and compares with what the thesis states: persistent feasibility (theorem
 4.1), convergence to feasible setpoints and to the best feasible setpoint
 (theorem 4.2), (4.22) and (4.23) "virtually identical" (section 4.4.1), and
@@ -12,65 +13,20 @@ the smaller QP of (4.23) compared with the tracking MPC (2.27) (section 4.1).
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 
-from invsets import examples, steady_state_sets
-from invsets.report import Row
+from figures import fig_4_3_4_4, fig_4_6_4_7
+from invsets import examples
+from rhsc_linear import TrackingMPC, TrackingRHSC, best_feasible_output
 
-from .mpc import TrackingMPC
-from .tracking import TrackingRHSC
+from .report import Row
 
-__all__ = ["thesis_rows", "best_feasible_output", "figure_script"]
+__all__ = ["thesis_rows"]
 
-FIGURES = Path(__file__).resolve().parents[1] / "figures"
 TOL = 1e-6  # constraint satisfaction along the closed loops
 CONVERGED = 1e-4  # |y - r| at the end of a 25-step segment (error decays like ρ^k)
-
-
-def figure_script(name: str):
-    """Import a script of the repository's ``figures/`` folder (e.g. ``"fig_4_3_4_4"``)."""
-    path = FIGURES / f"{name}.py"
-    if not path.is_file():
-        raise FileNotFoundError(
-            f"figure script {path} not found: rhsc_linear.thesis needs the repository's "
-            "figures/ folder next to the package (an editable install)"
-        )
-    spec = importlib.util.spec_from_file_location(f"_figures_{name}", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def best_feasible_output(design, X, U, r, T) -> np.ndarray:
-    """``argmin_{y ∈ 𝒴ˢˢ} ||T (y - r)||_1`` (4.28), an LP over the feasible steady outputs.
-
-    Variables ``(y, t)``: minimise ``Σ t`` subject to ``-t <= T (y - r) <= t``
-    and ``y ∈ 𝒴ˢˢ`` (:func:`invsets.steady_state_sets`), solved with HiGHS.
-    """
-    from scipy.optimize import linprog
-
-    Y = steady_state_sets(design, X, U).Y.minimal()
-    m = design.m
-    r = np.asarray(r, dtype=float)
-    Im = np.eye(m)
-    A_ub = np.block([[T, -Im], [-T, -Im], [np.asarray(Y.A), np.zeros((Y.A.shape[0], m))]])
-    b_ub = np.concatenate([T @ r, -T @ r, Y.b])
-    A_eq = np.hstack([np.asarray(Y.Ae), np.zeros((Y.Ae.shape[0], m))]) if Y.Ae.shape[0] else None
-    res = linprog(
-        np.concatenate([np.zeros(m), np.ones(m)]),
-        A_ub=A_ub,
-        b_ub=b_ub,
-        A_eq=A_eq,
-        b_eq=Y.be if A_eq is not None else None,
-        bounds=[(None, None)] * (2 * m),
-        method="highs",
-    )
-    if res.status != 0:
-        raise RuntimeError(f"best_feasible_output: LP failed ({res.message})")
-    return res.x[:m]
 
 
 def _segment_ends(r: np.ndarray):
@@ -90,9 +46,8 @@ def thesis_rows(figdir) -> list[Row]:
     siso, mimo = examples.siso(), examples.mimo()
 
     # -- 4.4.1 SISO --------------------------------------------------------------------------------
-    f43 = figure_script("fig_4_3_4_4")
-    loops = f43.run()
-    f43.main(figdir, loops)
+    loops = fig_4_3_4_4.run()
+    fig_4_3_4_4.make(figdir, loops)
     for name, eq in (("reduced", "(4.23)"), ("augmented", "(4.22)")):
         cl = loops[name]
         n_opt = sum(res.optimal for res in cl.results)
@@ -136,9 +91,8 @@ def thesis_rows(figdir) -> list[Row]:
     )
 
     # -- 4.4.2 MIMO --------------------------------------------------------------------------------
-    f46 = figure_script("fig_4_6_4_7")
-    loop = f46.run()
-    f46.main(figdir, loop)
+    loop = fig_4_6_4_7.run()
+    fig_4_6_4_7.make(figdir, loop)
     n_opt = sum(res.optimal for res in loop.results)
     rows.append(
         Row(
@@ -158,7 +112,7 @@ def thesis_rows(figdir) -> list[Row]:
             viol <= TOL and plan_viol <= TOL,
         )
     )
-    lo, hi = f46.INFEASIBLE
+    lo, hi = fig_4_6_4_7.INFEASIBLE
     ends = [k for k in _segment_ends(loop.r) if not lo <= k < hi]
     errs = [float(np.max(np.abs(loop.y[k] - loop.r[k]))) for k in ends]
     rows.append(

@@ -1,0 +1,74 @@
+"""``python -m thesis [--figdir DIR]``: the main job (``./run.sh``).
+
+Computes every set and closed loop of the thesis' examples (sections 3.5, 4.4.1, 4.4.2),
+prints one progress line per part, the table "quantity · thesis · computed · ✓/✗" and a
+summary, and writes the figures into ``DIR`` (default ``figures/``).
+
+Exit status: 0 if every row agrees, 1 if a row disagrees, 2 if ``DIR`` cannot be created or
+written (checked first, before any computation, with one line on standard error).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+# only the standard library here: the --figdir check must answer at once
+PARTS = ("thesis.sets", "thesis.linear", "thesis.nonlinear")
+
+
+def check_figdir(figdir) -> str | None:
+    """Create ``figdir`` if needed and try writing a file into it; the reason it fails, or ``None``."""
+    path = Path(figdir)
+    if path.exists() and not path.is_dir():
+        return "it is a file, not a directory"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".thesis-check-"):
+            pass
+    except OSError as exc:
+        return exc.strerror or str(exc)
+    return None
+
+
+def default_parts():
+    """``[(name, thesis_rows), ...]`` of :data:`PARTS` (imported here: they import the libraries)."""
+    from thesis import linear, nonlinear, sets
+
+    return [("thesis.sets", sets.thesis_rows), ("thesis.linear", linear.thesis_rows),
+            ("thesis.nonlinear", nonlinear.thesis_rows)]
+
+
+def main(argv=None, parts=None) -> int:
+    """Run the harness; ``parts`` (a list of ``(name, thesis_rows)``) replaces the three parts."""
+    parser = argparse.ArgumentParser(prog="python -m thesis", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--figdir", default="figures",
+                        help="directory the figures are written to (default: figures)")
+    args = parser.parse_args(argv)
+    reason = check_figdir(args.figdir)
+    if reason is not None:
+        print(f"thesis: cannot write figures to {args.figdir}: {reason}", file=sys.stderr)
+        return 2
+
+    from thesis.report import format_table
+
+    t0 = time.perf_counter()
+    rows = []
+    for name, thesis_rows in default_parts() if parts is None else parts:
+        t = time.perf_counter()
+        rows += thesis_rows(args.figdir)
+        print(f"{name}: {time.perf_counter() - t:.1f} s", flush=True)
+    print()
+    print(format_table(rows))
+    bad = [r for r in rows if not r.ok]
+    print(f"\n{len(rows) - len(bad)} of {len(rows)} rows agree; figures in {args.figdir}/; "
+          f"{time.perf_counter() - t0:.0f} s in all")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
