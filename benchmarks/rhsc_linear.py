@@ -202,7 +202,7 @@ def main(argv=None) -> int:
         r = r_full[:30] if args.quick else r_full
         for N in horizons:
             ref = _controller("(4.23)", ex, N, sets, "clarabel")
-            cl = simulate(ref, ex.A, ex.B, np.zeros(n), r)
+            cl = simulate(ref, (ex.A, ex.B), np.zeros(n), r)
             xs, rs = cl.x[:-1], cl.r
             steps = len(rs)
             sample = np.unique(

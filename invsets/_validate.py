@@ -110,6 +110,11 @@ def readonly(a, dtype=float):
     return a
 
 
+def _finite(a: np.ndarray) -> bool:
+    """All entries finite (a sum is the cheap test for small arrays; confirmed elementwise)."""
+    return math.isfinite(float(a.sum())) or bool(np.isfinite(a).all())
+
+
 def _numeric(name, value, what):
     try:
         return np.asarray(value, dtype=float)
@@ -135,7 +140,7 @@ def as_matrix(name: str, M, shape=None) -> np.ndarray:
         raise DimensionError(f"{name} must be a 2-D matrix, got an array of shape {a.shape}")
     if shape is not None and a.shape != shape:
         raise DimensionError(f"{name} must have shape {shape}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not _finite(a):
         raise NonFiniteError(f"{name} contains NaN or inf")
     return a
 
@@ -150,6 +155,6 @@ def as_vector(name: str, v, size: int) -> np.ndarray:
         a = a.ravel()
     if a.shape != (size,):
         raise DimensionError(f"{name} must be a vector of length {size}, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not _finite(a):
         raise NonFiniteError(f"{name} contains NaN or inf: {a.tolist()}")
     return a

@@ -4,7 +4,9 @@
   and (4.22) (terminal set 𝒯 with the artificial reference as a variable);
 * :class:`TrackingMPC` -- the tracking MPC with artificial reference (2.27)
   (Limon et al.) they are compared with;
-* :func:`simulate` -- the closed loop of algorithm 4.
+* :func:`simulate` -- the closed loop of algorithm 4 (:func:`rhsc_core.simulate`, shared with
+  :mod:`rhsc_nonlinear`); results are :class:`rhsc_core.StepResult` and
+  :class:`rhsc_core.ClosedLoopResult`.
 
 Each controller assembles its QP once and solves one QP per step with
 Clarabel (directly, updating only the parameter-dependent vectors; or through
@@ -12,6 +14,8 @@ cvxpy's DPP path, see :class:`SolverSettings`), and falls back to the shifted
 previous plan completed by the terminal control law when the solver does not
 return an optimal solution.
 """
+
+from rhsc_core import FallbackPolicy
 
 from .errors import ConfigurationError
 from .mpc import TrackingMPC, dlqr, steady_state_parametrisation
@@ -25,6 +29,7 @@ __all__ = [
     "BACKENDS",
     "ClosedLoopResult",
     "ConfigurationError",
+    "FallbackPolicy",
     "QPSize",
     "SolverSettings",
     "StepResult",

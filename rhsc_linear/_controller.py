@@ -26,14 +26,20 @@ from functools import cached_property
 
 import numpy as np
 
-from invsets.errors import DimensionError
+from rhsc_core import status as ST
+from rhsc_core import validate as V
+from rhsc_core.controller import Controller
+from rhsc_core.fallback import Plan, select_plan, streak_before
+from rhsc_core.result import StepResult
 
-from . import _validate as V
 from .qp import ClarabelQP, QPAssembler
-from .result import QPSize, StepResult
+from .result import QPSize
 from .settings import SolverSettings
 
 __all__ = ["CvxpyModel"]
+
+# statuses whose returned point is worth verifying (a claimed solution, or the last iterate)
+_ITERATES = (ST.OPTIMAL, ST.SUBOPTIMAL, ST.ITERATION_LIMIT, ST.TIME_LIMIT)
 
 
 @dataclass(frozen=True)
@@ -64,36 +70,27 @@ class CvxpyModel:
     aux: object
 
 
-class RecedingHorizonController(abc.ABC):
+class RecedingHorizonController(Controller, abc.ABC):
     """Base class of :class:`~rhsc_linear.TrackingRHSC` and :class:`~rhsc_linear.TrackingMPC`."""
 
-    _frozen = False
-
-    def __setattr__(self, name, value):
-        if self._frozen:
-            raise AttributeError(
-                f"{type(self).__name__} is immutable; build a new one (see with_settings)"
-            )
-        object.__setattr__(self, name, value)
-
-    def _finish_init(self, settings):
+    def _finish_init(self, settings, fallback_policy=None, terminal_check="raise"):
         if settings is None:
             settings = SolverSettings()
-        if not isinstance(settings, SolverSettings):
-            raise TypeError(f"settings must be a SolverSettings, got {type(settings).__name__}")
+        V.instance("settings", settings, SolverSettings, "a rhsc_linear.SolverSettings")
         self.settings = settings
+        self.fallback_policy = self._policy(fallback_policy)
         self._Xrows = V.Rows(self.X)
         self._Urows = V.Rows(self.U)
         self._Trows = V.Rows(self.terminal_set)
         self._qp = self._assemble()
         self._scale = self._variable_scale()
         self._clarabel = (
-            ClarabelQP(self._qp, settings, scale=self._scale)
+            ClarabelQP(self._qp, settings, scale=self._scale, iterate=True)
             if settings.backend == "clarabel"
             else None
         )
         self._lock = threading.RLock()
-        self._frozen = True
+        self._freeze()
 
     # -- copying and pickling: the solver objects are rebuilt, cached cvxpy models dropped ------
     def __getstate__(self):
@@ -126,99 +123,112 @@ class RecedingHorizonController(abc.ABC):
         r = cp.Parameter(self._qp.Qp.shape[1] - self.n, name="r")
         return self._cvxpy_model(x0, r)
 
-    def step(self, x, r, previous: StepResult | None = None) -> StepResult:
+    def output(self, x) -> np.ndarray:
+        """``y = C x``."""
+        return self.C @ V.vector("x", x, self.n)
+
+    def step(self, x, r=None, *, u_prev=None, previous: StepResult | None = None) -> StepResult:
         """One step of algorithm 4: solve the QP for the measured state ``x`` and reference ``r``.
 
         Parameters
         ----------
         x : array_like, shape (n,)
             Measured state ``x(k)``.
-        r : array_like, shape (p,) (a scalar for one output)
-            Desired output ``r_k`` (``p = m`` for the square systems of chapter 4).
+        r : array_like, optional
+            Desired output ``r_k``: a vector of ``p`` entries (a scalar for one output), or a
+            2-D preview window ``(rows, p)`` whose first row is used (``p = m`` for the square
+            systems of chapter 4); ``None`` means ``r = 0``.
+        u_prev : array_like, optional
+            ``u(k-1)``; these problems have no rate bounds, so it is only checked.
         previous : StepResult, optional
             The result of the previous step.  When the solver does not return
             an optimal solution, the controller falls back to this plan shifted
             by one step and completed by the terminal control law (the
             candidate of the proofs of theorems 4.1, 4.2); without it the
             fallback is the terminal control law from ``x``.
-            :func:`rhsc_linear.simulate` passes it.
+            :func:`rhsc_core.simulate` passes it.
 
         Returns
         -------
         StepResult
             Never raises for solver trouble: a failed or inaccurate solve is
-            reported by ``status``, ``optimal=False`` and ``fallback=True``.
+            reported by ``status`` (:mod:`rhsc_core.status`), ``optimal=False``
+            and ``fallback=True`` (see :mod:`rhsc_core.fallback`).  Raises
+            :class:`~rhsc_core.FallbackStreakError` only when
+            ``FallbackPolicy.max_streak`` is set and exceeded.
         """
         x = V.vector("x", x, self.n)
-        r = V.vector("r", r, self.p)
-        if previous is not None:
-            if not isinstance(previous, StepResult):
-                raise TypeError(f"previous must be a StepResult, got {type(previous).__name__}")
-            if previous.x_pred.shape != (self.N + 1, self.n) or previous.u_pred.shape != (
-                self.N,
-                self.m,
-            ):
-                raise DimensionError(
-                    f"previous has a plan of shape {previous.x_pred.shape}/"
-                    f"{previous.u_pred.shape}, "
-                    f"this controller plans {(self.N + 1, self.n)}/{(self.N, self.m)}"
-                )
-        plan, viol, status, iters, solver_time, wall = self._solve(x, r)
-        optimal = plan is not None and viol <= self.settings.check_tol
-        if optimal:
-            xs, us, aux = plan
+        if r is None or np.ndim(r) == 2:  # a preview window (rows r_k, ...): its first row
+            r = V.reference_window(r, self.p, 1)[0]
         else:
-            xs, us, aux = self._fallback_plan(x, r, previous)
-        cost = self._cost(xs, us, aux, r)
-        admissible = optimal or self._violation(xs, us, aux) <= self.settings.check_tol
-        return StepResult(
-            u=us[0],
-            x_pred=xs,
-            u_pred=us,
+            r = V.vector("r", r, self.p)
+        if u_prev is not None:
+            V.vector("u_prev", u_prev, self.m)
+        previous = self._previous(previous, self.N)
+        t0 = time.perf_counter()
+        sol, status, raw, iters, solver_time, resid = self._solve(x, r)
+        choice = select_plan(
+            status,
+            sol,
+            lambda: self._plan(*self._fallback_plan(x, r, previous), r),
+            tol=self.settings.check_tol,
+            policy=self.fallback_policy,
+            compare_costs=False,
+            streak=streak_before(previous),
+        )
+        wall = time.perf_counter() - t0
+        xs, aux = choice.plan.x, choice.plan.aux
+        return self._result(
+            choice,
+            previous,
+            solve_time=wall,
+            iterations=iters,
+            solver_status=raw,
+            message=choice.note,
+            y_pred=xs @ self.C.T,
+            s_pred=self._sliding(xs, aux),
+            reference=r,
             r_tilde=self._r_tilde(xs, aux),
             theta_tilde=self._theta(aux),
-            reference=r,
-            cost=float(cost),
-            status=status,
-            optimal=bool(optimal),
-            fallback=not optimal,
-            admissible=bool(admissible),
-            solve_time=wall,
             solver_time=solver_time,
-            iterations=iters,
-            max_violation=viol,
+            max_violation=resid,
+            candidate_cost=None if choice.candidate is None else float(choice.candidate.cost),
         )
+
+    def _plan(self, xs, us, aux, r, extra_violation=0.0) -> Plan:
+        viol = max(self._violation(xs, us, aux), extra_violation)
+        return Plan(xs, us, aux, float(self._cost(xs, us, aux, r)), float(viol))
+
+    def _sliding(self, xs, aux):
+        return None
 
     # -- solving ---------------------------------------------------------------------------------
     def _solve(self, x, r):
+        """``(Plan or None, status, raw status, iterations, solver time, QP residual)``."""
         backend = self.settings.backend
         if backend == "clarabel":
-            t0 = time.perf_counter()
             p = self._param(x, r)
-            z, status, iters, stime, _ = self._clarabel.solve(p)
-            if z is None:
-                return None, float("nan"), status, iters, stime, time.perf_counter() - t0
-            # the QP's rows are the plan's constraints (dynamics, 𝒰, 𝒳, terminal set) and the norm
-            # rows
-            viol = self._qp.residual(z, p)
-            return self._unpack(z, x), viol, status, iters, stime, time.perf_counter() - t0
+            z, raw, iters, stime, _ = self._clarabel.solve(p)
+            status = ST.from_clarabel(raw)
+            if z is None or status not in _ITERATES or not np.all(np.isfinite(z)):
+                return None, status, raw, iters, stime, float("nan")
+            # the QP's rows are the plan's constraints (dynamics, 𝒰, 𝒳, terminal set) and the
+            # norm rows
+            resid = self._qp.residual(z, p)
+            return self._plan(*self._unpack(z, x), r, resid), status, raw, iters, stime, resid
         with self._lock:  # the cvxpy Parameters of cvxpy_problem are shared state
-            plan, status, iters, stime, wall = self._solve_cvxpy(
-                x, r, rebuild=backend == "cvxpy-rebuild"
-            )
-        return (
-            plan,
-            (self._violation(*plan) if plan is not None else float("nan")),
-            status,
-            iters,
-            stime,
-            wall,
-        )
+            plan, raw, iters, stime = self._solve_cvxpy(x, r, rebuild=backend == "cvxpy-rebuild")
+        status = ST.from_cvxpy(raw, iters, self.settings.max_iter)
+        if raw.startswith("SolverError"):
+            status = ST.SOLVER_FAILURE
+        if plan is None:
+            return None, status, raw, iters, stime, float("nan")
+        P = self._plan(*plan, r)
+        return P, status, raw, iters, stime, P.violation
 
     def _solve_cvxpy(self, x, r, rebuild):
         import cvxpy as cp
 
-        t0 = time.perf_counter()
         p = self._param(x, r)
         if rebuild:
             model = self._cvxpy_model(p[: self.n].copy(), p[self.n :].copy())
@@ -240,8 +250,8 @@ class RecedingHorizonController(abc.ABC):
             else float("nan")
         )
         iters = int(stats.num_iters) if stats is not None and stats.num_iters is not None else -1
-        if status != cp.OPTIMAL or model.X.value is None:
-            return None, status, iters, stime, time.perf_counter() - t0
+        if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE, cp.USER_LIMIT) or model.X.value is None:
+            return None, status, iters, stime
         xs = np.asarray(model.X.value, dtype=float).T.copy()
         us = np.asarray(model.U.value, dtype=float).T.reshape(self.N, self.m)
         aux = (
@@ -250,7 +260,7 @@ class RecedingHorizonController(abc.ABC):
             else np.zeros(0)
         )
         xs[0] = x
-        return (xs, us, aux), status, iters, stime, time.perf_counter() - t0
+        return (xs, us, aux), status, iters, stime
 
     def _unpack(self, z, x):
         b = self._qp.blocks
@@ -298,8 +308,8 @@ class RecedingHorizonController(abc.ABC):
 
     def _project_on_U(self, u):
         """Euclidean projection of ``u`` on 𝒰 (a small QP); 𝒰's Chebyshev centre if that fails."""
-        z, *_ = self._U_projector.solve(u)
-        if z is None:
+        z, status, *_ = self._U_projector.solve(u)
+        if z is None or status != "Solved":
             return np.asarray(self.U.chebyshev_center()[0], dtype=float)
         return z
 

@@ -27,12 +27,15 @@ import scipy.linalg as sla
 
 from invsets import Polytope, max_positive_invariant
 from invsets.errors import AssumptionError, DimensionError, EmptySetError
+from rhsc_core import terminal as TC
+from rhsc_core import validate as V
+from rhsc_core.errors import ConfigurationError
+from rhsc_core.fallback import FallbackPolicy
 
-from . import _validate as V
 from ._controller import CvxpyModel, RecedingHorizonController
 from .qp import QPAssembler
-from .tracking import _clip_reference, _warn_if_max_iter
 from .settings import SolverSettings
+from .tracking import _TERMINAL_TOL, _clip_reference, _polytope_constraints, _warn_if_max_iter
 
 __all__ = ["TrackingMPC", "dlqr", "steady_state_parametrisation"]
 
@@ -153,6 +156,11 @@ class TrackingMPC(RecedingHorizonController):
         Passed to :func:`invsets.max_positive_invariant` for the λ-contractive
         (exactly invariant) variant of Limon et al.
     settings : SolverSettings, optional
+    fallback_policy : rhsc_core.FallbackPolicy, optional
+        See :class:`~rhsc_linear.TrackingRHSC`.
+    terminal_check : {"raise", "warn", "off"}
+        A ``terminal_set`` passed in is certified to be invariant under ``A_aug`` (2.23) and
+        admissible in 𝒲 (2.25); see :class:`~rhsc_linear.TrackingRHSC`.
 
     Attributes
     ----------
@@ -177,7 +185,7 @@ class TrackingMPC(RecedingHorizonController):
     >>> mpc = TrackingMPC(ex.A, ex.B, ex.C, ex.X, ex.U, 5, np.eye(2), np.eye(1), 100.0)
     >>> res = mpc.step([0.0, 0.0], 0.5)
     >>> res.status, res.theta_tilde.round(6).tolist(), str(mpc.qp_size)
-    ('Solved', [0.5], '17 variables, 66 constraints (10 eq + 56 ineq)')
+    ('optimal', [0.5], '17 variables, 66 constraints (10 eq + 56 ineq)')
     """
 
     def __init__(
@@ -195,8 +203,15 @@ class TrackingMPC(RecedingHorizonController):
         terminal_set: Polytope | None = None,
         contraction: float | None = None,
         settings: SolverSettings | None = None,
+        fallback_policy: FallbackPolicy | None = None,
+        terminal_check: str = "raise",
     ):
+        if terminal_check not in TC.TERMINAL_CHECKS:
+            raise ConfigurationError(
+                f"terminal_check must be one of {TC.TERMINAL_CHECKS}, got {terminal_check!r}"
+            )
         self.terminal_set_info = None
+        self.terminal_set_check = None
         A = V.matrix("A", A)
         n = A.shape[0]
         if A.shape != (n, n):
@@ -239,16 +254,22 @@ class TrackingMPC(RecedingHorizonController):
                     "the invariant set for tracking (2.26) is empty for these constraints"
                 )
         else:
-            if not isinstance(terminal_set, Polytope):
-                raise TypeError(
-                    f"terminal_set must be an invsets.Polytope, got {type(terminal_set).__name__}"
-                )
+            V.instance("terminal_set", terminal_set, Polytope, "an invsets.Polytope")
             if terminal_set.n != n + nl:
                 raise DimensionError(
                     f"terminal_set must be 𝒯 in R^(n+l) = R^{n + nl} (w = [x; θ]), "
                     f"got R^{terminal_set.n}"
                 )
             V.polytope("terminal_set", terminal_set, n + nl)
+            if terminal_check != "off":
+                cons = [
+                    (np.hstack([np.eye(n), np.zeros((n, nl))]), self.X),
+                    (np.hstack([self.K, self.L]), self.U),
+                ]
+                self.terminal_set_check = TC.check_linear(
+                    terminal_set, self.A_aug, cons, tol=_TERMINAL_TOL
+                )
+                TC.report(self.terminal_set_check, terminal_check, "the terminal set of (2.27)")
         self.terminal_set = terminal_set.minimal()
         Dv = np.hstack([np.zeros((nl, n)), self.T])  # range of T θ~ over 𝒯 (see _param)
         self._Tv_hi = np.array([self.terminal_set.support(d) for d in Dv])
@@ -256,7 +277,7 @@ class TrackingMPC(RecedingHorizonController):
         self._LQ = np.linalg.cholesky(self.Q).T  # ||v||_Q^2 = ||LQ v||^2
         self._LR = np.linalg.cholesky(self.R).T
         self._LP = np.linalg.cholesky(0.5 * (self.P + self.P.T)).T
-        self._finish_init(settings)
+        self._finish_init(settings, fallback_policy)
 
     def __repr__(self) -> str:
         return (
@@ -264,9 +285,8 @@ class TrackingMPC(RecedingHorizonController):
             f"terminal set {self.terminal_set.n_facets} facets, backend={self.settings.backend!r})"
         )
 
-    def with_settings(self, settings: SolverSettings | None = None, **changes) -> TrackingMPC:
-        """The same controller (same terminal set) with other solver settings."""
-        s = (settings or self.settings).replace(**changes)
+    def _rebuild(self, settings, fallback_policy) -> TrackingMPC:
+        """The same controller (same terminal set) with other settings (see ``with_settings``)."""
         new = TrackingMPC(
             self.A,
             self.B,
@@ -278,9 +298,12 @@ class TrackingMPC(RecedingHorizonController):
             self.R,
             self.T,
             terminal_set=self.terminal_set,
-            settings=s,
+            settings=settings,
+            fallback_policy=fallback_policy,
+            terminal_check="off",
         )
         new.__dict__["terminal_set_info"] = self.terminal_set_info  # same set, same provenance
+        new.__dict__["terminal_set_check"] = self.terminal_set_check
         return new
 
     def theta(self, r) -> np.ndarray:
@@ -289,12 +312,12 @@ class TrackingMPC(RecedingHorizonController):
 
     # -- the QP ------------------------------------------------------------------------------------
     def _param(self, x, r):
-        theta = self._theta_of_r @ r
+        theta = self.T @ (self._theta_of_r @ r)  # the QP's parameter is T θ (as in TrackingRHSC)
         if self.l == 1:
             # ||T (θ~ - θ)||_∞ = |T (θ~ - θ)| is affine in θ~ over 𝒯 when T θ is outside the range
             # of T θ~ there: moving it to within a margin changes the cost by a constant only (as
             # in TrackingRHSC._param); with l > 1 the max does not allow this
-            theta = _clip_reference(theta, self.T, self._Tv_lo, self._Tv_hi)
+            theta = _clip_reference(theta, self._Tv_lo, self._Tv_hi)
         return np.concatenate([x, theta])
 
     def _aux_extent(self):
@@ -328,7 +351,7 @@ class TrackingMPC(RecedingHorizonController):
         for i in range(N):
             qa.add_squares([(us(i), LR), ("aux", -LR @ Mt)])
         # ||T (θ~ - θ)||_inf:  ±T θ~ - t 1 <= ±T θ
-        Eth = np.hstack([np.zeros((nl, n)), self.T])
+        Eth = np.hstack([np.zeros((nl, n)), np.eye(nl)])  # the parameter holds T θ
         qa.add_rows("ineq", [("aux", self.T), ("t", -np.ones((nl, 1)))], E=Eth)
         qa.add_rows("ineq", [("aux", -self.T), ("t", -np.ones((nl, 1)))], E=-Eth)
         qa.add_linear("t", np.ones(1))
@@ -356,8 +379,6 @@ class TrackingMPC(RecedingHorizonController):
         X, U, aux_var = self._scaled_cvxpy_variables(cp)
         th = aux_var
         cons = [X[:, 0] == x0, X[:, 1:] == self.A @ X[:, :-1] + self.B @ U]
-        from .tracking import _polytope_constraints
-
         cons += _polytope_constraints(self._Urows, U)
         if N > 1:
             cons += _polytope_constraints(self._Xrows, X[:, 1:N])
@@ -370,7 +391,7 @@ class TrackingMPC(RecedingHorizonController):
             cp.sum_squares(self._LQ @ (X[:, :N] - xt))
             + cp.sum_squares(self._LR @ (U - ut))
             + cp.sum_squares(self._LP @ (X[:, N] - self.N_theta @ th))
-            + cp.norm_inf(self.T @ (th - theta))
+            + cp.norm_inf(self.T @ th - theta)  # theta holds T θ (see _param)
         )
         return CvxpyModel(cp.Problem(cp.Minimize(cost), cons), x0, theta, X, U, th)
 

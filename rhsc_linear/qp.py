@@ -181,7 +181,8 @@ class ClarabelQP:
     from several threads); pickling and ``copy.deepcopy`` rebuild the solver.
     """
 
-    def __init__(self, qp: ParametricQP, settings, scale=None):
+    def __init__(self, qp: ParametricQP, settings, scale=None, iterate: bool = False):
+        self.iterate = bool(iterate)
         import threading
 
         self.qp = qp
@@ -233,7 +234,9 @@ class ClarabelQP:
     def solve(self, p):
         """Solve for ``p``; return ``(z or None, status, iterations, solver_time, wall_time)``.
 
-        ``z`` is in the unscaled variables of :attr:`qp`.
+        ``z`` is in the unscaled variables of :attr:`qp`: the solution when ``status`` is
+        ``"Solved"``, else ``None`` -- or, when the solver was built with ``iterate=True``, its
+        last iterate (to be verified by the caller).
         """
         t0 = time.perf_counter()
         p = np.asarray(p, dtype=float)
@@ -245,6 +248,8 @@ class ClarabelQP:
                 self._solver.update(b=b)
             sol = self._solver.solve()
             status = str(sol.status)
-            z = self.scale * np.array(sol.x) if status == "Solved" else None
+            x = np.array(sol.x, dtype=float)
+            ok = x.shape == self.scale.shape and (self.iterate or status == "Solved")
+            z = self.scale * x if ok else None
             iters, stime = int(sol.iterations), float(sol.solve_time)
         return z, status, iters, stime, time.perf_counter() - t0

@@ -34,16 +34,22 @@ from invsets import (
     reduced_invariant_sliding_domain,
 )
 from invsets.errors import AssumptionError, DimensionError, EmptySetError
+from rhsc_core import terminal as TC
+from rhsc_core import validate as V
+from rhsc_core.errors import ConfigurationError
+from rhsc_core.fallback import FallbackPolicy
 
-from . import _validate as V
 from ._controller import CvxpyModel, RecedingHorizonController
-from .errors import ConfigurationError
 from .qp import QPAssembler
 from .settings import SolverSettings
 
 __all__ = ["TrackingRHSC", "offset_weight_matrix"]
 
 FORMULATIONS = ("reduced", "augmented")
+
+# a terminal set passed in must be invariant and admissible to this (unit-normalised rows); the
+# default sets, stopped by the tolerance 1e-6, violate invariance by about 1e-6
+_TERMINAL_TOL = 1e-5
 
 
 def offset_weight_matrix(offset_weight, design: SlidingDesign) -> np.ndarray:
@@ -109,6 +115,16 @@ class TrackingRHSC(RecedingHorizonController):
         :attr:`terminal_set_info` for the details.
     settings : SolverSettings, optional
         Backend and solver options.
+    fallback_policy : rhsc_core.FallbackPolicy, optional
+        What a step does when the QP is not solved (:mod:`rhsc_core.fallback`); default
+        ``FallbackPolicy()`` (warn after 5 consecutive fallbacks, no cap).
+    terminal_check : {"raise", "warn", "off"}
+        A ``terminal_set`` passed in is certified exactly (:func:`invsets.certify_invariance`)
+        to be invariant under the terminal dynamics (``A + B K̄`` for 𝒮̄, ``A_eq`` of (4.10)
+        for 𝒯) and admissible (𝒳, and the terminal law in 𝒰); a violation above ``1e-5``
+        raises :class:`invsets.errors.AssumptionError` (default), warns
+        (:class:`rhsc_core.TerminalSetWarning`) or is ignored.  The result is
+        :attr:`terminal_set_check`.
 
     Attributes
     ----------
@@ -116,6 +132,8 @@ class TrackingRHSC(RecedingHorizonController):
         How the default terminal set was obtained (``reason`` is
         ``"finitely determined"``, ``"tolerance"`` or ``"max_iter"``);
         ``None`` for a ``terminal_set`` passed in.
+    terminal_set_check : rhsc_core.TerminalCheck or None
+        The check of a ``terminal_set`` passed in (``None`` for the default set).
 
     Thread safety and copies: :meth:`step` may be called from several threads
     (solves of one controller are serialised by a lock); controllers can be
@@ -123,10 +141,11 @@ class TrackingRHSC(RecedingHorizonController):
 
     Raises
     ------
-    TypeError, DimensionError, EmptySetError, UnboundedSetError
+    ArgumentTypeError, DimensionError, EmptySetError, UnboundedSetError
         For arguments of the wrong type, shape or kind.
     AssumptionError
-        Origin not interior to ``X`` or ``U`` (section 4.2.1), singular ``T``.
+        Origin not interior to ``X`` or ``U`` (section 4.2.1), singular ``T``, a
+        ``terminal_set`` that is not invariant (``terminal_check="raise"``).
     ConfigurationError
         ``N < 1`` or an unknown ``formulation``.
 
@@ -138,8 +157,8 @@ class TrackingRHSC(RecedingHorizonController):
     >>> ex = examples.siso()
     >>> ctrl = TrackingRHSC(ex.design, ex.X, ex.U, N=5)
     >>> res = ctrl.step([0.0, 0.0], 0.5)
-    >>> res.status, res.u.round(4).tolist(), res.r_tilde.round(6).tolist()
-    ('Solved', [0.5714], [0.5])
+    >>> res.status, res.solver_status, res.u.round(4).tolist(), res.r_tilde.round(6).tolist()
+    ('optimal', 'Solved', [0.5714], [0.5])
     >>> str(ctrl.qp_size)
     '16 variables, 44 constraints (10 eq + 34 ineq)'
     """
@@ -155,9 +174,14 @@ class TrackingRHSC(RecedingHorizonController):
         offset_weight="H",
         terminal_set: Polytope | None = None,
         settings: SolverSettings | None = None,
+        fallback_policy: FallbackPolicy | None = None,
+        terminal_check: str = "raise",
     ):
-        if not isinstance(design, SlidingDesign):
-            raise TypeError(f"design must be an invsets.SlidingDesign, got {type(design).__name__}")
+        V.instance("design", design, SlidingDesign, "an invsets.SlidingDesign")
+        if terminal_check not in TC.TERMINAL_CHECKS:
+            raise ConfigurationError(
+                f"terminal_check must be one of {TC.TERMINAL_CHECKS}, got {terminal_check!r}"
+            )
         n, m = design.n, design.m
         self.design = design
         self.A, self.B, self.C = (np.array(M, dtype=float) for M in (design.A, design.B, design.C))
@@ -175,6 +199,7 @@ class TrackingRHSC(RecedingHorizonController):
         self._Gt, self._H = np.array(design.G, dtype=float).T, np.array(design.H, dtype=float)
         dim = n if formulation == "reduced" else n + m
         self.terminal_set_info = None
+        self.terminal_set_check = None
         if terminal_set is None:
             fn = (
                 reduced_invariant_sliding_domain
@@ -191,10 +216,7 @@ class TrackingRHSC(RecedingHorizonController):
                     f"the terminal set of {self._eq} is empty for these constraints"
                 )
         else:
-            if not isinstance(terminal_set, Polytope):
-                raise TypeError(
-                    f"terminal_set must be an invsets.Polytope, got {type(terminal_set).__name__}"
-                )
+            V.instance("terminal_set", terminal_set, Polytope, "an invsets.Polytope")
             if terminal_set.n != dim:
                 what = "𝒮̄ in R^n (x)" if formulation == "reduced" else "𝒯 in R^(n+m) (w = [x; r~])"
                 raise DimensionError(
@@ -204,6 +226,9 @@ class TrackingRHSC(RecedingHorizonController):
             V.polytope("terminal_set", terminal_set, dim)
             V.origin_interior("X", self.X)
             V.origin_interior("U", self.U)
+            if terminal_check != "off":
+                self.terminal_set_check = self._check_terminal(terminal_set)
+                TC.report(self.terminal_set_check, terminal_check, f"the terminal set of {self._eq}")
         self.terminal_set = terminal_set.minimal()
         # range [lo, hi] of T v over the terminal set (v = H^-1 G x_N or r~): see _param
         if formulation == "reduced":
@@ -212,7 +237,21 @@ class TrackingRHSC(RecedingHorizonController):
             Dv = np.hstack([np.zeros((m, n)), self.T])
         self._Tv_hi = np.array([self.terminal_set.support(d) for d in Dv])
         self._Tv_lo = np.array([-self.terminal_set.support(-d) for d in Dv])
-        self._finish_init(settings)
+        self._finish_init(settings, fallback_policy)
+
+    def _check_terminal(self, P) -> TC.TerminalCheck:
+        """Exact invariance and admissibility of a user's 𝒮̄ (4.16) or 𝒯 (4.11)."""
+        d, n, m = self.design, self.n, self.m
+        if self.formulation == "reduced":
+            A_cl = np.asarray(d.Abar_eq, dtype=float)
+            cons = [(np.eye(n), self.X), (np.asarray(d.Kbar, dtype=float), self.U)]
+        else:
+            A_cl = np.asarray(d.A_eq, dtype=float)
+            cons = [
+                (np.hstack([np.eye(n), np.zeros((n, m))]), self.X),
+                (np.hstack([np.asarray(d.K, dtype=float), np.asarray(d.L, dtype=float)]), self.U),
+            ]
+        return TC.check_linear(P, A_cl, cons, tol=_TERMINAL_TOL)
 
     @property
     def _eq(self) -> str:
@@ -224,8 +263,8 @@ class TrackingRHSC(RecedingHorizonController):
             f"terminal set {self.terminal_set.n_facets} facets, backend={self.settings.backend!r})"
         )
 
-    def with_settings(self, settings: SolverSettings | None = None, **changes) -> TrackingRHSC:
-        """The same controller (same terminal set) with other solver settings.
+    def _rebuild(self, settings, fallback_policy) -> TrackingRHSC:
+        """The same controller (same terminal set) with other settings (see ``with_settings``).
 
         >>> from invsets import examples
         >>> ex = examples.siso()
@@ -233,7 +272,6 @@ class TrackingRHSC(RecedingHorizonController):
         >>> c.with_settings(max_iter=1).step([0, 0], 0.5).fallback
         True
         """
-        s = (settings or self.settings).replace(**changes)
         new = TrackingRHSC(
             self.design,
             self.X,
@@ -242,19 +280,25 @@ class TrackingRHSC(RecedingHorizonController):
             self.formulation,
             offset_weight=self.T,
             terminal_set=self.terminal_set,
-            settings=s,
+            settings=settings,
+            fallback_policy=fallback_policy,
+            terminal_check="off",
         )
-        new.__dict__["terminal_set_info"] = self.terminal_set_info  # same set, same provenance
+        # same set, same provenance and check
+        new.__dict__["terminal_set_info"] = self.terminal_set_info
+        new.__dict__["terminal_set_check"] = self.terminal_set_check
         return new
 
     # -- the QP ------------------------------------------------------------------------------------
     def _param(self, x, r):
-        # Each term |T (v - r)|_j of the 1-norm is affine in v over the terminal set when (T r)_j
-        # lies outside the range [lo_j, hi_j] of (T v)_j there, so moving (T r)_j to within a
-        # margin of that range changes the cost by a constant only: the same minimiser, and the
-        # QP data stay of the order of the constraints (a reference of 1e6 otherwise makes
-        # Clarabel report PrimalInfeasible).  StepResult.cost is evaluated with the given r.
-        return np.concatenate([x, _clip_reference(r, self.T, self._Tv_lo, self._Tv_hi)])
+        # The reference enters the QP only through c = T r, in the 1-norm term |T v - c|.  Each
+        # term |(T v)_j - c_j| is affine in v over the terminal set when c_j lies outside the
+        # range [lo_j, hi_j] of (T v)_j there, so moving c_j to within a margin of that range
+        # changes the cost by a constant only: the same minimiser, and the QP data stay of the
+        # order of the constraints (a reference of 1e6 otherwise makes Clarabel report
+        # PrimalInfeasible).  c is clipped itself, not r, so no cancellation can occur (r = 1e17
+        # was mapped back to 0).  StepResult.cost is evaluated with the given r.
+        return np.concatenate([x, _clip_reference(self.T @ r, self._Tv_lo, self._Tv_hi)])
 
     def _aux_extent(self):
         ext_v = np.maximum(np.abs(self._Tv_lo), np.abs(self._Tv_hi))
@@ -291,7 +335,7 @@ class TrackingRHSC(RecedingHorizonController):
             for i in range(1, N + 1):
                 qa.add_squares([(xs(i), G), ("aux", -H)])
         # ||T (v - r)||_1 with v = H^-1 G x_N (4.23) or v = r~ (4.22):  ±T v - t <= ±T r
-        Er = np.hstack([np.zeros((m, n)), T])
+        Er = np.hstack([np.zeros((m, n)), np.eye(m)])  # the parameter holds c = T r
         vterm = (xs(N), T @ self.W) if reduced else ("aux", T)
         qa.add_rows("ineq", [vterm, ("t", -np.eye(m))], E=Er)
         qa.add_rows("ineq", [(vterm[0], -vterm[1]), ("t", -np.eye(m))], E=-Er)
@@ -336,12 +380,12 @@ class TrackingRHSC(RecedingHorizonController):
                 if N > 1
                 else None
             )
-            offset = cp.norm1(T @ (self.W @ xN - r))
+            offset = cp.norm1((T @ self.W) @ xN - r)  # r holds c = T r (see _param)
             cons += _polytope_constraints(self._Trows, cp.reshape(xN, (n, 1), order="F"))
         else:
             aux = aux_var
             S = G @ X[:, 1:] - cp.reshape(H @ aux, (m, 1), order="F") @ ones(N)
-            offset = cp.norm1(T @ (aux - r))
+            offset = cp.norm1(T @ aux - r)
             cons += _polytope_constraints(
                 self._Trows, cp.reshape(cp.hstack([X[:, N], aux]), (n + m, 1), order="F")
             )
@@ -357,6 +401,10 @@ class TrackingRHSC(RecedingHorizonController):
             S = (xs[1:] @ self._Gt - self._H @ aux).ravel()
             off = self.T @ (aux - r)
         return float(S @ S + np.abs(off).sum())
+
+    def _sliding(self, xs, aux):
+        """``s_i = G x_i - H r~``, ``i = k+1 .. k+N`` (4.7)."""
+        return xs[1:] @ self._Gt - self._H @ self._r_tilde(xs, aux)
 
     def _terminal_input(self, x, aux):
         if self.formulation == "reduced":
@@ -394,14 +442,13 @@ def _warn_if_max_iter(info, what):
         )
 
 
-def _clip_reference(r, T, lo, hi):
-    """``r`` with each ``(T r)_j`` moved into ``[lo_j - w_j, hi_j + w_j]``, ``w_j = hi_j - lo_j``."""
-    c = T @ r
+def _clip_reference(c, lo, hi):
+    """``c`` with each ``c_j`` moved into ``[lo_j - w_j, hi_j + w_j]``, ``w_j = hi_j - lo_j``.
+
+    Exact for any finite ``c`` (and ``±inf``): only the clipped entries change, to a bound.
+    """
     w = np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.maximum(np.abs(lo), np.abs(hi))))
-    cc = np.clip(c, lo - w, hi + w)
-    if np.array_equal(cc, c):
-        return r
-    return r + np.linalg.solve(T, cc - c)
+    return np.clip(c, lo - w, hi + w)
 
 
 def _polytope_constraints(rows, W):

@@ -47,7 +47,7 @@ def siso_loops(siso, siso_reduced, siso_augmented):
     # x(0) = 0
     r = np.concatenate([np.full(25, 0.5), np.full(25, -0.5), np.full(25, 0.0)])
     return r, {
-        c.formulation: simulate(c, siso.A, siso.B, [0.0, 0.0], r)
+        c.formulation: simulate(c, (siso.A, siso.B), [0.0, 0.0], r)
         for c in (siso_reduced, siso_augmented)
     }
 
@@ -83,7 +83,7 @@ def test_siso_converges_to_every_feasible_setpoint_at_rate_rho(
     ctrl = siso_reduced if formulation == "reduced" else siso_augmented
     setpoints = (0.5, -0.5, 0.0, 0.9, -0.9)
     r = piecewise(*[(v, 60) for v in setpoints])
-    cl = simulate(ctrl, siso.A, siso.B, [0.0, 0.0], r)
+    cl = simulate(ctrl, (siso.A, siso.B), [0.0, 0.0], r)
     _check_feasible(cl, ctrl)
     rho = 0.6
     for j, v in enumerate(setpoints):
@@ -98,7 +98,7 @@ def test_siso_converges_to_every_feasible_setpoint_at_rate_rho(
 
 def _cost_decrease(ctrl, A, B, x0, r, steps):
     """Check (4.25) along a closed loop with constant r; return the costs."""
-    cl = simulate(ctrl, A, B, x0, np.tile(np.atleast_1d(r), (steps, 1)))
+    cl = simulate(ctrl, (A, B), x0, np.tile(np.atleast_1d(r), (steps, 1)))
     assert cl.all_optimal
     fail = ctrl.with_settings(
         max_iter=1
@@ -153,7 +153,7 @@ def _best_feasible_lp(design, X, U, r, T):
 def mimo_loop(mimo, mimo_reduced, piecewise):
     # a reference like figure 4.6: feasible, feasible, infeasible for k = 50..74, feasible
     r = piecewise(([0.4, -0.5], 25), ([-0.3, 0.6], 25), ([0.8, 0.3], 25), ([0.0, 0.0], 25))
-    return r, simulate(mimo_reduced, mimo.A, mimo.B, [0.0, 0.0, 0.0], r)
+    return r, simulate(mimo_reduced, (mimo.A, mimo.B), [0.0, 0.0, 0.0], r)
 
 
 def test_mimo_persistently_feasible(mimo_loop, mimo_reduced):
@@ -197,7 +197,7 @@ def test_mimo_infeasible_reference_floor_shrinks_with_solver_tolerance(
         ctrl = mimo_reduced.with_settings(
             SolverSettings(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
         )
-        cl = simulate(ctrl, mimo.A, mimo.B, [-0.3, -0.3, 0.6], r)
+        cl = simulate(ctrl, (mimo.A, mimo.B), [-0.3, -0.3, 0.6], r)
         assert cl.all_optimal
         gaps.append(np.max(np.abs(cl.y[-1] - y_star)))
     assert gaps[1] < 1e-6
@@ -206,7 +206,7 @@ def test_mimo_infeasible_reference_floor_shrinks_with_solver_tolerance(
 
 def test_augmented_mimo_also_converges(mimo, mimo_augmented, mimo_loop):
     r, _ = mimo_loop
-    cl = simulate(mimo_augmented, mimo.A, mimo.B, [0.0, 0.0, 0.0], r)
+    cl = simulate(mimo_augmented, (mimo.A, mimo.B), [0.0, 0.0, 0.0], r)
     _check_feasible(cl, mimo_augmented)
     np.testing.assert_allclose(cl.y[49], r[49], atol=1e-8)
     assert np.max(np.abs(cl.y[74] - [1.09 / 1.7, 0.3])) < 5e-5

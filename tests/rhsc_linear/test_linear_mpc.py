@@ -149,7 +149,7 @@ def test_first_step_value(siso_mpc):
 def test_cost_decrease_of_the_candidate(siso, siso_mpc):
     # V(candidate at k+1) = V*(k) - ||x_k - x~||_Q^2 - ||u_k - u~||_R^2 (LQR terminal cost, P from
     # (2.22))
-    cl = simulate(siso_mpc, siso.A, siso.B, [0.9, 0.54], np.full(10, -0.9))
+    cl = simulate(siso_mpc, (siso.A, siso.B), [0.9, 0.54], np.full(10, -0.9))
     assert cl.all_optimal
     fail = siso_mpc.with_settings(max_iter=1)
     for k in range(9):
@@ -164,7 +164,7 @@ def test_cost_decrease_of_the_candidate(siso, siso_mpc):
 
 def test_infeasible_reference_goes_to_the_argmin_of_theorem_2_3(mimo, mimo_mpc):
     r = np.vstack([np.tile([-0.3, 0.6], (10, 1)), np.tile([0.8, 0.3], (40, 1))])
-    cl = simulate(mimo_mpc, mimo.A, mimo.B, [0.0, 0.0, 0.0], r)
+    cl = simulate(mimo_mpc, (mimo.A, mimo.B), [0.0, 0.0, 0.0], r)
     assert cl.all_optimal and cl.constraint_violation(mimo.X, mimo.U) <= 1e-6
     # (2.28) with O ≈ 𝒴ˢˢ: min ||100 (θ - (0.8, 0.3))||_∞, by an LP in (θ, t) over invsets' 𝒴ˢˢ
     Y = steady_state_sets(mimo.design, mimo.X, mimo.U).Y.minimal()

@@ -40,11 +40,11 @@ def test_input_units_do_not_change_the_closed_loop(backend):
     # by 1e-2..0.4 while every step reported "optimal"
     ex = examples.siso()
     _, base = _controllers(1.0, backend)
-    ref = {k: simulate(c, ex.A, ex.B, [0, 0], R_SEQ) for k, c in base.items()}
+    ref = {k: simulate(c, (ex.A, ex.B), [0, 0], R_SEQ) for k, c in base.items()}
     for s in (1e-4, 1e4):
         B, ctrls = _controllers(s, backend)
         for k, c in ctrls.items():
-            cl = simulate(c, ex.A, B, [0, 0], R_SEQ)
+            cl = simulate(c, (ex.A, B), [0, 0], R_SEQ)
             assert cl.all_optimal, (s, k)
             np.testing.assert_allclose(cl.x, ref[k].x, atol=1e-6, err_msg=f"{k} s={s}")
             np.testing.assert_allclose(cl.u / s, ref[k].u, atol=1e-6, err_msg=f"{k} s={s}")

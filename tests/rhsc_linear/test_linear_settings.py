@@ -65,7 +65,7 @@ def test_error_hierarchy():
 
 def test_bad_options_are_parameter_errors_and_numbers_are_normalised():
     from invsets import ParameterError
-    from rhsc_linear._validate import horizon
+    from rhsc_core.validate import horizon
 
     assert issubclass(ConfigurationError, ParameterError)
     for kw in ({"check_tol": math.nan}, {"tol_feas": math.inf}, {"max_iter": 0}, {"time_limit": True}):

@@ -11,7 +11,7 @@ from rhsc_linear import ClosedLoopResult, simulate
 
 def test_shapes_and_alignment(siso, siso_reduced):
     r = np.linspace(-0.5, 0.5, 12)
-    cl = simulate(siso_reduced, siso.A, siso.B, [0.1, 0.0], r)
+    cl = simulate(siso_reduced, (siso.A, siso.B), [0.1, 0.0], r)
     assert isinstance(cl, ClosedLoopResult)
     assert (cl.x.shape, cl.u.shape, cl.y.shape, cl.r.shape, cl.steps) == (
         (13, 2),
@@ -33,8 +33,7 @@ def test_disturbance_and_noise_arrays(siso, siso_reduced):
     steps = 15
     w = np.tile([0.01, -0.01], (steps, 1))
     v = np.tile([0.0, 0.002], (steps, 1))
-    cl = simulate(
-        siso_reduced, siso.A, siso.B, [0.0, 0.0], np.full(steps, 0.3), disturbance=w, noise=v
+    cl = simulate(siso_reduced, (siso.A, siso.B), [0.0, 0.0], np.full(steps, 0.3), disturbance=w, noise=v
     )
     np.testing.assert_allclose(cl.x[1:], cl.x[:-1] @ siso.A.T + cl.u @ siso.B.T + w, atol=1e-15)
     for k, res in enumerate(cl.results):
@@ -48,10 +47,7 @@ def test_disturbance_and_noise_arrays(siso, siso_reduced):
 def test_random_disturbance_is_bounded_and_reproducible(siso, siso_reduced):
     seed = 20170512
     print("seed", seed)
-    a = simulate(
-        siso_reduced,
-        siso.A,
-        siso.B,
+    a = simulate(siso_reduced, (siso.A, siso.B),
         [0.0, 0.0],
         np.full(20, 0.4),
         disturbance=np.random.default_rng(seed),
@@ -59,10 +55,7 @@ def test_random_disturbance_is_bounded_and_reproducible(siso, siso_reduced):
         noise=np.random.default_rng(seed + 1),
         noise_scale=0.001,
     )
-    b = simulate(
-        siso_reduced,
-        siso.A,
-        siso.B,
+    b = simulate(siso_reduced, (siso.A, siso.B),
         [0.0, 0.0],
         np.full(20, 0.4),
         disturbance=np.random.default_rng(seed),
@@ -82,23 +75,21 @@ def test_large_noise_never_crashes(siso, siso_reduced):
     # measurements far outside 𝒳 make the QP infeasible: statuses, fallbacks, inputs still in 𝒰
     seed = 3
     print("seed", seed)
-    cl = simulate(
-        siso_reduced,
-        siso.A,
-        siso.B,
+    cl = simulate(siso_reduced, (siso.A, siso.B),
         [0.0, 0.0],
         np.full(40, 0.5),
         noise=np.random.default_rng(seed),
         noise_scale=1.5,
     )
     assert cl.n_fallbacks > 0
-    assert {"Solved", "PrimalInfeasible"} >= set(cl.statuses)
+    assert {"Solved", "PrimalInfeasible"} >= {res.solver_status for res in cl.results}
+    assert {"optimal", "infeasible"} >= set(cl.statuses)
     assert all(res.fallback == (not res.optimal) for res in cl.results)
     assert np.all(np.abs(cl.u) <= 1 + 1e-6)
 
 
 def test_mimo_and_mpc_run(mimo, mimo_mpc):
-    cl = simulate(mimo_mpc, mimo.A, mimo.B, [0.0, 0.0, 0.0], np.tile([0.4, -0.5], (30, 1)))
+    cl = simulate(mimo_mpc, (mimo.A, mimo.B), [0.0, 0.0, 0.0], np.tile([0.4, -0.5], (30, 1)))
     assert cl.all_optimal and cl.y.shape == (30, 2)
     np.testing.assert_allclose(cl.y[-1], [0.4, -0.5], atol=1e-6)
 
@@ -106,25 +97,25 @@ def test_mimo_and_mpc_run(mimo, mimo_mpc):
 def test_bad_arguments(siso, siso_reduced):
     A, B, c = siso.A, siso.B, siso_reduced
     with pytest.raises(DimensionError):
-        simulate(c, A, B, [0.0, 0.0], np.zeros((10, 2)))
+        simulate(c, (A, B), [0.0, 0.0], np.zeros((10, 2)))
     with pytest.raises(DimensionError):
-        simulate(c, A, B, [0.0, 0.0], np.zeros(0))
+        simulate(c, (A, B), [0.0, 0.0], np.zeros(0))
     with pytest.raises(DimensionError):
         simulate(c, np.eye(3), B, [0.0, 0.0], np.zeros(5))
     with pytest.raises(DimensionError):
         simulate(c, A, np.ones((3, 1)), [0.0, 0.0], np.zeros(5))
     with pytest.raises(NonFiniteError):
-        simulate(c, A, B, [np.nan, 0.0], np.zeros(5))
+        simulate(c, (A, B), [np.nan, 0.0], np.zeros(5))
     with pytest.raises(NonFiniteError):
-        simulate(c, A, B, [0.0, 0.0], [0.0, np.inf])
+        simulate(c, (A, B), [0.0, 0.0], [0.0, np.inf])
     with pytest.raises(DimensionError):
-        simulate(c, A, B, [0.0, 0.0], np.zeros(5), disturbance=np.zeros((4, 2)))
+        simulate(c, (A, B), [0.0, 0.0], np.zeros(5), disturbance=np.zeros((4, 2)))
     with pytest.raises(TypeError, match="disturbance_scale"):
-        simulate(c, A, B, [0.0, 0.0], np.zeros(5), disturbance=np.random.default_rng(0))
+        simulate(c, (A, B), [0.0, 0.0], np.zeros(5), disturbance=np.random.default_rng(0))
     with pytest.raises(ValueError):
-        simulate(c, A, B, [0.0, 0.0], np.zeros(5), noise=np.random.default_rng(0), noise_scale=-1.0)
+        simulate(c, (A, B), [0.0, 0.0], np.zeros(5), noise=np.random.default_rng(0), noise_scale=-1.0)
     with pytest.raises(DimensionError):
-        simulate(c, A, B, [0.0, 0.0], [["a"], ["b"]])
+        simulate(c, (A, B), [0.0, 0.0], [["a"], ["b"]])
 
 
 # -- property test of theorem 4.1: persistent feasibility for ANY piecewise constant reference -----
@@ -141,7 +132,7 @@ def test_persistently_feasible_for_any_reference(siso, siso_reduced, segments, s
     V = np.asarray(siso_reduced.terminal_set.vertices)
     x0 = scale * (rng.dirichlet(np.ones(len(V))) @ V)
     r = np.concatenate([np.full(k, v) for v, k in segments])
-    cl = simulate(siso_reduced, siso.A, siso.B, x0, r)
+    cl = simulate(siso_reduced, (siso.A, siso.B), x0, r)
     assert cl.all_optimal, cl.statuses
     assert cl.constraint_violation(siso.X, siso.U) <= 1e-6
     assert all(siso_reduced.terminal_set.contains(res.x_pred[-1], tol=1e-6) for res in cl.results)

@@ -32,7 +32,8 @@ def test_first_step_reaches_the_surface(siso_reduced, siso_augmented):
     # s_1 = G B u - H r = 0.35 u - 0.2 = 0  =>  u = 4/7, and S = 0, r~ = r: the optimal cost is 0.
     for ctrl in (siso_reduced, siso_augmented):
         res = ctrl.step([0.0, 0.0], 0.5)
-        assert res.status == "Solved" and res.optimal and not res.fallback and res.admissible
+        assert res.solver_status == "Solved" and res.status == "optimal"
+        assert res.optimal and not res.fallback and res.admissible
         assert res.u[0] == pytest.approx(4 / 7, abs=1e-6)
         assert res.r_tilde[0] == pytest.approx(0.5, abs=1e-7)
         assert abs(res.cost) < 1e-8
@@ -110,7 +111,9 @@ def test_backends_solve_the_same_problem(name, request):
     for x in _states(ctrl, 4, seed):
         r = rng.uniform(-0.6, 0.6, ctrl.m)
         a, b, c = ctrl.step(x, r), dpp.step(x, r), rebuild.step(x, r)
-        assert a.status == "Solved" and b.status == "optimal" and c.status == "optimal"
+        assert a.solver_status == "Solved" and b.solver_status == "optimal"
+        assert c.solver_status == "optimal"
+        assert a.status == b.status == c.status == "optimal"
         # the optimal value is unique: compare it with cvxpy's objective (the thesis' cost, built
         # separately)
         assert a.cost == pytest.approx(dpp.cvxpy_problem.problem.value, abs=1e-7)
