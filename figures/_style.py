@@ -57,7 +57,7 @@ def save(fig, outdir, name, *, dpi=None, bbox="tight") -> Path:
 
 
 def main(make, argv=None) -> None:
-    """Command line of a figure module: ``[OUTDIR]`` (default: ``figures/``); prints what it wrote."""
+    """Command line of a figure module: ``[OUTDIR]`` (default ``figures/``); print what it wrote."""
     module = sys.modules.get(make.__module__)
     parser = argparse.ArgumentParser(description=getattr(module, "__doc__", None),
                                      formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -22,7 +22,7 @@ X0 = (0.0, 0.0)
 
 
 def run(ctrl=None):
-    """The closed loop of figure 3.6 (``STEPS`` steps from ``X0``) of ``ctrl`` (default: (3.22), N = 4)."""
+    """Figure 3.6's closed loop: ``STEPS`` steps of ``ctrl`` (default (3.22), N = 4) from ``X0``."""
     osc = oscillator()
     ctrl = oscillator_rhsc(N=osc.N) if ctrl is None else ctrl
     return simulate(ctrl, osc.f, X0, steps=STEPS)

@@ -121,7 +121,7 @@ def _save(fig, path) -> Path:
 
 
 def make(outdir=_style.HERE, loops: dict | None = None) -> list[Path]:
-    """Run the closed loops (unless given); write ``fig_4_3.png``, ``fig_4_4.png`` into ``outdir``."""
+    """Run the closed loops (unless given); write ``fig_4_3.png``, ``fig_4_4.png`` to ``outdir``."""
     outdir = Path(outdir)
     loops = run() if loops is None else loops
     U = examples.siso().U

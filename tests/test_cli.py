@@ -1,4 +1,4 @@
-"""The command line: the compute subcommand on the thesis' SISO file, errors, and the moved thesis command.
+"""The command line: the compute subcommand on the thesis' SISO file, errors, the moved thesis command.
 
 The main job's rows and table are tested in tests/test_thesis.py (the ``thesis/`` harness).
 """

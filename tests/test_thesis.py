@@ -89,7 +89,7 @@ FIGURE_MODULES = sorted(p.stem for p in (ROOT / "figures").glob("fig_*.py"))
 
 
 def test_figure_modules_share_one_convention():
-    """Each script: ``from figures import _style``, no sys.path edit, ``make``, ``_style.main(make)``."""
+    """Each script: ``from figures import _style``, no sys.path edit, ``make``, ``main(make)``."""
     assert (ROOT / "figures" / "__init__.py").is_file() and len(FIGURE_MODULES) >= 8
     for name in FIGURE_MODULES:
         src = (ROOT / "figures" / f"{name}.py").read_text()
@@ -279,6 +279,9 @@ def _loader_uses(path):
             name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None)
             if name in LOADER_CALLS:
                 yield node.lineno, f"{name}(...)"
+            elif name in ("import_module", "__import__") and not (
+                    node.args and isinstance(node.args[0], ast.Constant)):
+                yield node.lineno, f"{name}(<computed name>)"  # cannot be checked statically
 
 
 def _library_files():
@@ -295,11 +298,11 @@ def test_libraries_import_no_layer_above_themselves():
             top = mod.split(".")[0]
             if top in FORBIDDEN[lib]:
                 bad.append(f"{path.relative_to(ROOT)}:{line}: imports {mod}")
-            parts = modname.split(".")
-            if lib == "invsets" and len(parts) > 1 and parts[1] in INVSETS_LAYERS:
-                target = mod.split(".")
-                if target[0] == "invsets" and len(target) > 1 and target[1] in INVSETS_LAYERS[parts[1]]:
-                    bad.append(f"{path.relative_to(ROOT)}:{line}: invsets.{parts[1]} imports {mod}")
+            layer = modname.split(".")[1] if lib == "invsets" and "." in modname else None
+            target = mod.split(".")
+            if layer in INVSETS_LAYERS and target[0] == "invsets" and len(target) > 1 and (
+                    target[1] in INVSETS_LAYERS[layer]):
+                bad.append(f"{path.relative_to(ROOT)}:{line}: invsets.{layer} imports {mod}")
     assert not bad, "\n".join(bad)
 
 
@@ -314,8 +317,10 @@ def test_the_layering_check_sees_violations(tmp_path):
     src = tmp_path / "mod.py"
     src.write_text("import runpy\nimport importlib.util\nfrom ..report import Row\n"
                    "from figures import fig_4_1\nimportlib.import_module('thesis.sets')\n"
-                   "spec = importlib.util.spec_from_file_location('x', 'x.py')\n")
+                   "spec = importlib.util.spec_from_file_location('x', 'x.py')\n"
+                   "for mod in ('rhsc_linear.thesis',):\n    importlib.import_module(mod)\n")
     imports = {m for _, m in _imports(src, "invsets.sliding.mod", False)}
     assert {"invsets.report", "figures", "thesis.sets"} <= imports
     uses = {w for _, w in _loader_uses(src)}
-    assert {"import runpy", "import importlib.util", "spec_from_file_location(...)"} <= uses
+    assert {"import runpy", "import importlib.util", "spec_from_file_location(...)",
+            "import_module(<computed name>)"} <= uses

@@ -16,12 +16,11 @@ import tempfile
 import time
 from pathlib import Path
 
-# only the standard library here: the --figdir check must answer at once
-PARTS = ("thesis.sets", "thesis.linear", "thesis.nonlinear")
+# only the standard library at import: the --figdir check must answer at once
 
 
 def check_figdir(figdir) -> str | None:
-    """Create ``figdir`` if needed and try writing a file into it; the reason it fails, or ``None``."""
+    """Create ``figdir`` if needed and write a file into it: why that fails, or ``None``."""
     path = Path(figdir)
     if path.exists() and not path.is_dir():
         return "it is a file, not a directory"
@@ -35,7 +34,7 @@ def check_figdir(figdir) -> str | None:
 
 
 def default_parts():
-    """``[(name, thesis_rows), ...]`` of :data:`PARTS` (imported here: they import the libraries)."""
+    """``[(name, thesis_rows), ...]`` of the three parts (imported only now: they are heavy)."""
     from thesis import linear, nonlinear, sets
 
     return [("thesis.sets", sets.thesis_rows), ("thesis.linear", linear.thesis_rows),
