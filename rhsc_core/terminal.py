@@ -107,8 +107,10 @@ def check_linear(P: Polytope, A_cl, constraints, tol: float) -> TerminalCheck:
 def check_sampled(P: Polytope, step: Callable, samples: int, tol: float, seed: int = 0) -> TerminalCheck:
     """Sampled invariance of ``P`` under ``x+ = step(x)`` (vertices, centre, uniform samples).
 
-    ``step`` may raise an error of the toolkit (no equivalent control in 𝒰): that point counts
-    as an infinite violation.
+    ``step(x)`` returns ``(x_next, constraint_violation)``, the second the violation of the
+    constraints by the terminal law at ``x`` (e.g. the distance of ``u_eq`` from 𝒰).  It may
+    raise an error of the toolkit (no terminal law at ``x``): that point counts as an infinite
+    violation.
     """
     pts = [np.asarray(P.vertices, dtype=float)]
     c, _ = P.chebyshev_center()
@@ -116,16 +118,18 @@ def check_sampled(P: Polytope, step: Callable, samples: int, tol: float, seed: i
     pts.append(_uniform(P, samples, seed))
     pts = np.vstack(pts)
     own = Rows(P)
-    worst, worst_pt = 0.0, None
+    worst, worst_c, worst_pt = 0.0, 0.0, None
     for x in pts:
         try:
-            xn = np.asarray(step(x), dtype=float)
+            xn, cv = step(x)
+            xn = np.asarray(xn, dtype=float)
             v = own.violation(xn) if np.all(np.isfinite(xn)) else math.inf
         except InvsetsError:
-            v = math.inf
-        if v > worst:
-            worst, worst_pt = v, x
-    return TerminalCheck(worst, 0.0, f"sampled ({pts.shape[0]} points)", False, worst_pt, tol)
+            v, cv = math.inf, math.inf
+        if max(v, cv) > max(worst, worst_c):
+            worst_pt = x
+        worst, worst_c = max(worst, v), max(worst_c, float(cv))
+    return TerminalCheck(worst, worst_c, f"sampled ({pts.shape[0]} points)", False, worst_pt, tol)
 
 
 def _uniform(P: Polytope, count: int, seed: int) -> np.ndarray:

@@ -15,7 +15,9 @@ Errors belong to the toolkit's hierarchy (:mod:`invsets.errors`); see
 :mod:`rhsc_nonlinear.errors`.
 """
 
-from .controller import FORMULATIONS, RHSC, STATUSES, NLPSettings, StepResult
+from rhsc_core import ClosedLoopResult, FallbackPolicy, StepResult
+
+from .controller import FORMULATIONS, RHSC, STATUSES, NLPSettings
 from .delta_mpc import DeltaInputMPC
 from .equivalent import equivalent_control
 from .errors import DerivativeError, EquivalentControlError, RelativeDegreeError
@@ -26,7 +28,9 @@ from .simulation import SimulationResult, simulate
 from .sliding import DifferenceOperator, SlidingSurface, sliding_q_matrix
 
 __all__ = [
+    "ClosedLoopResult",
     "DeltaInputMPC",
+    "FallbackPolicy",
     "DerivativeError",
     "DifferenceOperator",
     "EquivalentControlError",

@@ -28,11 +28,13 @@ immutable.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import LinearConstraint, least_squares, minimize
 
 from invsets import Polytope
 from invsets import _validate as check
@@ -40,21 +42,28 @@ from invsets.errors import (
     AssumptionError,
     DimensionError,
     EmptySetError,
+    InvsetsError,
     NonFiniteError,
     ParameterError,
-    UnboundedSetError,
 )
+from rhsc_core import status as ST
+from rhsc_core import terminal as TC
+from rhsc_core import validate as V
+from rhsc_core.controller import Controller
+from rhsc_core.errors import ConfigurationError, TerminalSetWarning
+from rhsc_core.fallback import FallbackPolicy, Plan, select_plan, streak_before
+from rhsc_core.result import StepResult
+from rhsc_core.status import STATUSES
 
 from .equivalent import equivalent_control, explicit_value
 from .errors import EquivalentControlError
-from .model import NonlinearModel, _as_vector
+from .model import NonlinearModel
 from .nlp import SOLVERS, TRANSCRIPTIONS, HorizonNLP
 from .sliding import DifferenceOperator, SlidingSurface, sample_points
 
 __all__ = ["NLPSettings", "StepResult", "RHSC", "FORMULATIONS", "STATUSES"]
 
 FORMULATIONS = ("psi", "difference")
-STATUSES = ("optimal", "fallback", "suboptimal", "infeasible")
 
 
 @dataclass(frozen=True)
@@ -122,154 +131,68 @@ class NLPSettings:
         object.__setattr__(self, "warm_start", bool(self.warm_start))
 
 
-def _ro(a) -> np.ndarray:
-    a = np.array(a, dtype=float, copy=True)
-    a.setflags(write=False)
-    return a
+class _HorizonController(Controller):
+    """Shared machinery of RHSC and DeltaInputMPC: validation, reference windows, guesses,
+    solve, verify, and the plan choice of :func:`rhsc_core.fallback.select_plan`."""
 
-
-@dataclass(frozen=True)
-class StepResult:
-    """One controller step: the applied input, the plan, and how it was obtained.
-
-    Attributes
-    ----------
-    u : ndarray (m,)
-        Input to apply, ``u(k) = u_k*`` (algorithm 2, line 4).
-    U : ndarray (M, m)
-        Planned inputs ``u_k .. u_{k+M-1}`` (``M = N`` or ``N̄``).
-    X : ndarray (M + 1, n)
-        Predicted states ``x_k .. x_{k+M}``, the model rolled out under ``U``.
-    Y : ndarray (M + 1, p)
-        Predicted outputs ``h(x_k) .. h(x_{k+M})``.
-    S : ndarray (N, p)
-        Sliding variables ``s_{k+1} .. s_{k+N}`` (RHSC; empty for the delta-input MPC).
-    cost : float
-        Objective of the applied plan (``||W S_{k+1}||_F^2`` for RHSC).
-    status : str
-        ``"optimal"`` (solver converged, plan verified), ``"fallback"`` (the
-        shifted plan (3.33) was applied), ``"suboptimal"`` (solver failed, no
-        shifted plan, but its point is feasible), ``"infeasible"`` (no feasible
-        plan found; ``u`` is the solver's best effort).
-    fallback : bool
-        True when the shifted plan (3.33) replaced the solver's point.
-    iterations : int
-        Solver iterations.
-    solve_time : float
-        Wall time of the solver call [s].
-    solver_success : bool
-    solver_message : str
-    constraint_violation : float
-        Largest violation of the applied plan (normalised rows).
-    candidate_cost : float or None
-        Cost of the shifted plan (3.33) at this step, ``V(x(k), U°)`` of (3.30);
-        ``None`` without a previous plan.
-    candidate_certified : bool
-        The shifted plan used the equivalent control for its appended inputs
-        (else it held the last input because ``u_eq`` did not exist in 𝒰).
-    warm_start : str
-        ``"shifted"`` or ``"cold"``.
-    reference : ndarray
-        The reference window used, rows ``r_k ..``.
-    """
-
-    u: np.ndarray
-    U: np.ndarray
-    X: np.ndarray
-    Y: np.ndarray
-    S: np.ndarray
-    cost: float
-    status: str
-    fallback: bool
-    iterations: int
-    solve_time: float
-    solver_success: bool
-    solver_message: str
-    constraint_violation: float
-    candidate_cost: float | None
-    candidate_certified: bool
-    warm_start: str
-    reference: np.ndarray
-
-    @property
-    def ok(self) -> bool:
-        """True for ``"optimal"`` and ``"fallback"``: a verified feasible plan is applied."""
-        return self.status in ("optimal", "fallback")
-
-
-def _check_polytope(name: str, P, n: int, bounded: bool = False) -> Polytope:
-    if not isinstance(P, Polytope):
-        raise DimensionError(f"{name} must be an invsets.Polytope, got {type(P).__name__}")
-    if P.n != n:
-        raise DimensionError(f"{name} lives in R^{P.n}, expected R^{n}")
-    if P.is_empty:
-        raise EmptySetError(f"{name} is empty")
-    if bounded and not P.is_bounded:
-        raise UnboundedSetError(f"{name} must be bounded (a polytope)")
-    return P
-
-
-class _HorizonController:
-    """Shared machinery: validation, reference windows, guesses, solve, verify, fall back."""
-
-    def _setup_common(self, model, X, U, du_max, reference, settings, terminal_set):
-        if not isinstance(model, NonlinearModel):
-            raise DimensionError(f"model must be a NonlinearModel, got {type(model).__name__}")
+    def _setup_common(
+        self, model, X, U, du_max, reference, settings, terminal_set, fallback_policy
+    ):
+        self._freeze()  # attributes are written through __dict__ below
+        V.instance("model", model, NonlinearModel, "a NonlinearModel")
         settings = NLPSettings() if settings is None else settings
-        if not isinstance(settings, NLPSettings):
-            raise DimensionError(f"settings must be NLPSettings, got {type(settings).__name__}")
-        X = _check_polytope("X", X, model.n)
-        U = _check_polytope("U", U, model.m, bounded=True)
+        V.instance("settings", settings, NLPSettings, "NLPSettings")
+        X = V.polytope("X", X, model.n, bounded=False)
+        U = V.polytope("U", U, model.m, bounded=True)
         if terminal_set is not None:
-            terminal_set = _check_polytope("terminal_set", terminal_set, model.n)
+            terminal_set = V.polytope("terminal_set", terminal_set, model.n, bounded=False)
         if du_max is not None:
             du = np.asarray(du_max, dtype=float).ravel()
             if du.size == 1 and model.m > 1:
                 du = np.full(model.m, du[0])
-            if du.shape != (model.m,):
-                raise DimensionError(f"du_max must have {model.m} entries, got shape {du.shape}")
-            if not (np.all(np.isfinite(du)) and np.all(du > 0)):
+            du = V.vector("du_max", du, model.m)
+            if not np.all(du > 0):
                 raise NonFiniteError(f"du_max must be finite and positive, got {du.tolist()}")
-            du_max = _ro(du)
-        r = np.zeros(model.p) if reference is None else np.asarray(reference, dtype=float).ravel()
-        if r.shape != (model.p,):
-            raise DimensionError(f"reference must have {model.p} entries, got shape {r.shape}")
-        if not np.all(np.isfinite(r)):
-            raise NonFiniteError(f"reference contains NaN or inf: {r.tolist()}")
+            du_max = V.readonly(du)
+        r = np.zeros(model.p) if reference is None else V.vector("reference", reference, model.p)
         d = self.__dict__
         d.update(
             model=model,
             X=X,
             U=U,
             du_max=du_max,
-            reference=_ro(r),
+            reference=V.readonly(r),
             settings=settings,
             terminal_set=terminal_set,
+            fallback_policy=self._policy(fallback_policy),
+            _warned=[],  # one-time warnings of this controller (the only mutable member)
         )
         uc, _ = U.chebyshev_center()
         d["_u_center"] = np.asarray(uc, dtype=float)
-        V = U.vertices
-        d["_u_box"] = (V.min(axis=0), V.max(axis=0))
+        Uv = U.vertices
+        d["_u_box"] = (Uv.min(axis=0), Uv.max(axis=0))
         # probe the model once at the centres (shapes, finiteness)
         xc, _ = X.chebyshev_center()
         model.output(model.step(np.asarray(xc, dtype=float), self._u_center))
 
-    def __setattr__(self, name, value):
-        raise AttributeError(
-            f"{type(self).__name__} is immutable; use with_settings() or build a new one"
-        )
+    @property
+    def n(self) -> int:
+        return self.model.n
+
+    @property
+    def m(self) -> int:
+        return self.model.m
+
+    @property
+    def p(self) -> int:
+        return self.model.p
+
+    def output(self, x) -> np.ndarray:
+        """``y = h(x)``."""
+        return self.model.output(self._x(x))
 
     def _x(self, x) -> np.ndarray:
-        try:
-            x = np.asarray(x, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise DimensionError(f"x must be numeric ({exc})") from None
-        if x.size != self.model.n:
-            raise DimensionError(f"x must have {self.model.n} entries, got shape {x.shape}")
-        x = x.reshape(self.model.n)
-        if not np.all(np.isfinite(x)):
-            raise NonFiniteError(f"x contains NaN or inf: {x.tolist()}")
-        return x
+        return V.vector("x", x, self.model.n)
 
     def _plan(self, U) -> np.ndarray:
         """An input sequence of the horizon's ``M`` rows, checked (shape, numbers, finiteness)."""
@@ -288,52 +211,102 @@ class _HorizonController:
         return U
 
     def _window(self, r, rows: int) -> np.ndarray:
-        """Reference rows ``r_k .. r_{k+rows-1}``: ``None`` (default), a constant, or a preview (held at the end)."""
-        p = self.model.p
-        R = self.reference if r is None else np.asarray(r, dtype=float)
-        if R.ndim == 0 or (R.ndim == 1 and R.size == p):
-            R = R.reshape(1, p)
-        elif R.ndim == 1 and p == 1:
-            R = R.reshape(-1, 1)
-        if R.ndim != 2 or R.shape[1] != p or R.shape[0] < 1:
-            raise DimensionError(
-                f"r must be a vector of {p} entries or a preview of shape (rows, {p}), "
-                f"got shape {np.shape(r)}"
-            )
-        if not np.all(np.isfinite(R)):
-            raise NonFiniteError("r contains NaN or inf")
-        if R.shape[0] < rows:
-            R = np.vstack([R, np.repeat(R[-1:], rows - R.shape[0], axis=0)])
-        return R[:rows]
+        """Reference rows ``r_k .. r_{k+rows-1}``: ``None`` (default), a constant, or a preview
+        (held at the end); see :func:`rhsc_core.validate.reference_window`."""
+        return V.reference_window(r, self.model.p, rows, default=self.reference)
 
-    def _u_prev(self, u_prev, previous):
-        if previous is not None and not isinstance(previous, StepResult):
-            raise DimensionError(f"previous must be a StepResult, got {type(previous).__name__}")
-        if u_prev is not None:
-            return _as_vector("u_prev", u_prev, self.model.m)
-        if previous is not None:
-            return np.asarray(previous.u, dtype=float)
-        return None
+    # -- unreachable references ------------------------------------------------------------------
+    def _clip(self, R) -> tuple[np.ndarray, str]:
+        """``R`` clipped to the outputs ``h`` takes on 𝒳 (each output's range, see
+        :meth:`output_range`), and a note when something was clipped."""
+        lo, hi = self._quick_range
+        if np.all(R >= lo) and np.all(R <= hi):
+            return R, ""
+        lo, hi = self.output_range()
+        Rc = np.clip(R, lo, hi)
+        if np.array_equal(Rc, R):
+            return R, ""
+        return Rc, (
+            f"reference clipped to the outputs reachable in X ([{np.round(lo, 6).tolist()}, "
+            f"{np.round(hi, 6).tolist()}])"
+        )
 
-    def with_settings(self, **changes):
-        """A new controller with :class:`NLPSettings` fields replaced (e.g. ``max_iterations=1``)."""
-        return self._rebuild(settings=dataclasses.replace(self.settings, **changes))
+    @cached_property
+    def _Xrows(self):
+        return V.Rows(self.X)
+
+    @cached_property
+    def _quick_range(self):
+        """Outputs seen at sample points of 𝒳: an inner estimate of :meth:`output_range`."""
+        if not self.X.is_bounded:
+            return np.full(self.p, -np.inf), np.full(self.p, np.inf)
+        pts = np.vstack([self.X.vertices, sample_points(self.X, self.settings.check_samples)])
+        Y = np.array([self.model.output(x) for x in pts])
+        return Y.min(axis=0), Y.max(axis=0)
+
+    def output_range(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)``: per output, the smallest and largest value of ``h_i`` over 𝒳.
+
+        Computed once: the values at the vertices and sample points of 𝒳, improved by SLSQP
+        from each vertex and the Chebyshev centre (at most 16 starts) maximising and minimising
+        ``h_i`` subject to ``x ∈ 𝒳``.  Exact for a linear ``h``; for a nonlinear ``h`` a local
+        search, which can only under-estimate the range.  Unbounded 𝒳: ``(-inf, inf)``.  A
+        reference outside the range is clipped to it before each solve (the output cannot reach
+        it; the clipped problem keeps the data of the order of the constraints).
+        """
+        cache = self.__dict__.get("_output_range")
+        if cache is not None:
+            return cache
+        lo, hi = (a.copy() for a in self._quick_range)
+        if self.X.is_bounded:
+            P = self.X
+            cons = [LinearConstraint(np.asarray(P.A, dtype=float), -np.inf, np.asarray(P.b))]
+            if P.Ae.shape[0]:
+                cons.append(LinearConstraint(np.asarray(P.Ae, dtype=float), P.be, P.be))
+            c, _ = P.chebyshev_center()
+            starts = np.vstack([np.asarray(c, dtype=float), P.vertices[:15]])
+            mdl = self.model
+            for i in range(self.p):
+                for sign in (1.0, -1.0):
+
+                    def fun(x, i=i, sign=sign):
+                        return sign * float(mdl.output(x)[i])
+
+                    def jac(x, i=i, sign=sign):
+                        return sign * mdl.output_jacobian(x)[i]
+
+                    for x0 in starts:
+                        try:
+                            res = minimize(fun, x0, jac=jac, constraints=cons, method="SLSQP")
+                        except (ValueError, ArithmeticError, InvsetsError):
+                            continue
+                        if np.all(np.isfinite(res.x)) and P.contains(res.x, 1e-9):
+                            y = float(mdl.output(res.x)[i])
+                            lo[i], hi[i] = min(lo[i], y), max(hi[i], y)
+        out = (V.readonly(lo), V.readonly(hi))
+        self.__dict__["_output_range"] = out
+        return out
+
+    def _warn_once(self, key: str, message: str, category) -> None:
+        if key not in self._warned:
+            self._warned.append(key)
+            warnings.warn(message, category, stacklevel=4)
+
+    # -- settings ------------------------------------------------------------------------------------
+    def _rebuild(self, settings, fallback_policy):
+        args = dict(self._init_args)
+        return type(self)(settings=settings, fallback_policy=fallback_policy, **args)
 
     # -- the step --------------------------------------------------------------------------------
-    def _run(self, x, R, u_prev, previous, cost, extra) -> StepResult:
+    def _run(self, x, R, u_prev, previous, cost, extra, note="") -> StepResult:
         st = self.settings
         mdl = self.model
         M = self.nlp.M
         cand = None
         cand_cert = False
         if previous is not None and st.warm_start:
-            if previous.U.shape != (M, mdl.m):
-                raise DimensionError(
-                    f"previous.U has shape {previous.U.shape}, this controller plans "
-                    f"({M}, {mdl.m}): pass a result of the same controller"
-                )
             try:
-                cand, cand_cert = self._shifted(x, R, np.asarray(previous.U))
+                cand, cand_cert = self._shifted(x, R, np.asarray(previous.u_pred))
             except NonFiniteError:
                 cand = None
         if cand is not None:
@@ -341,7 +314,8 @@ class _HorizonController:
         else:
             Xg, Ug = self._cold(x, R, u_prev)
         out = self.nlp.solve(x, cost, Xg, Ug, u_prev)
-        x_ok = bool(self.X.contains(x, st.feasibility_tol))
+        x_viol = self._Xrows.violation(x)
+        x_viol = x_viol if x_viol > st.feasibility_tol else 0.0
 
         def evaluate(Useq):
             try:
@@ -349,70 +323,51 @@ class _HorizonController:
             except NonFiniteError:
                 return None
             J = float(cost(Xs, Useq, False))
-            v = self.nlp.violation(Xs, Useq, u_prev)
-            return Xs, Useq, J, v
+            v = max(self.nlp.violation(Xs, Useq, u_prev), x_viol)
+            return Plan(Xs, np.asarray(Useq, dtype=float), np.zeros(0), J, float(v))
 
+        status = ST.from_scipy(st.solver, out.status, out.success)
+        if x_viol > 0:
+            status = ST.INFEASIBLE  # (3.22) constrains x_k ∈ 𝒳: no plan can satisfy it
         sol = evaluate(out.U)
-        c_eval = evaluate(cand[1]) if cand is not None else None
-        sol_feasible = (
-            sol is not None and x_ok and np.isfinite(sol[2]) and sol[3] <= st.feasibility_tol
+        candidate = evaluate(cand[1]) if cand is not None else None
+        if sol is None and candidate is None:  # the model blew up on both: report the guess
+            guess = Plan(np.full((M + 1, mdl.n), np.nan), np.asarray(Ug), np.zeros(0), np.nan, np.inf)
+            candidate = guess
+        choice = select_plan(
+            status,
+            sol,
+            candidate,
+            tol=st.feasibility_tol,
+            policy=self.fallback_policy,
+            compare_costs=True,
+            cost_rtol=st.cost_rtol,
+            streak=streak_before(previous),
         )
-        cand_feasible = (
-            c_eval is not None
-            and x_ok
-            and np.isfinite(c_eval[2])
-            and c_eval[3] <= st.feasibility_tol
-        )
-        fallback = False
-        if (
-            out.success
-            and sol_feasible
-            and (not cand_feasible or sol[2] <= c_eval[2] * (1 + st.cost_rtol) + 1e-14)
-        ):
-            chosen, status = sol, "optimal"
-        elif cand_feasible:
-            chosen, status, fallback = c_eval, "fallback", True
-        elif sol_feasible:
-            chosen, status = sol, "suboptimal"
-        else:
-            status = "infeasible"
-            chosen = sol if sol is not None else evaluate(Ug)
-            if chosen is None:  # the model blew up on both: report the guess without states
-                chosen = (np.full((M + 1, mdl.n), np.nan), np.asarray(Ug), np.nan, np.inf)
-        Xs, Us, J, v = chosen
-        msg = out.message
-        if fallback and out.success:
-            msg = f"{out.message}; solver point costlier than the shifted plan (3.33), which was applied"
-        if not x_ok:
-            msg = f"x(k) is outside X: (3.22) is infeasible ({out.message})"
-        Y = (
-            np.array([mdl.output(xx) for xx in Xs])
-            if np.all(np.isfinite(Xs))
-            else np.full((M + 1, mdl.p), np.nan)
-        )
-        S = (
-            extra(Xs, R)
-            if np.all(np.isfinite(Xs))
-            else np.full((getattr(self, "N", M), mdl.p), np.nan)
-        )
-        return StepResult(
-            u=_ro(Us[0]),
-            U=_ro(Us),
-            X=_ro(Xs),
-            Y=_ro(Y),
-            S=_ro(S),
-            cost=float(J),
-            status=status,
-            fallback=fallback,
-            iterations=out.iterations,
+        plan = choice.plan
+        if sol is None and cand is None:  # the guess is not a fallback plan
+            choice = dataclasses.replace(choice, fallback=False)
+        msg = "; ".join(t for t in (out.message, choice.note, note) if t)
+        if x_viol > 0:
+            msg = f"x(k) is outside X by {x_viol:.3g}: (3.22) is infeasible ({out.message})"
+        Xs = plan.x
+        finite = bool(np.all(np.isfinite(Xs)))
+        Y = np.array([mdl.output(xx) for xx in Xs]) if finite else np.full((M + 1, mdl.p), np.nan)
+        S = extra(Xs, R) if finite else np.full((getattr(self, "N", M), mdl.p), np.nan)
+        return self._result(
+            choice,
+            previous,
             solve_time=out.solve_time,
-            solver_success=out.success,
-            solver_message=msg,
-            constraint_violation=float(v),
-            candidate_cost=None if c_eval is None else float(c_eval[2]),
+            iterations=out.iterations,
+            solver_status=f"{out.message} (status {out.status})",
+            message=msg,
+            y_pred=Y,
+            s_pred=S,
+            reference=R,
+            max_violation=float("nan") if sol is None else sol.violation,
+            candidate_cost=None if candidate is None else float(candidate.cost),
             candidate_certified=bool(cand_cert and cand is not None),
             warm_start="shifted" if cand is not None else "cold",
-            reference=_ro(R),
         )
 
 
@@ -448,6 +403,20 @@ class RHSC(_HorizonController):
         ``r_{k+1} .. r_{k+1+l}``; checked to solve (3.14) on samples.  Root
         finding on (3.14)/(3.34) when omitted (needs ``m == p``).
     settings : NLPSettings
+    fallback_policy : rhsc_core.FallbackPolicy, optional
+        What a step does when the solver fails (:mod:`rhsc_core.fallback`); default
+        ``FallbackPolicy()`` (warn after 5 consecutive fallbacks, no cap).
+    terminal_reference : array_like, optional
+        The constant reference ``terminal_set`` was built for (𝒮 of (3.17) depends on ``r``);
+        default ``reference``.  A step whose reference window differs from it warns once
+        (:class:`rhsc_core.TerminalSetWarning`): the terminal constraint then certifies nothing.
+    terminal_check : {"warn", "raise", "off"}
+        A ``terminal_set`` is checked for invariance under ``x+ = f(x, u_eq(x, r))`` with
+        ``u_eq ∈ 𝒰`` (3.14), (3.17) at its vertices, its Chebyshev centre and 64 uniform
+        samples (:func:`rhsc_core.terminal.check_sampled`): the images must lie in 𝒮 and
+        ``u_eq`` in 𝒰; a violation above ``10 * feasibility_tol`` warns (default), raises
+        ``AssumptionError`` or is ignored.
+        The outcome is :attr:`terminal_set_check`.
 
     Raises
     ------
@@ -483,14 +452,33 @@ class RHSC(_HorizonController):
         reference=None,
         equivalent_control: Callable | None = None,
         settings: NLPSettings | None = None,
+        fallback_policy: FallbackPolicy | None = None,
+        terminal_reference=None,
+        terminal_check: str = "warn",
     ) -> None:
         check.choice(formulation, "formulation", FORMULATIONS, func="RHSC")
         N = check.positive_int(N, "N", func="RHSC")
+        if terminal_check not in TC.TERMINAL_CHECKS:
+            raise ConfigurationError(
+                f"terminal_check must be one of {TC.TERMINAL_CHECKS}, got {terminal_check!r}"
+            )
         if isinstance(operators, DifferenceOperator):
             operators = (operators,)
-        self._setup_common(model, X, U, du_max, reference, settings, terminal_set)
+        self._setup_common(
+            model, X, U, du_max, reference, settings, terminal_set, fallback_policy
+        )
         settings = self.settings
         d = self.__dict__
+        d["terminal_reference"] = (
+            None
+            if terminal_set is None
+            else V.readonly(
+                self.reference
+                if terminal_reference is None
+                else V.vector("terminal_reference", terminal_reference, model.p)
+            )
+        )
+        d["terminal_set_check"] = None
         d["_init_args"] = dict(
             model=model,
             operators=tuple(operators),
@@ -503,6 +491,8 @@ class RHSC(_HorizonController):
             du_max=du_max,
             reference=reference,
             equivalent_control=equivalent_control,
+            terminal_reference=terminal_reference,
+            terminal_check="off",  # a rebuild keeps the set and its check (copied below)
         )
         surface = SlidingSurface(model, operators, self._u_center)
         d.update(
@@ -531,7 +521,7 @@ class RHSC(_HorizonController):
                     "W is all zeros: the cost ||W S||^2 would be identically 0 and every feasible "
                     "plan optimal; give nonzero weights (identity by default)"
                 )
-        d["W"] = _ro(Wm)
+        d["W"] = V.readonly(Wm)
         d["_WtW"] = Wm.T @ Wm
         if equivalent_control is None and model.m != p:
             raise AssumptionError(
@@ -587,12 +577,54 @@ class RHSC(_HorizonController):
             settings.tol,
             settings.max_iterations,
         )
+        if terminal_set is not None and terminal_check != "off":
+            self._check_terminal(terminal_check)
 
-    def _rebuild(self, **changes) -> RHSC:
-        args = dict(self._init_args)
-        settings = changes.pop("settings", self.settings)
-        args.update(changes)
-        return RHSC(settings=settings, **args)
+    def _rebuild(self, settings, fallback_policy) -> RHSC:
+        new = super()._rebuild(settings, fallback_policy)
+        new.__dict__["terminal_set_check"] = self.terminal_set_check
+        return new
+
+    def _check_terminal(self, mode: str) -> None:
+        """Sampled invariance of 𝒮 under ``x+ = f(x, u_eq(x, r))`` (3.14), (3.17)."""
+        R1 = np.broadcast_to(self.terminal_reference, (self.l + 1, self.model.p))
+        lo, hi = self._u_box
+        half = np.where(hi > lo, 0.5 * (hi - lo), 1.0)
+        Urows = V.Rows(np.diag(1.0 / half) @ self.U)  # the distance in units of 𝒰's extent
+
+        def closed_loop(x):
+            # u_eq of (3.14) and its distance from 𝒰; found in 𝒰 first, then (if 𝒰 holds no
+            # root, e.g. at a vertex of a tolerance-stopped 𝒮 by rounding) in 𝒰 widened three
+            # times, so that the check reports how far outside 𝒰 the terminal law is
+            if self.explicit_equivalent_control is not None:
+                u = explicit_value(self.explicit_equivalent_control, x, R1, self.model.m)
+            else:
+                try:
+                    u = equivalent_control(self.surface, x, R1, self.U)
+                except EquivalentControlError:
+                    w = hi - lo
+                    sol = least_squares(
+                        lambda v: self.surface.next_sliding(x, v, R1),
+                        self._u_center,
+                        bounds=(lo - w, hi + w),
+                        xtol=1e-15,
+                        ftol=1e-15,
+                        gtol=1e-15,
+                    )
+                    if np.max(np.abs(sol.fun)) > 1e-8 * (1.0 + np.max(np.abs(x))):
+                        raise
+                    u = sol.x
+            return self.model.step(x, u), Urows.violation(u / half)
+
+        chk = TC.check_sampled(
+            self.terminal_set, closed_loop, 64, tol=10 * self.settings.feasibility_tol
+        )
+        self.__dict__["terminal_set_check"] = chk
+        TC.report(
+            chk,
+            mode,
+            f"the terminal set (𝒮 of (3.17) for r = {self.terminal_reference.tolist()})",
+        )
 
     # -- sliding variables, equivalent control -----------------------------------------------------
     def sliding_variable(self, x, r=None) -> np.ndarray:
@@ -763,7 +795,21 @@ class RHSC(_HorizonController):
         StepResult
         """
         x = self._x(x)
-        R = self._window(r, self.horizon + self.l + 1)
+        previous = self._previous(previous, self.horizon)
+        R, note = self._clip(self._window(r, self.horizon + self.l + 1))
+        if self.terminal_reference is not None:
+            tr = self.terminal_reference
+            if np.max(np.abs(R - tr)) > 1e-9 * (1.0 + np.max(np.abs(tr))):
+                self._warn_once(
+                    "terminal_reference",
+                    f"the terminal set was built for r = {tr.tolist()}, but this step tracks "
+                    f"r = {np.round(R[0], 6).tolist()}"
+                    f"{' (and a varying preview)' if np.ptp(R, axis=0).max() > 0 else ''}: "
+                    "𝒮 (3.17) depends on the reference, so the terminal constraint no longer "
+                    "certifies feasibility (theorem 3.1); build 𝒮 for this reference or pass "
+                    "terminal_set=None",
+                    TerminalSetWarning,
+                )
         return self._run(
-            x, R, self._u_prev(u_prev, previous), previous, self._cost(R), self._sliding
+            x, R, self._u_prev(u_prev, previous), previous, self._cost(R), self._sliding, note
         )

@@ -18,7 +18,11 @@ from invsets import Polytope
 from invsets import _validate as check
 from invsets.errors import DimensionError, EmptySetError, NonFiniteError
 
-from .controller import NLPSettings, StepResult, _HorizonController, _ro
+from rhsc_core import validate as V
+from rhsc_core.fallback import FallbackPolicy
+from rhsc_core.result import StepResult
+
+from .controller import NLPSettings, _HorizonController
 from .model import NonlinearModel
 from .nlp import HorizonNLP
 
@@ -61,6 +65,8 @@ class DeltaInputMPC(_HorizonController):
     reference : array_like, optional
         Default constant reference.
     settings : NLPSettings
+    fallback_policy : rhsc_core.FallbackPolicy, optional
+        See :class:`~rhsc_nonlinear.RHSC`.
 
     Notes
     -----
@@ -81,9 +87,12 @@ class DeltaInputMPC(_HorizonController):
         du_max=None,
         reference=None,
         settings: NLPSettings | None = None,
+        fallback_policy: FallbackPolicy | None = None,
     ) -> None:
         N = check.positive_int(N, "N", func="DeltaInputMPC")
-        self._setup_common(model, X, U, du_max, reference, settings, terminal_set)
+        self._setup_common(
+            model, X, U, du_max, reference, settings, terminal_set, fallback_policy
+        )
         settings = self.settings
         d = self.__dict__
         d["_init_args"] = dict(
@@ -101,8 +110,8 @@ class DeltaInputMPC(_HorizonController):
             N=int(N),
             horizon=int(N),
             l=0,
-            Q=_ro(_weight("Q", Q, model.p)),
-            R=_ro(_weight("R", R, model.m)),
+            Q=V.readonly(_weight("Q", Q, model.p)),
+            R=V.readonly(_weight("R", R, model.m)),
         )
         term = X if terminal_set is None else (terminal_set & X).minimal()
         if term.is_empty:
@@ -119,12 +128,6 @@ class DeltaInputMPC(_HorizonController):
             settings.tol,
             settings.max_iterations,
         )
-
-    def _rebuild(self, **changes) -> DeltaInputMPC:
-        args = dict(self._init_args)
-        settings = changes.pop("settings", self.settings)
-        args.update(changes)
-        return DeltaInputMPC(settings=settings, **args)
 
     def _cost(self, Rref, u_prev):
         mdl, N, Qw, Rw = self.model, self.N, np.asarray(self.Q), np.asarray(self.R)
@@ -175,7 +178,10 @@ class DeltaInputMPC(_HorizonController):
     def step(self, x, r=None, *, u_prev=None, previous: StepResult | None = None) -> StepResult:
         """Solve (2.33) at ``x(k)``; arguments as :meth:`rhsc_nonlinear.RHSC.step`."""
         x = self._x(x)
-        Rref = self._window(r, self.N + 1)
+        previous = self._previous(previous, self.N)
+        Rref, note = self._clip(self._window(r, self.N + 1))
         up = self._u_prev(u_prev, previous)
         p = self.model.p
-        return self._run(x, Rref, up, previous, self._cost(Rref, up), lambda X, R: np.zeros((0, p)))
+        return self._run(
+            x, Rref, up, previous, self._cost(Rref, up), lambda X, R: np.zeros((0, p)), note
+        )

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from invsets import _validate as check
 from invsets.errors import DimensionError, NonFiniteError
 
 __all__ = ["NonlinearModel"]
@@ -26,40 +27,8 @@ __all__ = ["NonlinearModel"]
 _EPS3 = float(np.finfo(float).eps ** (1.0 / 3.0))  # central-difference step scale
 
 
-def _finite(a: np.ndarray) -> bool:
-    """All entries finite (a sum is the cheap test for these small arrays; confirmed elementwise)."""
-    return math.isfinite(float(a.sum())) or bool(np.isfinite(a).all())
-
-
-def _as_vector(name: str, v, size: int) -> np.ndarray:
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise DimensionError(f"{name} must be numeric ({exc})") from None
-    if a.ndim == 0 and size == 1:
-        a = a.reshape(1)
-    elif a.ndim == 2 and 1 in a.shape:
-        a = a.ravel()
-    if a.shape != (size,):
-        raise DimensionError(f"{name} must be a vector of length {size}, got shape {a.shape}")
-    if not _finite(a):
-        raise NonFiniteError(f"{name} contains NaN or inf: {a.tolist()}")
-    return a
-
-
-def _as_matrix(name: str, M, shape: tuple[int, int]) -> np.ndarray:
-    try:
-        a = np.asarray(M, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise DimensionError(f"{name} must be numeric ({exc})") from None
-    if a.shape != shape:
-        if a.size == shape[0] * shape[1] and 1 in shape:
-            a = a.reshape(shape)
-        else:
-            raise DimensionError(f"{name} must have shape {shape}, got {a.shape}")
-    if not _finite(a):
-        raise NonFiniteError(f"{name} contains NaN or inf")
-    return a
+_as_vector = check.as_vector
+_as_matrix = check.as_matrix
 
 
 @dataclass(frozen=True)

@@ -206,8 +206,8 @@ def test_model_nan_during_solve_is_a_status(osc):
     ctrl = _rhsc(osc, NonlinearModel(f, osc.h, 2, 1, 1))
     broken["on"] = True
     res = ctrl.step([0.0, 0.9])
-    assert res.status == "infeasible" and not res.ok and not res.fallback
-    assert "model evaluation failed" in res.solver_message and "NaN" in res.solver_message
+    assert res.status == "solver_failure" and not res.admissible and not res.fallback
+    assert "model evaluation failed" in res.message and "NaN" in res.message
     assert np.isnan(res.cost) and np.all(np.isnan(res.X))
 
 

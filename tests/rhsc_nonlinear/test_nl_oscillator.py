@@ -175,9 +175,11 @@ def test_fallback_after_forced_iteration_limit(osc, sets, ctrl_psi):
     """A feasible but suboptimal plan, then a solver stopped after one iteration: the shifted plan (3.33)."""
     x0 = np.array([0.0, 0.0])
     prev = ctrl_psi.with_settings(max_iterations=2).step(x0)
-    assert prev.status == "suboptimal" and not prev.solver_success and not prev.ok
+    # the solver stopped at its limit; its point is feasible and applied, but not a verified optimum
+    assert prev.status == "iteration_limit" and not prev.fallback and not prev.optimal
+    assert prev.admissible
     res = ctrl_psi.with_settings(max_iterations=1).step(prev.X[1], previous=prev)
-    assert res.fallback and res.status == "fallback" and res.ok and not res.solver_success
+    assert res.fallback and res.status == "iteration_limit" and res.admissible and not res.optimal
     np.testing.assert_allclose(res.U[: osc.N - 1], prev.U[1:], atol=0)
     assert res.U[osc.N - 1, 0] == pytest.approx(osc.u_eq(prev.X[osc.N]), abs=1e-12)
     assert res.cost == res.candidate_cost == pytest.approx(prev.cost - prev.S[0, 0] ** 2, abs=1e-12)
@@ -208,7 +210,8 @@ def test_always_failing_solver_stays_feasible_and_converges(osc, sets, ctrl_psi,
         x = osc.f(x, res.u)
         ys.append(x[0])
         res = ctrl_psi.step(x, previous=res)
-        assert res.fallback and res.status == "fallback" and res.solver_message == "forced failure"
+        assert res.fallback and res.status == "iteration_limit" and res.admissible
+        assert res.solver_status.startswith("forced failure")
         assert 0.0 <= res.u[0] <= 5.0 and np.all(np.abs(x) <= 1 + 1e-9)
         assert sets["S"].contains(res.X[osc.N], 1e-7)
     assert abs(ys[-1] - osc.r) < 1e-3
@@ -218,15 +221,17 @@ def test_solver_claiming_success_on_infeasible_point_is_caught(osc, ctrl_psi, mo
     res0 = ctrl_psi.step([0.0, 0.0])
     monkeypatch.setattr(rhsc_nonlinear.nlp, "minimize", _lying_minimize)
     res = ctrl_psi.step(res0.X[1], previous=res0)
-    assert res.solver_success and res.fallback and res.status == "fallback"
+    # the solver claims success at an infeasible point: rejected, the shifted plan applied
+    assert res.solver_status.startswith("claims success") and res.fallback
+    assert res.status == "suboptimal" and res.admissible
     assert res.constraint_violation <= 1e-9
     cold = ctrl_psi.step([0.0, 0.0])  # no previous plan: nothing to fall back on
-    assert cold.status == "infeasible" and not cold.ok and not cold.fallback
+    assert cold.status == "suboptimal" and not cold.admissible and not cold.fallback
 
 
 def test_state_outside_X_is_a_status(ctrl_psi):
     res = ctrl_psi.step([1.5, 0.0])
-    assert res.status == "infeasible" and "outside X" in res.solver_message
+    assert res.status == "infeasible" and "outside X" in res.message
 
 
 def test_without_terminal_set_no_certificate_needed(osc):

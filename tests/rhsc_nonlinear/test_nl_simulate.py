@@ -37,7 +37,9 @@ def test_plant_mismatch_runs_and_reports(osc, ctrl_psi):
     """A 10 % heavier plant: no certificate, but the loop runs; no offset (u_ss = c exp(-r) r is mass-free)."""
     heavy = dataclasses.replace(osc, m=osc.m * 1.1)
     sim = simulate(ctrl_psi, heavy.f, [0.0, 0.0], steps=60)
-    assert set(sim.statuses) <= {"optimal", "fallback", "suboptimal", "infeasible"}
+    from rhsc_core import STATUSES
+
+    assert set(sim.statuses) <= set(STATUSES)
     assert np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9))
     assert abs(sim.y_final[0] - osc.r) < 1e-3
 
