@@ -234,11 +234,16 @@ def enforce_streak(policy: FallbackPolicy, result, stacklevel: int = 3):
             result,
         )
     if policy.warn_after is not None and k == policy.warn_after:
+        hint = (
+            "the measured state is outside the feasible set of the problem (disturbances, noise "
+            "or model error beyond what the sets allow?)"
+            if result.status == S.INFEASIBLE
+            else "raise the solver's time or iteration limit"
+        )
         warnings.warn(
             f"{k} consecutive steps applied the fallback plan (last solver status "
             f"{result.status!r}: {result.solver_status}); the inputs come from a plan made {k} "
-            "steps ago. Raise the solver's time or iteration limit, or set "
-            "FallbackPolicy(max_streak=...) to stop such runs",
+            f"steps ago: {hint}, or set FallbackPolicy(max_streak=...) to stop such runs",
             FallbackStreakWarning,
             stacklevel=stacklevel,
         )

@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from invsets import steady_state_sets
+from invsets.errors import SolverError
+from rhsc_core import validate as V
 
 __all__ = ["best_feasible_output"]
 
@@ -24,10 +26,18 @@ def best_feasible_output(design, X, U, r, T) -> np.ndarray:
 
     Y = steady_state_sets(design, X, U).Y.minimal()
     m = design.m
-    r = np.asarray(r, dtype=float)
+    T = V.matrix("T", T, (m, m))
+    c = T @ V.vector("r", r, m)
+    # |(T y)_j - c_j| is affine in y over 𝒴ˢˢ when c_j is outside the range of (T y)_j there:
+    # moving c_j to within a margin of that range changes the objective by a constant only (the
+    # same argument as TrackingRHSC's), and keeps the LP data finite and of the order of 𝒴ˢˢ
+    hi = np.array([Y.support(t) for t in T])
+    lo = np.array([-Y.support(-t) for t in T])
+    w = np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.maximum(np.abs(lo), np.abs(hi))))
+    c = np.clip(c, lo - w, hi + w)
     Im = np.eye(m)
     A_ub = np.block([[T, -Im], [-T, -Im], [np.asarray(Y.A), np.zeros((Y.A.shape[0], m))]])
-    b_ub = np.concatenate([T @ r, -T @ r, Y.b])
+    b_ub = np.concatenate([c, -c, Y.b])
     A_eq = np.hstack([np.asarray(Y.Ae), np.zeros((Y.Ae.shape[0], m))]) if Y.Ae.shape[0] else None
     res = linprog(
         np.concatenate([np.zeros(m), np.ones(m)]),
@@ -39,5 +49,5 @@ def best_feasible_output(design, X, U, r, T) -> np.ndarray:
         method="highs",
     )
     if res.status != 0:
-        raise RuntimeError(f"best_feasible_output: LP failed ({res.message})")
+        raise SolverError(f"best_feasible_output: the LP of (4.28) failed ({res.message})")
     return res.x[:m]
