@@ -76,9 +76,9 @@ def run_loop(ctrl, f, x0, steps, u_prev=None):
         step.append(time.perf_counter() - t0)
         solve.append(res.solve_time)
         its.append(res.iterations)
-        oks.append(res.ok)
+        oks.append(res.admissible)
         if res.fallback:  # [solver failed, solver's point costlier than the shifted plan (3.33)]
-            fbs[0 if not res.solver_success else 1] += 1
+            fbs[0 if res.status != "suboptimal" else 1] += 1
         x = f(x, res.u)
         prev, up = res, np.array(res.u)
     return np.array(solve), np.array(step), np.array(its), float(x[0]), all(oks), fbs

@@ -40,7 +40,7 @@ def run(N: int | None = None) -> dict:
     N = ex.N if N is None else N
     r = reference()
     return {
-        f: simulate(TrackingRHSC(ex.design, ex.X, ex.U, N, formulation=f), ex.A, ex.B, X0, r)
+        f: simulate(TrackingRHSC(ex.design, ex.X, ex.U, N, formulation=f), (ex.A, ex.B), X0, r)
         for f in ("reduced", "augmented")
     }
 

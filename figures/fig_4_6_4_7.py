@@ -41,7 +41,7 @@ def run(N: int | None = None, settings=None):
     ex = examples.mimo()
     N = ex.N if N is None else N
     ctrl = TrackingRHSC(ex.design, ex.X, ex.U, N, settings=settings)
-    return simulate(ctrl, ex.A, ex.B, X0, reference())
+    return simulate(ctrl, (ex.A, ex.B), X0, reference())
 
 
 def plot_fig_4_6(loop, path) -> Path:

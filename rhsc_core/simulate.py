@@ -41,14 +41,11 @@ def linear_plant(A, B, c=None) -> Callable:
     [0.5, 1.0]
     """
     A = V.matrix("A", A)
-    n = A.shape[0]
-    if A.shape != (n, n):
-        raise DimensionError(f"A must be square, got shape {A.shape}")
     B = V.matrix("B", B)
-    if B.shape[0] != n and B.T.shape[0] == n:
+    if B.shape[0] != A.shape[0] and B.shape[1] == A.shape[0]:
         B = B.T
-    if B.shape[0] != n:
-        raise DimensionError(f"B must have {n} rows (one per state), got shape {B.shape}")
+    A, B, _ = V.system(A, B)
+    n = A.shape[0]
     c = np.zeros(n) if c is None else V.vector("c", c, n)
     m = B.shape[1]
 

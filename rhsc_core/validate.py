@@ -30,6 +30,7 @@ __all__ = [
     "polytope",
     "origin_interior",
     "horizon",
+    "system",
     "instance",
     "reference_window",
     "Rows",
@@ -68,6 +69,23 @@ def origin_interior(name: str, P: Polytope) -> None:
             f"{name} must contain the origin in its interior (section 4.2.1); shift the "
             "coordinates so that the operating point is at 0"
         )
+
+
+def system(A, B, C=None):
+    """``(A, B, C)`` of ``x+ = A x + B u``, ``y = C x`` checked: ``A`` square, ``B`` and ``C``
+    with one row / column per state (``C`` may be ``None``)."""
+    A = matrix("A", A)
+    n = A.shape[0]
+    if A.shape != (n, n):
+        raise DimensionError(f"A must be square, got shape {A.shape}")
+    B = matrix("B", B)
+    if B.shape[0] != n:
+        raise DimensionError(f"B must have {n} rows (one per state), got shape {B.shape}")
+    if C is not None:
+        C = matrix("C", C)
+        if C.shape[1] != n:
+            raise DimensionError(f"C must have {n} columns (one per state), got shape {C.shape}")
+    return A, B, C
 
 
 def horizon(N, name: str = "the horizon N") -> int:

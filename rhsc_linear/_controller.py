@@ -130,31 +130,20 @@ class RecedingHorizonController(Controller, abc.ABC):
     def step(self, x, r=None, *, u_prev=None, previous: StepResult | None = None) -> StepResult:
         """One step of algorithm 4: solve the QP for the measured state ``x`` and reference ``r``.
 
-        Parameters
-        ----------
-        x : array_like, shape (n,)
-            Measured state ``x(k)``.
-        r : array_like, optional
-            Desired output ``r_k``: a vector of ``p`` entries (a scalar for one output), or a
-            2-D preview window ``(rows, p)`` whose first row is used (``p = m`` for the square
-            systems of chapter 4); ``None`` means ``r = 0``.
-        u_prev : array_like, optional
-            ``u(k-1)``; these problems have no rate bounds, so it is only checked.
-        previous : StepResult, optional
-            The result of the previous step.  When the solver does not return
-            an optimal solution, the controller falls back to this plan shifted
-            by one step and completed by the terminal control law (the
-            candidate of the proofs of theorems 4.1, 4.2); without it the
-            fallback is the terminal control law from ``x``.
-            :func:`rhsc_core.simulate` passes it.
+        The arguments are those of every controller (:mod:`rhsc_core.controller`).  Here ``r``
+        is a vector of ``p`` entries (a scalar for one output) or a 2-D preview window whose
+        first row is ``r_k``, ``None`` meaning ``r = 0`` (``p = m`` for the square systems of
+        chapter 4); ``u_prev`` is only checked (no rate bounds).  Without an optimal solution
+        the controller falls back to ``previous``'s plan shifted by one step and completed by
+        the terminal control law (the candidate of the proofs of theorems 4.1, 4.2), without
+        ``previous`` to the terminal law from ``x``.
 
         Returns
         -------
         StepResult
-            Never raises for solver trouble: a failed or inaccurate solve is
-            reported by ``status`` (:mod:`rhsc_core.status`), ``optimal=False``
-            and ``fallback=True`` (see :mod:`rhsc_core.fallback`).  Raises
-            :class:`~rhsc_core.FallbackStreakError` only when
+            Never raises for solver trouble: a failed or inaccurate solve is reported by
+            ``status`` (:mod:`rhsc_core.status`), ``optimal=False`` and ``fallback=True`` (see
+            :mod:`rhsc_core.fallback`); only :class:`~rhsc_core.FallbackStreakError` when
             ``FallbackPolicy.max_streak`` is set and exceeded.
         """
         x = V.vector("x", x, self.n)
@@ -201,6 +190,20 @@ class RecedingHorizonController(Controller, abc.ABC):
 
     def _sliding(self, xs, aux):
         return None
+
+    @staticmethod
+    def _add_augmented_terminal(qa, xN, rows, n: int, k: int) -> None:
+        """``[x_{k+N}; aux] ∈ 𝒯`` (``aux`` of ``k`` entries) as rows of the QP."""
+        qa.add_polytope(
+            [
+                (xN, np.vstack([np.eye(n), np.zeros((k, n))])),
+                ("aux", np.vstack([np.zeros((n, k)), np.eye(k)])),
+            ],
+            rows.F,
+            rows.f,
+            rows.Fe,
+            rows.fe,
+        )
 
     # -- solving ---------------------------------------------------------------------------------
     def _solve(self, x, r):

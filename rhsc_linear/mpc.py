@@ -71,14 +71,8 @@ def dlqr(A, B, Q, R):
     >>> float(K[0, 0].round(6)), float(P[0, 0].round(6))      # P = (1 + sqrt 5)/2
     (-0.618034, 1.618034)
     """
-    A = V.matrix("A", A)
-    n = A.shape[0]
-    if A.shape != (n, n):
-        raise DimensionError(f"A must be square, got shape {A.shape}")
-    B = V.matrix("B", B)
-    if B.shape[0] != n:
-        raise DimensionError(f"B must have {n} rows, got shape {B.shape}")
-    m = B.shape[1]
+    A, B, _ = V.system(A, B)
+    n, m = B.shape
     Q, R = _pd("Q", Q, n), _pd("R", R, m)
     try:
         P = sla.solve_discrete_are(A, B, Q, R)
@@ -212,17 +206,8 @@ class TrackingMPC(RecedingHorizonController):
             )
         self.terminal_set_info = None
         self.terminal_set_check = None
-        A = V.matrix("A", A)
-        n = A.shape[0]
-        if A.shape != (n, n):
-            raise DimensionError(f"A must be square, got shape {A.shape}")
-        B = V.matrix("B", B)
-        if B.shape[0] != n:
-            raise DimensionError(f"B must have {n} rows (one per state), got shape {B.shape}")
-        C = V.matrix("C", C)
-        if C.shape[1] != n:
-            raise DimensionError(f"C must have {n} columns (one per state), got shape {C.shape}")
-        m, p = B.shape[1], C.shape[0]
+        A, B, C = V.system(A, B, C)
+        n, m, p = A.shape[0], B.shape[1], C.shape[0]
         self.A, self.B, self.C = A, B, C
         self.n, self.m, self.p = n, m, p
         self.X = V.polytope("X", X, n)
@@ -360,16 +345,7 @@ class TrackingMPC(RecedingHorizonController):
             qa.add_polytope([(us(i), np.eye(m))], Ur.F, Ur.f, Ur.Fe, Ur.fe)
         for i in range(1, N):
             qa.add_polytope([(xs(i), In)], Xr.F, Xr.f, Xr.Fe, Xr.fe)
-        qa.add_polytope(
-            [
-                (xs(N), np.vstack([In, np.zeros((nl, n))])),
-                ("aux", np.vstack([np.zeros((n, nl)), np.eye(nl)])),
-            ],
-            Tr.F,
-            Tr.f,
-            Tr.Fe,
-            Tr.fe,
-        )
+        self._add_augmented_terminal(qa, xs(N), Tr, n, nl)
         return qa.build()
 
     def _cvxpy_model(self, x0, theta) -> CvxpyModel:

@@ -349,16 +349,7 @@ class TrackingRHSC(RecedingHorizonController):
         if reduced:
             qa.add_polytope([(xs(N), In)], Tr.F, Tr.f, Tr.Fe, Tr.fe)
         else:
-            qa.add_polytope(
-                [
-                    (xs(N), np.vstack([In, np.zeros((m, n))])),
-                    ("aux", np.vstack([np.zeros((n, m)), np.eye(m)])),
-                ],
-                Tr.F,
-                Tr.f,
-                Tr.Fe,
-                Tr.fe,
-            )
+            self._add_augmented_terminal(qa, xs(N), Tr, n, m)
         return qa.build()
 
     def _cvxpy_model(self, x0, r) -> CvxpyModel:

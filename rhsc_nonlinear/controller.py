@@ -777,22 +777,11 @@ class RHSC(_HorizonController):
     def step(self, x, r=None, *, u_prev=None, previous: StepResult | None = None) -> StepResult:
         """Solve (3.22)/(3.25) at the measured state and return the plan (algorithm 2, lines 2-4).
 
-        Parameters
-        ----------
-        x : array_like, shape (n,)
-            Measured state ``x(k)``.
-        r : array_like, optional
-            Reference: ``None`` for the controller's default, a vector of ``p``
-            entries (constant), or a preview with rows ``r_k, r_{k+1}, ..``
-            (held at its last row beyond its end).
-        u_prev : array_like, optional
-            ``u(k-1)`` for the rate bounds; ``previous.u`` by default.
-        previous : StepResult, optional
-            The result of the previous step: warm start and fallback (3.33).
-
-        Returns
-        -------
-        StepResult
+        Arguments as for every controller (:mod:`rhsc_core.controller`): ``r`` is ``None``
+        (the default ``reference``), a constant of ``p`` entries or a preview with rows
+        ``r_k, r_{k+1}, ..`` (held at its last row), clipped to :meth:`output_range`;
+        ``u_prev`` is ``u(k-1)`` for the rate bounds (``previous.u`` by default); ``previous``
+        gives the warm start and the fallback (3.33).
         """
         x = self._x(x)
         previous = self._previous(previous, self.horizon)

@@ -130,7 +130,7 @@ def oscillator_rhsc(
     >>> from rhsc_nonlinear.examples import oscillator_rhsc
     >>> ctrl = oscillator_rhsc()
     >>> res = ctrl.step([0.0, 0.0])
-    >>> res.status, res.U.shape, round(res.cost, 4)
+    >>> res.status, res.u_pred.shape, round(res.cost, 4)
     ('optimal', (4, 1), 0.0056)
     """
     osc = oscillator()

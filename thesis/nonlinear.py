@@ -42,7 +42,7 @@ def thesis_rows(figdir) -> list[Row]:
     rows = []
 
     first = sim.results[0]
-    xN = first.X[osc.N]
+    xN = first.x_pred[osc.N]
     margin = float(np.min(S.b - S.A @ xN) / np.max(np.linalg.norm(S.A, axis=1)))
     rows.append(
         Row(
@@ -98,14 +98,14 @@ def thesis_rows(figdir) -> list[Row]:
             "thm 3.1 persistent feasibility (3.22)",
             "feasible at all steps",
             f"{n_opt}/{STEPS} optimal, {n_fb} fallbacks",
-            sim.all_ok,
+            sim.all_admissible,
         )
     )
 
     # (3.30): V*(x(k+1)) <= V(x(k+1), U°) = V*(x(k)) - s_{k+1}^2
     eq_gap, excess = 0.0, 0.0
     for prev, cur in zip(sim.results[:-1], sim.results[1:], strict=False):
-        bound = prev.cost - float(prev.S[0] @ prev.S[0])
+        bound = prev.cost - float(prev.s_pred[0] @ prev.s_pred[0])
         eq_gap = max(eq_gap, abs(cur.candidate_cost - bound))
         excess = max(excess, cur.cost - cur.candidate_cost)
     rows.append(
@@ -131,9 +131,9 @@ def thesis_rows(figdir) -> list[Row]:
     Q = sliding_q_matrix(ctrl.operators[0], osc.N)
     gaps = []
     for res in sim.results[:10]:
-        E = np.array([osc.h(x) for x in res.X[1:]]) - osc.r
+        E = np.array([osc.h(x) for x in res.x_pred[1:]]) - osc.r
         E = np.append(
-            E, osc.h(osc.f(res.X[-1], [0.0])) - osc.r
+            E, osc.h(osc.f(res.x_pred[-1], [0.0])) - osc.r
         )  # e_{k+N+1} depends on x_{k+N} only
         gaps.append(abs(float(E @ Q @ E) - res.cost))
     rows.append(
