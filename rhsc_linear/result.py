@@ -4,22 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
+from rhsc_core.result import StepResult  # the one step-result type, re-exported
 
 __all__ = ["StepResult", "QPSize"]
-
-from rhsc_core.result import StepResult  # noqa: E402  (the one step-result type)
-
-
-from rhsc_core.result import StepResult  # noqa: E402  (the one step-result type)
-
-
-def _ro(a):
-    if a is None:
-        return None
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)

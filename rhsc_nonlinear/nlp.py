@@ -40,6 +40,7 @@ from scipy.optimize import BFGS, Bounds, LinearConstraint, NonlinearConstraint, 
 
 from invsets import Polytope
 from invsets.errors import NonFiniteError
+from rhsc_core.validate import Rows
 
 from .model import NonlinearModel
 
@@ -50,25 +51,11 @@ SOLVERS = ("slsqp", "trust-constr")
 
 
 def _rows(P: Polytope | None, n: int):
-    """Normalised ``(A, b, Ae, be)`` of ``P`` (empty arrays for ``None``)."""
+    """Normalised ``(A, b, Ae, be)`` of ``P`` (:class:`rhsc_core.validate.Rows`; empty for ``None``)."""
     if P is None:
         return np.zeros((0, n)), np.zeros(0), np.zeros((0, n)), np.zeros(0)
-    A, b, Ae, be = (
-        np.array(P.A, dtype=float),
-        np.array(P.b, dtype=float),
-        np.array(P.Ae, dtype=float),
-        np.array(P.be, dtype=float),
-    )
-    na = np.linalg.norm(A, axis=1)
-    keep = na > 0
-    A, b, na = A[keep], b[keep], na[keep]
-    ne = np.linalg.norm(Ae, axis=1) if Ae.size else np.zeros(0)
-    return (
-        A / na[:, None],
-        b / na,
-        (Ae / ne[:, None]) if Ae.size else Ae,
-        (be / ne) if Ae.size else be,
-    )
+    R = Rows(P)
+    return R.F, R.f, R.Fe, R.fe
 
 
 def _half_widths(sets, n: int) -> np.ndarray:

@@ -38,6 +38,7 @@ import numpy as np
 from invsets import Polytope
 from invsets import _validate as check
 from invsets.errors import AssumptionError, DimensionError, NonFiniteError
+from invsets.sliding.polynomials import is_schur, polynomial_from_roots, polynomial_roots
 
 from .errors import DerivativeError, RelativeDegreeError
 from .model import NonlinearModel
@@ -96,17 +97,14 @@ class DifferenceOperator:
                 f"DifferenceOperator{c}: the last coefficient (of e_{{k+l}}) must be non-zero; "
                 "drop trailing zeros, the order l is the index of the last non-zero coefficient"
             )
-        roots = self._roots(c)
-        if roots.size and np.max(np.abs(roots)) >= 1.0:
+        if not is_schur(c):
+            roots = polynomial_roots(c)
             raise AssumptionError(
                 f"DifferenceOperator{c} is not Schur: roots {np.round(roots, 6).tolist()} of "
                 "sum_j alpha_j z^j must lie strictly inside the unit circle for e -> 0 on s = 0 (3.5)"
             )
         object.__setattr__(self, "coefficients", c)
 
-    @staticmethod
-    def _roots(c) -> np.ndarray:
-        return np.roots(np.array(c[::-1])) if len(c) > 1 else np.zeros(0)
 
     @classmethod
     def first_order(cls, rho: float, convention: str = "thesis") -> DifferenceOperator:
@@ -124,10 +122,7 @@ class DifferenceOperator:
     @classmethod
     def from_poles(cls, poles: Sequence[complex], sign: float = 1.0) -> DifferenceOperator:
         """Operator ``sign * prod_j (z - pole_j)`` in ascending coefficients (poles real or conjugate pairs)."""
-        coeffs = np.poly(np.asarray(list(poles), dtype=complex)) if len(poles) else np.array([1.0])
-        if np.max(np.abs(np.imag(coeffs))) > 1e-12:
-            raise AssumptionError(f"poles {list(poles)} do not come in complex-conjugate pairs")
-        return cls(tuple(float(sign) * np.real(coeffs)[::-1]))
+        return cls(tuple(polynomial_from_roots(poles, sign)))
 
     @property
     def order(self) -> int:
@@ -142,7 +137,7 @@ class DifferenceOperator:
     @property
     def roots(self) -> np.ndarray:
         """Roots of ``sum_j alpha_j z^j``: the poles of the error dynamics on ``s = 0``."""
-        return self._roots(self.coefficients)
+        return polynomial_roots(self.coefficients)
 
     def apply(self, e) -> np.ndarray:
         """``s_t = sum_j alpha_j e_{t+j}`` for ``t = 0 .. len(e) - l - 1`` (a 1-D array)."""

@@ -27,6 +27,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .. import _validate as check
 from ..errors import ArgumentTypeError, DimensionError, NonFiniteError, UnboundedSetError
 from ..tolerance import Tolerance, as_tolerance
 from . import cddwrap
@@ -36,10 +37,7 @@ from .redundancy import MinimalHRep, minimal_hrep
 __all__ = ["Polytope"]
 
 
-def _ro(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=float, copy=True)
-    a.setflags(write=False)
-    return a
+_ro = check.readonly
 
 
 def _matrix(name: str, M, cols: int | None = None) -> np.ndarray:

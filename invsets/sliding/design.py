@@ -24,22 +24,13 @@ import numpy as np
 
 from .. import _validate as check
 from ..errors import AssumptionError, DimensionError, NonFiniteError
+from .polynomials import is_schur, polynomial_from_roots, polynomial_roots
 
 __all__ = ["SlidingDesign", "relative_degrees", "transmission_zeros"]
 
 
 def _mat(name, M, shape=None):
-    try:
-        M = np.atleast_2d(np.asarray(M, dtype=float))
-    except (TypeError, ValueError):
-        raise DimensionError(f"{name} must be a numeric matrix") from None
-    if M.ndim != 2:
-        raise DimensionError(f"{name} must be a 2-D matrix, got shape {M.shape}")
-    if shape is not None and M.shape != shape:
-        raise DimensionError(f"{name} must have shape {shape}, got {M.shape}")
-    if not np.all(np.isfinite(M)):
-        raise NonFiniteError(f"{name} contains NaN or inf")
-    return M
+    return check.as_matrix(name, M, shape)
 
 
 def relative_degrees(A, B, C, atol: float = 1e-10) -> tuple[int, ...]:
@@ -141,11 +132,6 @@ def transmission_zeros(A, B, C) -> np.ndarray:
     return np.linalg.eigvals(Z.T @ Astar @ Z)
 
 
-def _poly_from_roots(roots) -> list[float]:
-    coeffs = np.poly(np.asarray(roots, dtype=complex)) if len(roots) else np.array([1.0])
-    if np.max(np.abs(coeffs.imag)) > 1e-12:
-        raise AssumptionError(f"poles {list(roots)} do not come in complex-conjugate pairs")
-    return [float(v) for v in coeffs.real[::-1]]  # ascending powers, last one 1
 
 
 class SlidingDesign:
@@ -221,8 +207,8 @@ class SlidingDesign:
                 raise AssumptionError(
                     f"alphas[{i}] must be normalised with last (highest-power) coefficient 1, got {a[-1]}"
                 )
-            roots = np.roots(a[::-1]) if len(a) > 1 else np.array([])
-            if np.any(np.abs(roots) >= 1.0):
+            if not is_schur(a):
+                roots = polynomial_roots(a)
                 raise AssumptionError(
                     f"alphas[{i}] = {a} is not a Schur polynomial: roots {np.round(roots, 6).tolist()} "
                     "must lie strictly inside the unit circle"
@@ -255,7 +241,7 @@ class SlidingDesign:
         """
         if len(poles) and not isinstance(poles[0], (list, tuple, np.ndarray)):
             poles = [poles]
-        return cls(A, B, C, [_poly_from_roots(p) for p in poles])
+        return cls(A, B, C, [polynomial_from_roots(p) for p in poles])
 
     # -- derived matrices (cached; the object is immutable) -----------------------------------
     @property
@@ -393,7 +379,4 @@ class ExactDesign:
         return cls(A=A, B=B, C=C, alphas=alphas, G=G, H=H, K=K, L=L, Kbar=Kbar, A_eq=A_eq, Abar_eq=Abar_eq)
 
 
-def _ro(a):
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
+_ro = check.readonly
