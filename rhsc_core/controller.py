@@ -34,8 +34,8 @@ class Controller:
     :class:`~rhsc_nonlinear.RHSC` and :class:`~rhsc_nonlinear.DeltaInputMPC`.
 
     Subclasses set ``n, m, p``, ``settings`` (a frozen dataclass with ``replace``-able fields),
-    ``fallback_policy`` and implement ``output(x)``, ``step(...)`` and ``_rebuild(settings,
-    fallback_policy)``.
+    ``fallback_policy`` and implement ``output(x)``, ``step(...)`` and
+    ``_rebuild(settings, fallback_policy)``.
     """
 
     _frozen = False

@@ -135,10 +135,6 @@ class TrackingRHSC(RecedingHorizonController):
     terminal_set_check : rhsc_core.TerminalCheck or None
         The check of a ``terminal_set`` passed in (``None`` for the default set).
 
-    Thread safety and copies: :meth:`step` may be called from several threads
-    (solves of one controller are serialised by a lock); controllers can be
-    pickled and deep-copied (the solver is rebuilt).
-
     Raises
     ------
     ArgumentTypeError, DimensionError, EmptySetError, UnboundedSetError
@@ -148,6 +144,12 @@ class TrackingRHSC(RecedingHorizonController):
         ``terminal_set`` that is not invariant (``terminal_check="raise"``).
     ConfigurationError
         ``N < 1`` or an unknown ``formulation``.
+
+    Notes
+    -----
+    Thread safety and copies: :meth:`step` may be called from several threads
+    (solves of one controller are serialised by a lock); controllers can be
+    pickled and deep-copied (the solver is rebuilt).
 
     Examples
     --------

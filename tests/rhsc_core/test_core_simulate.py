@@ -170,3 +170,20 @@ def test_save_load_round_trip(which, tmp_path, siso, lin):
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
     with pytest.raises(FormatError):
         ClosedLoopResult.load(tmp_path / "junk.npz")
+
+
+def test_deprecated_names_still_work(siso, lin):
+    osc = examples.oscillator()
+    res = oscillator_rhsc().step([0.0, 0.0])
+    with pytest.warns(DeprecationWarning):
+        assert res.X is res.x_pred and res.Y is res.y_pred and res.S is res.s_pred
+    with pytest.warns(DeprecationWarning):
+        assert res.ok is True and res.solver_success is True and res.solver_message == res.message
+    sim = simulate(oscillator_rhsc(), osc.f, [0.0, 0.0], steps=2)
+    with pytest.warns(DeprecationWarning):
+        assert sim.all_ok and sim.costs.shape == (2,)
+    from rhsc_linear import SolverSettings
+
+    with pytest.warns(DeprecationWarning, match="with_settings"):
+        c = lin.with_settings(SolverSettings(max_iter=7))
+    assert c.settings.max_iter == 7

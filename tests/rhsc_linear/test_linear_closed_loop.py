@@ -16,7 +16,7 @@ import pytest
 from scipy.optimize import linprog
 
 from invsets import steady_state_sets
-from rhsc_linear import SolverSettings, TrackingRHSC, simulate
+from rhsc_linear import TrackingRHSC, simulate
 
 TOL = 1e-6
 
@@ -194,9 +194,7 @@ def test_mimo_infeasible_reference_floor_shrinks_with_solver_tolerance(
     y_star = np.array([1.09 / 1.7, 0.3])
     gaps = []
     for tol in (1e-8, 1e-12):
-        ctrl = mimo_reduced.with_settings(
-            SolverSettings(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
-        )
+        ctrl = mimo_reduced.with_settings(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
         cl = simulate(ctrl, (mimo.A, mimo.B), [-0.3, -0.3, 0.6], r)
         assert cl.all_optimal
         gaps.append(np.max(np.abs(cl.y[-1] - y_star)))

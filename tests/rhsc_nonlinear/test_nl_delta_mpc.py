@@ -36,14 +36,14 @@ def test_cost_is_233(osc, mpc):
 
 def test_delta_mpc_closed_loop(osc, mpc):
     sim = simulate(mpc, osc.f, [0.0, 0.0], steps=60, u_prev=[0.0])
-    assert sim.all_ok
+    assert sim.all_admissible
     assert np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9)) and np.all(np.abs(sim.x) <= 1 + 1e-9)
     assert abs(sim.y_final[0] - osc.r) < 1e-3
     u_before = np.vstack([[0.0], sim.u[:-1]])  # u(k-1) seen by each step
     for res, up in zip(sim.results, u_before, strict=False):
-        assert res.S.shape == (0, 1)
+        assert res.s_pred.shape == (0, 1)
         assert res.cost == pytest.approx(
-            mpc.cost_of(res.X[0], res.U, u_prev=up), rel=1e-12, abs=1e-15
+            mpc.cost_of(res.x_pred[0], res.u_pred, u_prev=up), rel=1e-12, abs=1e-15
         )
 
 
@@ -53,9 +53,9 @@ def test_delta_mpc_optimality_against_perturbations(osc, mpc):
     x0, up = np.array([0.2, 0.1]), np.array([1.0])
     res = mpc.step(x0, u_prev=up)
     assert res.status == "optimal"
-    assert res.cost == pytest.approx(mpc.cost_of(x0, res.U, u_prev=up), rel=1e-12)
+    assert res.cost == pytest.approx(mpc.cost_of(x0, res.u_pred, u_prev=up), rel=1e-12)
     for _ in range(200):
-        Up = np.clip(res.U[:, 0] + rng.normal(0, 1e-3, osc.N), 0, 5)
+        Up = np.clip(res.u_pred[:, 0] + rng.normal(0, 1e-3, osc.N), 0, 5)
         X = rollout_350(osc, x0, Up[None, :])[0]
         if np.all(np.abs(X[1:]) <= 1):
             assert mpc.cost_of(x0, Up, u_prev=up) >= res.cost - 1e-10

@@ -55,7 +55,7 @@ def test_mimo_formulations_agree(mdl):
         ra, rb = a.step(x0), b.step(x0)
         assert ra.status == rb.status == "optimal"
         assert ra.cost == pytest.approx(rb.cost, rel=1e-7, abs=1e-12)
-        np.testing.assert_allclose(ra.U, rb.U[:5], atol=1e-5)
+        np.testing.assert_allclose(ra.u_pred, rb.u_pred[:5], atol=1e-5)
 
 
 def test_weight_623(mdl):
@@ -66,26 +66,26 @@ def test_weight_623(mdl):
     x0 = [1.0, -0.5, 0.3]
     a, b = plain.step(x0), heavy.step(x0)
     assert a.status == b.status == "optimal"
-    assert np.all(np.abs(a.U).sum(axis=1) <= 1 + 1e-9) and np.all(
-        np.abs(b.U).sum(axis=1) <= 1 + 1e-9
+    assert np.all(np.abs(a.u_pred).sum(axis=1) <= 1 + 1e-9) and np.all(
+        np.abs(b.u_pred).sum(axis=1) <= 1 + 1e-9
     )
-    assert b.cost == pytest.approx(float(np.sum((b.S * [1.0, 3.0]) ** 2)), rel=1e-12)
-    assert a.cost == pytest.approx(float(np.sum(a.S**2)), rel=1e-12)
+    assert b.cost == pytest.approx(float(np.sum((b.s_pred * [1.0, 3.0]) ** 2)), rel=1e-12)
+    assert a.cost == pytest.approx(float(np.sum(a.s_pred**2)), rel=1e-12)
     # each plan is optimal for its own weight, and the heavier output gets (much) less error
-    assert b.cost <= heavy.cost_of(x0, a.U) * (1 + 1e-8)
-    assert a.cost <= plain.cost_of(x0, b.U) * (1 + 1e-8)
-    assert np.sum(b.S[:, 1] ** 2) < 0.5 * np.sum(a.S[:, 1] ** 2)
+    assert b.cost <= heavy.cost_of(x0, a.u_pred) * (1 + 1e-8)
+    assert a.cost <= plain.cost_of(x0, b.u_pred) * (1 + 1e-8)
+    assert np.sum(b.s_pred[:, 1] ** 2) < 0.5 * np.sum(a.s_pred[:, 1] ** 2)
 
 
 def test_rate_bounds_616(mdl):
     ctrl = RHSC(mdl, OPS, X, U, 5, reference=R, du_max=[0.5, 0.5])
     sim = simulate(ctrl, mdl, [0.0, 0.0, 0.0], steps=40, u_prev=[0.0, 0.0])
-    assert sim.all_ok
+    assert sim.all_admissible
     du = np.diff(np.vstack([[0.0, 0.0], sim.u]), axis=0)
     assert np.max(np.abs(du)) <= 0.5 + 1e-9
     assert np.max(np.abs(du)) >= 0.5 - 1e-6  # the bound is active at some step
     for res in sim.results:  # and inside every plan
-        assert np.max(np.abs(np.diff(res.U, axis=0))) <= 0.5 + 1e-9
+        assert np.max(np.abs(np.diff(res.u_pred, axis=0))) <= 0.5 + 1e-9
     np.testing.assert_allclose(sim.x[-1], _equilibrium(R)[0], atol=1e-4)
 
 
@@ -124,7 +124,7 @@ def test_mimo_tracking_with_preview(mdl):
     Rk = np.array([R] * 20 + [r2] * 30)
     sim = simulate(ctrl, mdl, [0.0, 0.0, 0.0], r=Rk, steps=50)
     held = simulate(ctrl, mdl, [0.0, 0.0, 0.0], r=R, steps=20)
-    assert sim.all_ok
+    assert sim.all_admissible
     np.testing.assert_allclose(sim.r[19], R)
     np.testing.assert_allclose(sim.r[20], r2)
     # identical until the step enters the preview window r_k .. r_{k+N+l} (k = 20 - 6 = 14)

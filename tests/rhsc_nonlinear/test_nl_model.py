@@ -208,7 +208,7 @@ def test_model_nan_during_solve_is_a_status(osc):
     res = ctrl.step([0.0, 0.9])
     assert res.status == "solver_failure" and not res.admissible and not res.fallback
     assert "model evaluation failed" in res.message and "NaN" in res.message
-    assert np.isnan(res.cost) and np.all(np.isnan(res.X))
+    assert np.isnan(res.cost) and np.all(np.isnan(res.x_pred))
 
 
 def test_bad_options_raise_parameter_error(osc):

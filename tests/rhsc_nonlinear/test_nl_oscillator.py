@@ -34,15 +34,15 @@ def feasible_starts(osc, sets):
 
 def _check_closed_loop(osc, sets, sim):
     S = sets["S"]
-    assert sim.all_ok, sim.statuses
+    assert sim.all_admissible, sim.statuses
     # constraints at every step, checked outside the controller
     assert np.all(sim.u >= -1e-9) and np.all(sim.u <= 5 + 1e-9)
     assert np.all(np.abs(sim.x) <= 1 + 1e-9)
     # the applied plan really ends in S (re-simulated with invsets' (3.50))
     for res in sim.results:
-        X = rollout_350(osc, res.X[0], res.U[: osc.N, 0][None, :])[0]
+        X = rollout_350(osc, res.x_pred[0], res.u_pred[: osc.N, 0][None, :])[0]
         assert S.contains(X[osc.N], 1e-7)
-        np.testing.assert_allclose(X, res.X[: osc.N + 1], atol=1e-12)
+        np.testing.assert_allclose(X, res.x_pred[: osc.N + 1], atol=1e-12)
     # convergence: |y - 0.8| < 1e-3 over the last 20 steps (theorem 3.2)
     assert np.all(np.abs(sim.y[-20:, 0] - osc.r) < 1e-3)
     assert abs(sim.y_final[0] - osc.r) < 1e-3
@@ -53,11 +53,11 @@ def test_x0_at_rest_is_feasible(osc, sets, ctrl_psi):
     assert certified_feasible(osc, sets["S"], [0.0, 0.0])
     res = ctrl_psi.step([0.0, 0.0])
     assert res.status == "optimal" and res.warm_start == "cold"
-    assert sets["S"].contains(res.X[osc.N], 1e-7)
+    assert sets["S"].contains(res.x_pred[osc.N], 1e-7)
     # the plan by hand: u_0 = 2 takes x2 to its bound 1 in one step; s_1 = rho e_1 - e_2 = 0.06
     assert res.u[0] == pytest.approx(2.0, abs=1e-6)
-    assert res.S[0, 0] == pytest.approx(0.8 * (0.0 - 0.8) - (0.1 - 0.8), abs=1e-6)
-    assert res.cost == pytest.approx(float(np.sum(res.S**2)), rel=1e-12)
+    assert res.s_pred[0, 0] == pytest.approx(0.8 * (0.0 - 0.8) - (0.1 - 0.8), abs=1e-6)
+    assert res.cost == pytest.approx(float(np.sum(res.s_pred**2)), rel=1e-12)
 
 
 def test_closed_loop_from_rest(osc, sets, ctrl_psi):
@@ -81,10 +81,10 @@ def test_formulations_agree(osc, ctrl_psi, ctrl_diff, feasible_starts):
     for x0 in feasible_starts[:6]:
         a, b = ctrl_psi.step(x0), ctrl_diff.step(x0)
         assert a.status == b.status == "optimal"
-        assert b.U.shape == (osc.N + 1, 1) and b.X.shape == (osc.N + 2, 2)  # N̄ = N + l, l = 1
+        assert b.u_pred.shape == (osc.N + 1, 1) and b.x_pred.shape == (osc.N + 2, 2)  # N̄ = N + l, l = 1
         assert a.cost == pytest.approx(b.cost, rel=1e-7, abs=1e-12)
-        np.testing.assert_allclose(a.U[:, 0], b.U[: osc.N, 0], atol=1e-5)
-        np.testing.assert_allclose(a.S, b.S, atol=1e-6)
+        np.testing.assert_allclose(a.u_pred[:, 0], b.u_pred[: osc.N, 0], atol=1e-5)
+        np.testing.assert_allclose(a.s_pred, b.s_pred, atol=1e-6)
     sa = simulate(ctrl_psi, osc.f, feasible_starts[1], steps=40)
     sb = simulate(ctrl_diff, osc.f, feasible_starts[1], steps=40)
     np.testing.assert_allclose(sa.u, sb.u, atol=1e-5)
@@ -120,13 +120,13 @@ def test_cost_decrease_330(osc, ctrl_psi, feasible_starts):
         sim = simulate(ctrl_psi, osc.f, x0, steps=15)
         assert set(sim.statuses) == {"optimal"}  # no fallback needed: the solver achieves it
         for prev, cur in zip(sim.results[:-1], sim.results[1:], strict=False):
-            s1 = float(prev.S[0, 0])
+            s1 = float(prev.s_pred[0, 0])
             assert cur.candidate_certified
             assert cur.candidate_cost == pytest.approx(prev.cost - s1**2, abs=1e-10)
             assert cur.cost <= cur.candidate_cost + 1e-12
             assert cur.cost <= prev.cost - s1**2 + 1e-10
             checked += 1
-        assert sim.costs[-1] <= 1e-12  # in S: V* = 0 (theorem 3.2's proof)
+        assert sim.cost[-1] <= 1e-12  # in S: V* = 0 (theorem 3.2's proof)
     assert checked == 6 * 14
 
 
@@ -140,7 +140,7 @@ def test_q_matrix_form_gives_the_same_cost(osc, ctrl_psi, feasible_starts):
     rng = np.random.default_rng(SEED + 1)
     for x0 in feasible_starts[:5]:
         res = ctrl_psi.step(x0)
-        X = rollout_350(osc, x0, np.append(res.U[:, 0], 0.0)[None, :])[
+        X = rollout_350(osc, x0, np.append(res.u_pred[:, 0], 0.0)[None, :])[
             0
         ]  # e_{k+N+1} needs x_{k+N+1}
         E = X[1:, 0] - osc.r
@@ -178,12 +178,12 @@ def test_fallback_after_forced_iteration_limit(osc, sets, ctrl_psi):
     # the solver stopped at its limit; its point is feasible and applied, but not a verified optimum
     assert prev.status == "iteration_limit" and not prev.fallback and not prev.optimal
     assert prev.admissible
-    res = ctrl_psi.with_settings(max_iterations=1).step(prev.X[1], previous=prev)
+    res = ctrl_psi.with_settings(max_iterations=1).step(prev.x_pred[1], previous=prev)
     assert res.fallback and res.status == "iteration_limit" and res.admissible and not res.optimal
-    np.testing.assert_allclose(res.U[: osc.N - 1], prev.U[1:], atol=0)
-    assert res.U[osc.N - 1, 0] == pytest.approx(osc.u_eq(prev.X[osc.N]), abs=1e-12)
-    assert res.cost == res.candidate_cost == pytest.approx(prev.cost - prev.S[0, 0] ** 2, abs=1e-12)
-    assert sets["S"].contains(res.X[osc.N], 1e-7)
+    np.testing.assert_allclose(res.u_pred[: osc.N - 1], prev.u_pred[1:], atol=0)
+    assert res.u_pred[osc.N - 1, 0] == pytest.approx(osc.u_eq(prev.x_pred[osc.N]), abs=1e-12)
+    assert res.cost == res.candidate_cost == pytest.approx(prev.cost - prev.s_pred[0, 0] ** 2, abs=1e-12)
+    assert sets["S"].contains(res.x_pred[osc.N], 1e-7)
 
 
 def _failing_minimize(*args, **kwargs):
@@ -213,14 +213,14 @@ def test_always_failing_solver_stays_feasible_and_converges(osc, sets, ctrl_psi,
         assert res.fallback and res.status == "iteration_limit" and res.admissible
         assert res.solver_status.startswith("forced failure")
         assert 0.0 <= res.u[0] <= 5.0 and np.all(np.abs(x) <= 1 + 1e-9)
-        assert sets["S"].contains(res.X[osc.N], 1e-7)
+        assert sets["S"].contains(res.x_pred[osc.N], 1e-7)
     assert abs(ys[-1] - osc.r) < 1e-3
 
 
 def test_solver_claiming_success_on_infeasible_point_is_caught(osc, ctrl_psi, monkeypatch):
     res0 = ctrl_psi.step([0.0, 0.0])
     monkeypatch.setattr(rhsc_nonlinear.nlp, "minimize", _lying_minimize)
-    res = ctrl_psi.step(res0.X[1], previous=res0)
+    res = ctrl_psi.step(res0.x_pred[1], previous=res0)
     # the solver claims success at an infeasible point: rejected, the shifted plan applied
     assert res.solver_status.startswith("claims success") and res.fallback
     assert res.status == "suboptimal" and res.admissible
@@ -238,7 +238,7 @@ def test_without_terminal_set_no_certificate_needed(osc):
     """Dropping S (not the thesis' design) still runs; the plan's last state need not lie in S."""
     ctrl = oscillator_rhsc(terminal=False)
     sim = simulate(ctrl, osc.f, [0.0, 0.0], steps=40)
-    assert sim.all_ok and np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9))
+    assert sim.all_admissible and np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9))
     assert abs(sim.y_final[0] - osc.r) < 1e-3
 
 
@@ -257,6 +257,6 @@ def test_property_closed_loop_constraints(x1, x2):
     x0 = np.array([x1, x2])
     assume(certified_feasible(osc, S, x0, samples=2000))
     sim = simulate(oscillator_rhsc(), osc.f, x0, steps=25)
-    assert sim.all_ok
+    assert sim.all_admissible
     assert np.all((sim.u >= -1e-9) & (sim.u <= 5 + 1e-9)) and np.all(np.abs(sim.x) <= 1 + 1e-9)
     assert abs(sim.y_final[0] - osc.r) < abs(x1 - osc.r) + 1e-9

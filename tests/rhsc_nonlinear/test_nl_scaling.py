@@ -43,7 +43,7 @@ def _controller(osc, s, transcription):
 def test_input_units_do_not_change_the_closed_loop(osc, transcription):
     base_c, base_f = _controller(osc, 1.0, transcription)
     base = simulate(base_c, base_f, [0.0, 0.0], steps=STEPS)
-    assert base.all_ok
+    assert base.all_admissible
     for s in (1e-4, 1e4):
         c, f = _controller(osc, s, transcription)
         first = c.step([0.0, 0.0])
@@ -61,6 +61,6 @@ def test_extreme_units_first_step(osc):
     base = _controller(osc, 1.0, "sequential")[0].step([0.0, 0.0])
     for s in (1e-6, 1e6):
         r = _controller(osc, s, "sequential")[0].step([0.0, 0.0])
-        assert r.status == "optimal", (s, r.status, r.solver_message)
+        assert r.status == "optimal", (s, r.status, r.message)
         assert r.cost == pytest.approx(base.cost, rel=1e-6)
         assert r.u[0] * s == pytest.approx(base.u[0], abs=1e-7)

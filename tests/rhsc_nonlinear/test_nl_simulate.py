@@ -49,7 +49,7 @@ def test_results_are_immutable(ctrl_psi):
     with pytest.raises(dataclasses.FrozenInstanceError):
         res.u = np.zeros(1)
     with pytest.raises(ValueError):
-        res.U[0, 0] = 1.0
+        res.u_pred[0, 0] = 1.0
     with pytest.raises(AttributeError):
         ctrl_psi.N = 5
     other = ctrl_psi.with_settings(max_iterations=7)
