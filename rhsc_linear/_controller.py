@@ -184,8 +184,10 @@ class RecedingHorizonController(Controller, abc.ABC):
             candidate_cost=None if choice.candidate is None else float(choice.candidate.cost),
         )
 
-    def _plan(self, xs, us, aux, r, extra_violation=0.0) -> Plan:
-        viol = max(self._violation(xs, us, aux), extra_violation)
+    def _plan(self, xs, us, aux, r, violation=None) -> Plan:
+        """A Plan with its cost; its violation is ``violation`` when known (the QP residual of
+        the Clarabel backend covers every constraint of the plan), else measured."""
+        viol = self._violation(xs, us, aux) if violation is None else violation
         return Plan(xs, us, aux, float(self._cost(xs, us, aux, r)), float(viol))
 
     def _sliding(self, xs, aux):

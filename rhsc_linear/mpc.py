@@ -35,7 +35,13 @@ from rhsc_core.fallback import FallbackPolicy
 from ._controller import CvxpyModel, RecedingHorizonController
 from .qp import QPAssembler
 from .settings import SolverSettings
-from .tracking import _TERMINAL_TOL, _clip_reference, _polytope_constraints, _warn_if_max_iter
+from .tracking import (
+    _TERMINAL_TOL,
+    _clip_bounds,
+    _clip_reference,
+    _polytope_constraints,
+    _warn_if_max_iter,
+)
 
 __all__ = ["TrackingMPC", "dlqr", "steady_state_parametrisation"]
 
@@ -259,6 +265,7 @@ class TrackingMPC(RecedingHorizonController):
         Dv = np.hstack([np.zeros((nl, n)), self.T])  # range of T θ~ over 𝒯 (see _param)
         self._Tv_hi = np.array([self.terminal_set.support(d) for d in Dv])
         self._Tv_lo = np.array([-self.terminal_set.support(-d) for d in Dv])
+        self._clip = _clip_bounds(self._Tv_lo, self._Tv_hi)
         self._LQ = np.linalg.cholesky(self.Q).T  # ||v||_Q^2 = ||LQ v||^2
         self._LR = np.linalg.cholesky(self.R).T
         self._LP = np.linalg.cholesky(0.5 * (self.P + self.P.T)).T
@@ -302,7 +309,7 @@ class TrackingMPC(RecedingHorizonController):
             # ||T (θ~ - θ)||_∞ = |T (θ~ - θ)| is affine in θ~ over 𝒯 when T θ is outside the range
             # of T θ~ there: moving it to within a margin changes the cost by a constant only (as
             # in TrackingRHSC._param); with l > 1 the max does not allow this
-            theta = _clip_reference(theta, self._Tv_lo, self._Tv_hi)
+            theta = _clip_reference(theta, self._clip)
         return np.concatenate([x, theta])
 
     def _aux_extent(self):

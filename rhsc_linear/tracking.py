@@ -239,6 +239,7 @@ class TrackingRHSC(RecedingHorizonController):
             Dv = np.hstack([np.zeros((m, n)), self.T])
         self._Tv_hi = np.array([self.terminal_set.support(d) for d in Dv])
         self._Tv_lo = np.array([-self.terminal_set.support(-d) for d in Dv])
+        self._clip = _clip_bounds(self._Tv_lo, self._Tv_hi)
         self._finish_init(settings, fallback_policy)
 
     def _check_terminal(self, P) -> TC.TerminalCheck:
@@ -300,7 +301,7 @@ class TrackingRHSC(RecedingHorizonController):
         # order of the constraints (a reference of 1e6 otherwise makes Clarabel report
         # PrimalInfeasible).  c is clipped itself, not r, so no cancellation can occur (r = 1e17
         # was mapped back to 0).  StepResult.cost is evaluated with the given r.
-        return np.concatenate([x, _clip_reference(self.T @ r, self._Tv_lo, self._Tv_hi)])
+        return np.concatenate([x, _clip_reference(self.T @ r, self._clip)])
 
     def _aux_extent(self):
         ext_v = np.maximum(np.abs(self._Tv_lo), np.abs(self._Tv_hi))
@@ -435,13 +436,18 @@ def _warn_if_max_iter(info, what):
         )
 
 
-def _clip_reference(c, lo, hi):
-    """``c`` with each ``c_j`` moved into ``[lo_j - w_j, hi_j + w_j]``, ``w_j = hi_j - lo_j``.
+def _clip_bounds(lo, hi):
+    """``[lo_j - w_j, hi_j + w_j]``, ``w_j = hi_j - lo_j``: where ``c`` is clipped to."""
+    w = np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.maximum(np.abs(lo), np.abs(hi))))
+    return lo - w, hi + w
+
+
+def _clip_reference(c, bounds):
+    """``c`` with each ``c_j`` moved into ``bounds`` (:func:`_clip_bounds`).
 
     Exact for any finite ``c`` (and ``±inf``): only the clipped entries change, to a bound.
     """
-    w = np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.maximum(np.abs(lo), np.abs(hi))))
-    return np.clip(c, lo - w, hi + w)
+    return np.clip(c, bounds[0], bounds[1])
 
 
 def _polytope_constraints(rows, W):
