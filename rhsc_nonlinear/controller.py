@@ -39,6 +39,7 @@ from scipy.optimize import LinearConstraint, least_squares, minimize
 from invsets import Polytope
 from invsets import _validate as check
 from invsets.errors import (
+    ArgumentTypeError,
     AssumptionError,
     DimensionError,
     EmptySetError,
@@ -529,7 +530,7 @@ class RHSC(_HorizonController):
                 f"the model has m = {model.m}, p = {p}: pass equivalent_control="
             )
         if equivalent_control is not None and not callable(equivalent_control):
-            raise DimensionError("equivalent_control must be callable u_eq(x, R1) or None")
+            raise ArgumentTypeError("equivalent_control must be callable u_eq(x, R1) or None")
         # wrong user Jacobians first: the relative-degree test uses them (a wrong B would be
         # reported as a singular decoupling matrix)
         if model.f_jac is not None or model.h_jac is not None:

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from invsets import _validate as check
-from invsets.errors import DimensionError, NonFiniteError
+from invsets.errors import ArgumentTypeError, DimensionError, NonFiniteError
 
 __all__ = ["NonlinearModel"]
 
@@ -93,7 +93,7 @@ class NonlinearModel:
         for fn in ("f_jac", "h_jac"):
             v = getattr(self, fn)
             if v is not None and not callable(v):
-                raise DimensionError(f"NonlinearModel.{fn} must be callable or None, got {v!r}")
+                raise ArgumentTypeError(f"NonlinearModel.{fn} must be callable or None, got {v!r}")
 
     @property
     def analytic_derivatives(self) -> bool:

@@ -37,7 +37,7 @@ import numpy as np
 
 from invsets import Polytope
 from invsets import _validate as check
-from invsets.errors import AssumptionError, DimensionError, NonFiniteError
+from invsets.errors import ArgumentTypeError, AssumptionError, DimensionError, NonFiniteError
 from invsets.sliding.polynomials import is_schur, polynomial_from_roots, polynomial_roots
 
 from .errors import DerivativeError, RelativeDegreeError
@@ -204,7 +204,7 @@ class SlidingSurface:
 
     def __init__(self, model: NonlinearModel, operators, u_nominal) -> None:
         if not isinstance(model, NonlinearModel):
-            raise DimensionError(f"model must be a NonlinearModel, got {type(model).__name__}")
+            raise ArgumentTypeError(f"model must be a NonlinearModel, got {type(model).__name__}")
         ops = tuple(operators)
         if len(ops) != model.p:
             raise DimensionError(
@@ -213,7 +213,7 @@ class SlidingSurface:
             )
         for i, op in enumerate(ops):
             if not isinstance(op, DifferenceOperator):
-                raise DimensionError(
+                raise ArgumentTypeError(
                     f"operators[{i}] must be a DifferenceOperator, got {type(op).__name__}"
                 )
         u0 = np.asarray(u_nominal, dtype=float).reshape(model.m)
