@@ -328,7 +328,7 @@ def simulate(
                 Rw = default_r
             else:
                 Rw = R[min(k, R.shape[0] - 1) :] if R.shape[0] > 1 else R[0]
-            Rw = V.reference_window(Rw, p, 1 if Rw is None else max(1, np.atleast_2d(Rw).shape[0]))
+            Rw = V.reference_window(Rw, p, None)
             res = controller.step(xh, Rw, u_prev=up, previous=prev)
             if not isinstance(res, StepResult):
                 raise ArgumentTypeError(
@@ -357,10 +357,14 @@ def simulate(
             prev, up = res, np.array(res.u)
             if prog is not None:
                 prog(k, res)
+        return result(True)
     except BaseException as exc:
-        _attach(exc, result(False), len(results))
+        try:
+            partial = result(False)
+        except Exception:  # noqa: BLE001 - never hide the original exception
+            partial = None
+        _attach(exc, partial, len(results))
         raise
-    return result(True)
 
 
 def _attach(exc: BaseException, partial: ClosedLoopResult, k: int) -> None:

@@ -93,8 +93,9 @@ def horizon(N, name: str = "the horizon N") -> int:
     return check.positive_int(N, name, error=ConfigurationError)
 
 
-def reference_window(r, p: int, rows: int, default=None) -> np.ndarray:
-    """Reference rows ``r_k .. r_{k+rows-1}`` of shape ``(rows, p)``.
+def reference_window(r, p: int, rows: int | None, default=None) -> np.ndarray:
+    """Reference rows ``r_k .. r_{k+rows-1}`` of shape ``(rows, p)`` (all rows given for
+    ``rows=None``).
 
     ``r`` is ``None`` (``default``, zeros if that is ``None`` too), a vector of ``p`` entries
     (constant), or a preview with one row per step (held at its last row beyond its end; a 1-D
@@ -119,6 +120,8 @@ def reference_window(r, p: int, rows: int, default=None) -> np.ndarray:
         )
     if not np.all(np.isfinite(R)):
         raise NonFiniteError("r contains NaN or inf")
+    if rows is None:
+        return R
     if R.shape[0] < rows:
         R = np.vstack([R, np.repeat(R[-1:], rows - R.shape[0], axis=0)])
     return R[:rows]

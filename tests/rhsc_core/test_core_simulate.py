@@ -187,3 +187,17 @@ def test_deprecated_names_still_work(siso, lin):
     with pytest.warns(DeprecationWarning, match="with_settings"):
         c = lin.with_settings(SolverSettings(max_iter=7))
     assert c.settings.max_iter == 7
+
+
+def test_callable_preview_for_one_output_is_kept_whole():
+    osc = examples.oscillator()
+    ctrl = oscillator_rhsc(terminal=False)
+    seen = []
+
+    def reference(k, x_hat, previous):
+        return np.linspace(0.1, 0.5, 5)  # a 1-D preview of five rows for p = 1
+
+    sim = simulate(ctrl, osc.f, [0.0, 0.0], reference, steps=2,
+                   progress=lambda k, n, res: seen.append(res.reference[:, 0].copy()))
+    np.testing.assert_allclose(seen[0][:5], np.linspace(0.1, 0.5, 5))
+    assert sim.r[0, 0] == pytest.approx(0.1)
