@@ -66,6 +66,10 @@ __all__ = ["NLPSettings", "StepResult", "RHSC", "FORMULATIONS", "STATUSES"]
 
 FORMULATIONS = ("psi", "difference")
 
+#: ``RHSC(relative_degree=...)``: ``"exact"`` (assumption 3.1, the default) or ``"at_least"``
+#: (the operator may be shorter than the relative degree, as in the thesis' chapter 5)
+RELATIVE_DEGREE_MODES = ("exact", "at_least")
+
 
 @dataclass(frozen=True)
 class NLPSettings:
@@ -418,13 +422,28 @@ class RHSC(_HorizonController):
         ``u_eq`` in 𝒰; a violation above ``10 * feasibility_tol`` warns (default), raises
         ``AssumptionError`` or is ignored.
         The outcome is :attr:`terminal_set_check`.
+    relative_degree : {"exact", "at_least"}
+        ``"exact"`` (default): each operator's length is its output's relative degree
+        (assumption 3.1), checked on samples of 𝒳.  ``"at_least"``: the output's relative
+        degree may *exceed* the operator's length -- the thesis' controller of chapter 5,
+        a first-order operator (5.14) on a cross-track error of relative degree 3.  Then
+        ``s_{k+1}`` does not depend on ``u_k`` (a constant in the cost), no equivalent control
+        solving (3.14) exists, so none is required (``m != p`` is allowed), the shifted plan
+        (3.33) is completed by holding its last input, the cold start is ``u_prev`` clipped
+        into 𝒰 (the centre of 𝒰 without it), and theorem 3.1 does not apply (a
+        ``terminal_set`` is refused).  The horizon carries the controller: ``s_{k+2} ..``
+        depend on the inputs.  Operators *longer* than the relative degree are refused in
+        both modes.
 
     Raises
     ------
     DimensionError, NonFiniteError
         Wrong shapes or non-finite values from the model or the arguments.
     RelativeDegreeError
-        Operators that do not match the model's relative degrees.
+        Operators that do not match the model's relative degrees (longer ones in the
+        ``"at_least"`` mode).
+    ConfigurationError
+        An unknown ``relative_degree``, or a ``terminal_set`` with ``"at_least"``.
     AssumptionError
         Root finding on a non-square system, or an explicit ``u_eq`` that does
         not solve (3.14).
@@ -456,8 +475,18 @@ class RHSC(_HorizonController):
         fallback_policy: FallbackPolicy | None = None,
         terminal_reference=None,
         terminal_check: str = "warn",
+        relative_degree: str = "exact",
     ) -> None:
         check.choice(formulation, "formulation", FORMULATIONS, func="RHSC")
+        if relative_degree not in RELATIVE_DEGREE_MODES:
+            raise ConfigurationError(
+                f"relative_degree must be one of {RELATIVE_DEGREE_MODES}, got {relative_degree!r}"
+            )
+        if relative_degree == "at_least" and terminal_set is not None:
+            raise ConfigurationError(
+                "relative_degree='at_least' has no equivalent control (3.14), so the terminal set "
+                "𝒮 (3.17) is not defined and theorem 3.1 does not apply: pass terminal_set=None"
+            )
         N = check.positive_int(N, "N", func="RHSC")
         if terminal_check not in TC.TERMINAL_CHECKS:
             raise ConfigurationError(
@@ -494,6 +523,7 @@ class RHSC(_HorizonController):
             equivalent_control=equivalent_control,
             terminal_reference=terminal_reference,
             terminal_check="off",  # a rebuild keeps the set and its check (copied below)
+            relative_degree=relative_degree,
         )
         surface = SlidingSurface(model, operators, self._u_center)
         d.update(
@@ -503,6 +533,7 @@ class RHSC(_HorizonController):
             operators=surface.operators,
             l=surface.l,
             explicit_equivalent_control=equivalent_control,
+            relative_degree=relative_degree,
         )
         p = model.p
         if W is None:
@@ -524,7 +555,7 @@ class RHSC(_HorizonController):
                 )
         d["W"] = V.readonly(Wm)
         d["_WtW"] = Wm.T @ Wm
-        if equivalent_control is None and model.m != p:
+        if equivalent_control is None and model.m != p and relative_degree == "exact":
             raise AssumptionError(
                 f"the equivalent control is found by root finding on (3.34), which needs m = p; "
                 f"the model has m = {model.m}, p = {p}: pass equivalent_control="
@@ -535,7 +566,10 @@ class RHSC(_HorizonController):
         # reported as a singular decoupling matrix)
         if model.f_jac is not None or model.h_jac is not None:
             surface.check_derivatives(X, U, rtol=settings.derivative_rtol)
-        surface.check_relative_degrees(X, U, settings.check_samples, settings.relative_degree_tol)
+        surface.check_relative_degrees(
+            X, U, settings.check_samples, settings.relative_degree_tol,
+            exact=relative_degree == "exact",
+        )
         if equivalent_control is not None:
             R1 = np.broadcast_to(self.reference, (self.l + 1, p))
             for xs in sample_points(X, settings.check_samples):
@@ -731,8 +765,19 @@ class RHSC(_HorizonController):
             return u if (np.all(np.isfinite(u)) and self.U.contains(u)) else self._u_center.copy()
 
     def _cold(self, x, R, u_prev=None):
-        """Initial plan without history: the equivalent control, saturated into 𝒰, step by step."""
+        """Initial plan without history: the equivalent control, saturated into 𝒰, step by step
+        (``relative_degree="at_least"``: ``u_prev`` clipped into 𝒰, or 𝒰's centre, held)."""
         M, ell = self.horizon, self.l
+        if self.relative_degree == "at_least":
+            lo, hi = self._u_box
+            u0 = self._u_center if u_prev is None else np.clip(u_prev, lo, hi)
+            if not self.U.contains(u0):
+                u0 = self._u_center
+            U = np.tile(u0, (M, 1))
+            try:
+                return self.model.rollout(x, U), U
+            except NonFiniteError:
+                return np.tile(x, (M + 1, 1)), U
         try:
             U = np.empty((M, self.model.m))
             X = np.empty((M + 1, self.model.n))
@@ -749,8 +794,12 @@ class RHSC(_HorizonController):
                 return np.tile(x, (M + 1, 1)), U
 
     def _shifted(self, x, R, Uprev):
-        """The plan (3.33): previous inputs shifted by one, then the equivalent control."""
+        """The plan (3.33): previous inputs shifted by one, then the equivalent control
+        (``relative_degree="at_least"``: the last input held; not certified)."""
         M, N, ell = self.horizon, self.N, self.l
+        if self.relative_degree == "at_least":
+            U = np.vstack([Uprev[1:], Uprev[-1:]])
+            return (self.model.rollout(x, U), U), False
         U = np.empty_like(Uprev)
         X = np.empty((M + 1, self.model.n))
         X[0] = x

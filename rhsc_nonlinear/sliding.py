@@ -316,7 +316,14 @@ class SlidingSurface:
 
     # -- assumption 3.1 / 3.2 ---------------------------------------------------------------------
     def check_relative_degrees(
-        self, X: Polytope, U: Polytope, n_samples: int = 8, tol: float = 1e-9, seed: int = 0
+        self,
+        X: Polytope,
+        U: Polytope,
+        n_samples: int = 8,
+        tol: float = 1e-9,
+        seed: int = 0,
+        *,
+        exact: bool = True,
     ) -> None:
         """Check on sample points of 𝒳 that each output has the relative degree of its operator.
 
@@ -326,6 +333,11 @@ class SlidingSurface:
         fixed relative degree everywhere in 𝒳").  For ``p > 1`` the decoupling
         matrix ``∂s_{k+1}/∂u_k`` must have rank ``p``, so that (3.34) has
         isolated solutions.
+
+        ``exact=False`` (``RHSC(relative_degree="at_least")``, the thesis' chapter 5) checks
+        only the first half: the relative degree may exceed the operator's length
+        (``e_{k+l_i+1}`` may be independent of ``u_k``), and the decoupling matrix is not
+        checked (``s_{k+1}`` may not depend on ``u_k`` at all).
 
         Raises
         ------
@@ -355,14 +367,14 @@ class SlidingSurface:
                             f"so its relative degree is {j}, but its operator has {li + 1} coefficients "
                             f"(relative degree {li + 1}); give a DifferenceOperator with {j} coefficients"
                         )
-                if not moved[li + 1, i]:
+                if exact and not moved[li + 1, i]:
                     raise RelativeDegreeError(
                         f"output {i}: e_{{k+{li + 1}}} does not depend on u_k at x = {np.round(x, 6).tolist()}, "
                         f"so its relative degree exceeds {li + 1} there (operator with {li + 1} coefficients); "
                         "use an operator with more coefficients, or the relative degree is not well "
                         "defined on X (assumption 3.1)"
                     )
-            if mdl.p > 1:
+            if exact and mdl.p > 1:
                 R1 = np.zeros((self.l + 1, mdl.p))
                 _, D = self.next_sliding_and_input_jacobian(x, self.u_nominal, R1)
                 sv = np.linalg.svd(D, compute_uv=False)
