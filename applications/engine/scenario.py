@@ -1,0 +1,147 @@
+"""The cold-start scenario of section 6.4 and both controllers on :mod:`rhsc_nonlinear`.
+
+* references (G6.4, [S]): ``omega^des(t) = 125 + 25 exp(-t/4)`` rad/s, ``AFR^des(t) = 14.7 +
+  0.8 exp(-t/5)``, ``T^des_exh = 650 degC`` (the thesis' value); ``mdot_f^des = mdot_ao /
+  AFR^des`` (section 6.2, "a trajectory for mdot_f^des = mdot_ao / AFR^des is derived"), with
+  ``mdot_ao`` from the measured state ``x(k)`` held over the horizon ([S]: the text does not say
+  over which state);
+* initial state and ``u(-1)`` (G6.5, [S]): ``x0 = [8.4e-4 kg, 125 rad/s, 8.0e-5 kg/s, 200 degC]``,
+  ``u(-1) = [1.15e-3, 8e-5, 0]``;
+* RHSC (6.23): operators (6.19) ``s = [rho e1_k - e1_{k+1}, e2_k, e3_k]`` (coefficients
+  ``(rho, -1)``, ``(1,)``, ``(1,)``), weight ``W = diag(w)``, rate bounds (6.16), no terminal set;
+* MPC (6.25) = :class:`rhsc_nonlinear.DeltaInputMPC` (2.33) without terminal set, ``Q``, ``R``
+  diagonal;
+* both: ``N = 4``, ``Ts = 16 ms``, the same :class:`rhsc_nonlinear.NLPSettings` (SLSQP, [S] G6.9
+  for NPSOL), plant = the Euler model itself (G6.11, [S]), 1876 steps (30 s, derived from the
+  tables: cumulative / average = 1876 for every row).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from invsets.errors import ParameterError
+from rhsc_core import FallbackPolicy
+from rhsc_nonlinear import RHSC, DeltaInputMPC, DifferenceOperator, NLPSettings, simulate
+
+from . import model as M
+
+__all__ = ["N", "STEPS", "X0", "U_PREV", "SETTINGS", "omega_des", "afr_des", "T_DES",
+           "reference_window", "make_rhsc", "make_mpc", "Run", "run"]
+
+N = 4  #: horizon, section 6.4.1
+STEPS = 1876  #: [D] cumulative / average of tables 6.1/6.2 = 1876 samples = 30.0 s
+X0 = (8.4e-4, 125.0, 8.0e-5, 200.0)  #: [S] G6.5
+U_PREV = (1.15e-3, 8e-5, 0.0)  #: [S] G6.5, u(-1)
+T_DES = 650.0  #: [T] section 6.4.3
+#: default constant reference (the final values of the trajectories; every step passes a window)
+REFERENCE = (125.0, 1.15294118e-3 / 14.7, T_DES)
+#: [S] G6.9: SLSQP for NPSOL, an iteration limit of 100 for both controllers
+SETTINGS = NLPSettings(solver="slsqp", tol=1e-10, max_iterations=100)
+#: a fallback streak is reported in the statistics, not warned about on every run
+POLICY = FallbackPolicy(warn_after=None)
+
+
+def omega_des(t):
+    """[S] G6.4: ``125 + 25 exp(-t / 4)`` rad/s (fast-idle flare decaying to 1194 rpm)."""
+    return 125.0 + 25.0 * np.exp(-np.asarray(t, dtype=float) / 4.0)
+
+
+def afr_des(t):
+    """[S] G6.4: ``14.7 + 0.8 exp(-t / 5)``."""
+    return 14.7 + 0.8 * np.exp(-np.asarray(t, dtype=float) / 5.0)
+
+
+def reference_window(k: int, x, rows: int = N + 2) -> np.ndarray:
+    """Rows ``r_k .. r_{k+rows-1}`` of ``[omega^des, mdot_f^des, T^des]`` at step ``k`` with
+    ``mdot_f^des = mdot_ao(x(k)) / AFR^des(t_{k+i})`` (section 6.2; G6.4)."""
+    t = (k + np.arange(rows)) * M.TS
+    mao = M.air_flow(float(x[0]), float(x[1]))
+    return np.column_stack([omega_des(t), mao / afr_des(t), np.full(rows, T_DES)])
+
+
+def _weights(name, w, n):
+    w = np.asarray(w, dtype=float).reshape(-1)
+    if w.shape != (n,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ParameterError(f"{name} must be {n} positive finite weights, got {w.tolist()}")
+    return w
+
+
+def make_rhsc(rho: float, W, settings: NLPSettings = SETTINGS, formulation: str = "difference") -> RHSC:
+    """RHSC (6.23) with the operators (6.19) and ``W = diag(W)``."""
+    if not 0.0 < rho < 1.0:
+        raise ParameterError(f"rho of (6.19) must lie in (0, 1), got {rho}")
+    ops = [DifferenceOperator.first_order(float(rho)), DifferenceOperator((1.0,)),
+           DifferenceOperator((1.0,))]
+    rho = float(rho)
+    return RHSC(M.engine_model(), ops, M.state_set(), M.input_set(), N, formulation=formulation,
+                W=np.diag(_weights("W", W, 3)), du_max=list(M.U_RATE), settings=settings,
+                fallback_policy=POLICY, reference=list(REFERENCE),
+                equivalent_control=lambda x, R1: M.equivalent_control(x, R1, rho))
+
+
+def make_mpc(Q, R, settings: NLPSettings = SETTINGS) -> DeltaInputMPC:
+    """Delta-input MPC (6.25)/(2.33) with ``Q = diag(Q)``, ``R = diag(R)``, no terminal set."""
+    return DeltaInputMPC(M.engine_model(), M.state_set(), M.input_set(), N,
+                         Q=np.diag(_weights("Q", Q, 3)), R=np.diag(_weights("R", R, 3)),
+                         du_max=list(M.U_RATE), settings=settings, fallback_policy=POLICY,
+                         reference=list(REFERENCE))
+
+
+@dataclass
+class Run:
+    """One closed loop: the :class:`rhsc_core.ClosedLoopResult` plus what the tables need."""
+
+    name: str
+    closed_loop: object
+    wall_time: float
+
+    @property
+    def t(self):
+        return np.arange(self.closed_loop.steps) * M.TS
+
+    @property
+    def afr(self):
+        """Measured AFR (6.6) at every sample ``k = 0 .. steps-1``."""
+        return np.array([M.afr(x) for x in self.closed_loop.x[:-1]])
+
+    @property
+    def afr_ref(self):
+        return afr_des(self.t)
+
+    @property
+    def iterations(self):
+        return np.array([r.iterations for r in self.closed_loop.results], dtype=float)
+
+    @property
+    def solve_times(self):
+        return np.asarray(self.closed_loop.solve_times, dtype=float)
+
+    @property
+    def statuses(self):
+        return [r.status for r in self.closed_loop.results]
+
+    @property
+    def fallbacks(self):
+        return np.array([bool(r.fallback) for r in self.closed_loop.results])
+
+    def errors(self) -> dict[str, np.ndarray]:
+        """Signed errors of table 6.1 (G6.10): ``omega_e - omega^des``, ``AFR - AFR^des``,
+        ``T_exh - T^des`` at ``k = 0 .. steps-1``."""
+        cl = self.closed_loop
+        y = np.asarray(cl.y)
+        return {"engine speed": y[:, 0] - omega_des(self.t),
+                "air-fuel ratio": self.afr - self.afr_ref,
+                "exhaust temperature": y[:, 2] - T_DES}
+
+
+def run(controller, steps: int = STEPS, *, name: str = "", progress=None) -> Run:
+    """Closed loop of ``controller`` from ``X0`` with ``u(-1) = U_PREV`` on the Euler plant."""
+    t0 = time.perf_counter()
+    cl = simulate(controller, M.f, list(X0), lambda k, x_hat, previous: reference_window(k, x_hat),
+                  steps=steps, u_prev=list(U_PREV), progress=progress)
+    return Run(name, cl, time.perf_counter() - t0)
