@@ -18,6 +18,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -31,7 +32,7 @@ from rhsc_nonlinear import RHSC, DeltaInputMPC, DifferenceOperator, NLPSettings,
 from . import model as M
 
 __all__ = ["N", "STEPS", "X0", "U_PREV", "SETTINGS", "omega_des", "afr_des", "T_DES",
-           "reference_window", "make_rhsc", "make_mpc", "Run", "run"]
+           "reference_window", "make_rhsc", "make_mpc", "Run", "run", "build", "run_both"]
 
 N = 4  #: horizon, section 6.4.1
 STEPS = 1876  #: [D] cumulative / average of tables 6.1/6.2 = 1876 samples = 30.0 s
@@ -94,54 +95,146 @@ def make_mpc(Q, R, settings: NLPSettings = SETTINGS) -> DeltaInputMPC:
 
 @dataclass
 class Run:
-    """One closed loop: the :class:`rhsc_core.ClosedLoopResult` plus what the tables need."""
+    """One closed loop as plain arrays (picklable, written to the JSON of the command).
+
+    ``x`` has ``steps + 1`` rows, ``u``, ``y``, ``r`` (the reference row ``r_k`` applied at step
+    ``k``), ``iterations``, ``solve_times``, ``statuses`` and ``fallbacks`` one per step.
+    """
 
     name: str
-    closed_loop: object
+    x: np.ndarray
+    u: np.ndarray
+    y: np.ndarray
+    r: np.ndarray
+    iterations: np.ndarray
+    solve_times: np.ndarray
+    statuses: list
+    fallbacks: np.ndarray
     wall_time: float
+    params: dict | None = None
+    projection: np.ndarray | None = None  #: per step, max |applied u - controller's u|
+
+    @classmethod
+    def from_closed_loop(cls, name, cl, wall_time, params=None) -> "Run":
+        res = cl.results
+        return cls(name, np.asarray(cl.x, dtype=float), np.asarray(cl.u, dtype=float),
+                   np.asarray(cl.y, dtype=float), np.asarray(cl.r, dtype=float),
+                   np.array([r.iterations for r in res], dtype=float),
+                   np.asarray(cl.solve_times, dtype=float), [str(r.status) for r in res],
+                   np.array([bool(r.fallback) for r in res]), float(wall_time), params)
+
+    @property
+    def steps(self) -> int:
+        return int(self.u.shape[0])
 
     @property
     def t(self):
-        return np.arange(self.closed_loop.steps) * M.TS
+        return np.arange(self.steps) * M.TS
 
     @property
     def afr(self):
         """Measured AFR (6.6) at every sample ``k = 0 .. steps-1``."""
-        return np.array([M.afr(x) for x in self.closed_loop.x[:-1]])
+        return np.array([M.afr(x) for x in self.x[:-1]])
 
     @property
     def afr_ref(self):
         return afr_des(self.t)
 
     @property
-    def iterations(self):
-        return np.array([r.iterations for r in self.closed_loop.results], dtype=float)
-
-    @property
-    def solve_times(self):
-        return np.asarray(self.closed_loop.solve_times, dtype=float)
-
-    @property
-    def statuses(self):
-        return [r.status for r in self.closed_loop.results]
-
-    @property
-    def fallbacks(self):
-        return np.array([bool(r.fallback) for r in self.closed_loop.results])
+    def solved(self):
+        """Steps whose applied plan is the solver's (not the fallback plan), as booleans."""
+        return ~self.fallbacks
 
     def errors(self) -> dict[str, np.ndarray]:
         """Signed errors of table 6.1 (G6.10): ``omega_e - omega^des``, ``AFR - AFR^des``,
         ``T_exh - T^des`` at ``k = 0 .. steps-1``."""
-        cl = self.closed_loop
-        y = np.asarray(cl.y)
-        return {"engine speed": y[:, 0] - omega_des(self.t),
+        return {"engine speed": self.y[:, 0] - omega_des(self.t),
                 "air-fuel ratio": self.afr - self.afr_ref,
-                "exhaust temperature": y[:, 2] - T_DES}
+                "exhaust temperature": self.y[:, 2] - T_DES}
+
+    def bound_violations(self) -> tuple[float, float]:
+        """Largest violation of (6.15) and of (6.16) (with ``u(-1) = U_PREV``) over the run."""
+        lo, hi, rate = np.array(M.U_LOW), np.array(M.U_UP), np.array(M.U_RATE)
+        vb = float(np.max(np.maximum(lo - self.u, self.u - hi)))
+        du = np.diff(np.vstack([np.array(U_PREV), self.u]), axis=0)
+        vr = float(np.max(np.abs(du) - rate))
+        return max(vb, 0.0), max(vr, 0.0)
+
+    def to_json(self) -> dict:
+        return {"name": self.name, "params": self.params, "t": self.t.tolist(),
+                "x": self.x.tolist(), "u": self.u.tolist(), "y": self.y.tolist(),
+                "r": self.r.tolist(), "afr": self.afr.tolist(), "afr_ref": self.afr_ref.tolist(),
+                "iterations": self.iterations.tolist(), "solve_times": self.solve_times.tolist(),
+                "statuses": self.statuses, "fallbacks": self.fallbacks.tolist(),
+                "projection": None if self.projection is None else self.projection.tolist(),
+                "wall_time": self.wall_time}
 
 
-def run(controller, steps: int = STEPS, *, name: str = "", progress=None) -> Run:
-    """Closed loop of ``controller`` from ``X0`` with ``u(-1) = U_PREV`` on the Euler plant."""
+class Actuator:
+    """The controller followed by the actuators' limits: the applied input is the controller's
+    ``u`` projected onto (6.15)-(6.16), ``clip(u, max(u_l, u(k-1) - u_r), min(u_u, u(k-1) + u_r))``.
+
+    SLSQP returns points that satisfy the constraints only to its tolerance (up to about 4e-6 on
+    the 5 deg/step rate bound of Delta, i.e. 1e-6 of the row; the library accepts 1e-6); the
+    actuator removes that residue, so the applied inputs hold (6.15)-(6.16) to rounding.  The size
+    of every projection is kept in :attr:`projections` and reported (``Run.projection``); it is
+    not a substitute for the thesis but the implementation of "u_k satisfies (6.15)-(6.16)".
+    """
+
+    def __init__(self, controller):
+        self.controller = controller
+        self.n, self.m, self.p = controller.n, controller.m, controller.p
+        self.output = controller.output
+        self.projections: list[float] = []
+
+    def step(self, x, r=None, *, u_prev=None, previous=None):
+        res = self.controller.step(x, r, u_prev=u_prev, previous=previous)
+        lo, hi = np.array(M.U_LOW), np.array(M.U_UP)
+        if u_prev is not None:
+            up = np.asarray(u_prev, dtype=float)
+            lo = np.maximum(lo, up - np.array(M.U_RATE))
+            hi = np.minimum(hi, up + np.array(M.U_RATE))
+        u = np.clip(res.u, lo, hi)
+        self.projections.append(float(np.max(np.abs(u - res.u))))
+        return dataclasses.replace(res, u=u) if self.projections[-1] > 0 else res
+
+
+def run(controller, steps: int = STEPS, *, name: str = "", progress=None, params=None) -> Run:
+    """Closed loop of ``controller`` (behind :class:`Actuator`) from ``X0`` with
+    ``u(-1) = U_PREV`` on the Euler plant (G6.11)."""
+    act = Actuator(controller)
     t0 = time.perf_counter()
-    cl = simulate(controller, M.f, list(X0), lambda k, x_hat, previous: reference_window(k, x_hat),
+    cl = simulate(act, M.f, list(X0), lambda k, x_hat, previous: reference_window(k, x_hat),
                   steps=steps, u_prev=list(U_PREV), progress=progress)
-    return Run(name, cl, time.perf_counter() - t0)
+    out = Run.from_closed_loop(name, cl, time.perf_counter() - t0, params)
+    out.projection = np.array(act.projections)
+    return out
+
+
+def build(name: str, params: dict):
+    """The controller ``"RHSC"`` (``rho``, ``W``) or ``"MPC"`` (``Q``, ``R``) with ``params``."""
+    if name == "RHSC":
+        return make_rhsc(params["rho"], params["W"])
+    if name == "MPC":
+        return make_mpc(params["Q"], params["R"])
+    raise ParameterError(f"controller must be 'RHSC' or 'MPC', got {name!r}")
+
+
+def _run_one(args):
+    name, params, steps = args
+    return run(build(name, params), steps, name=name, params=params)
+
+
+def run_both(params: dict, steps: int = STEPS, *, workers: int = 2) -> dict:
+    """``{"MPC": Run, "RHSC": Run}`` with ``params = {"RHSC": {...}, "MPC": {...}}``; the two
+    closed loops run in two processes when ``workers >= 2`` (solve times are then measured
+    while the other controller runs on the second core)."""
+    jobs = [("MPC", params["MPC"], steps), ("RHSC", params["RHSC"], steps)]
+    if workers >= 2:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=2) as ex:
+            out = list(ex.map(_run_one, jobs))
+    else:
+        out = [_run_one(j) for j in jobs]
+    return {r.name: r for r in out}

@@ -72,13 +72,7 @@ def decode(name, z) -> dict:
     raise ParameterError(f"controller must be 'RHSC' or 'MPC', got {name!r}")
 
 
-def build(name, params):
-    """The controller of ``name`` with ``params`` (see :mod:`applications.engine.scenario`)."""
-    if name == "RHSC":
-        return S.make_rhsc(params["rho"], params["W"])
-    if name == "MPC":
-        return S.make_mpc(params["Q"], params["R"])
-    raise ParameterError(f"controller must be 'RHSC' or 'MPC', got {name!r}")
+build = S.build
 
 
 def cumulative_errors(run) -> dict:
@@ -88,7 +82,7 @@ def cumulative_errors(run) -> dict:
 def index(run, ref: dict) -> float:
     """The joint index ``J`` of the module docstring for a closed loop ``run``."""
     cum = cumulative_errors(run)
-    n = run.closed_loop.steps
+    n = run.steps
     frac = float(np.sum(run.fallbacks)) / n
     return (sum(cum[s] / ref[s] for s in SIGNALS) + 0.5 * float(np.mean(run.iterations)) / 20.0
             + 10.0 * frac)
@@ -136,9 +130,17 @@ def tune(name, *, seed=SEED, population=POPULATION, maxiter=MAXITER, steps=TUNE_
             "seconds": time.perf_counter() - t0, "log": log}
 
 
+def print_progress(name, i, n, val, best, sec):
+    """The progress display of ``--retune``: one line per evaluation on standard error."""
+    import sys
+
+    print(f"  tuning {name}: {i}/{n} evaluations, J = {val:.4f}, best {best:.4f}, {sec:.0f} s",
+          file=sys.stderr, flush=True)
+
+
 def _tune_one(args):
-    name, kw = args
-    return name, tune(name, **kw)
+    name, kw, show = args
+    return name, tune(name, progress=print_progress if show else None, **kw)
 
 
 def tune_both(*, seed=SEED, population=POPULATION, maxiter=MAXITER, steps=TUNE_STEPS,
@@ -149,11 +151,9 @@ def tune_both(*, seed=SEED, population=POPULATION, maxiter=MAXITER, steps=TUNE_S
     out = {}
     if workers > 1:
         with ProcessPoolExecutor(max_workers=2) as ex:
-            for name, rec in ex.map(_tune_one, [("RHSC", kw), ("MPC", kw)]):
+            show = progress is not None
+            for name, rec in ex.map(_tune_one, [("RHSC", kw, show), ("MPC", kw, show)]):
                 out[name] = rec
-                if progress is not None:
-                    progress(name, rec["evaluations"], rec["evaluations"], rec["J"], rec["J"],
-                             rec["seconds"])
     else:
         for name in ("RHSC", "MPC"):
             out[name] = tune(name, progress=progress, **kw)
