@@ -40,9 +40,9 @@ __all__ = ["HAND", "BOUNDS", "SEED", "POPULATION", "MAXITER", "TUNE_STEPS", "dec
 
 STORED = Path(__file__).resolve().parent / "tuning.json"
 SEED = 0
-POPULATION = 8
-MAXITER = 2
-TUNE_STEPS = 150
+POPULATION = 6
+MAXITER = 1
+TUNE_STEPS = 120
 #: [P] the prototype's hand tuning (applications.md 2.6), the centre of the search
 HAND = {"RHSC": {"rho": 0.95, "W": [1.0, 1e5, 0.05]},
         "MPC": {"Q": [1.0, 4e10, 0.04], "R": [1e4, 1e4, 1e-2]}}
