@@ -31,7 +31,7 @@ from invsets.errors import ParameterError
 from rhsc_core import simulate
 from rhsc_nonlinear import RHSC, DifferenceOperator, NLPSettings, NonlinearModel
 
-from .model import AUVParameters, RK4Plant, euler_jacobians, euler_step
+from .model import AUVParameters, RK4Plant, euler_jacobians, euler_step, roll_angle
 from .path import WaypointPath
 
 __all__ = [
@@ -83,7 +83,7 @@ def operator(rho: float, kind: str = "thesis") -> DifferenceOperator:
     raise ParameterError(f"operator kind must be 'thesis' or 'consistent', got {kind!r}")
 
 
-def _segment_model(prm: AUVParameters, path: WaypointPath, j: int) -> NonlinearModel:
+def _segment_model(prm: AUVParameters, path: WaypointPath, j: int, analytic: bool = True) -> NonlinearModel:
     def f(x, u):
         return euler_step(x, u, prm)
 
@@ -98,6 +98,8 @@ def _segment_model(prm: AUVParameters, path: WaypointPath, j: int) -> NonlinearM
         C[0, :3] = path.smooth_cross_track_gradient(x[:3], j)
         return C
 
+    if not analytic:  # the baseline of benchmarks/auv.py: central differences in rhsc_nonlinear
+        return NonlinearModel(f, h, n=13, m=2, p=1)
     return NonlinearModel(f, h, n=13, m=2, p=1, f_jac=f_jac, h_jac=h_jac)
 
 
@@ -136,6 +138,7 @@ def build_controller(
     path: WaypointPath | None = None,
     settings: NLPSettings | None = None,
     N: int = HORIZON,
+    analytic: bool = True,
 ) -> SegmentRHSC:
     """The RHSC of (5.18)-(5.19) for one tuning ``ρ`` (one ``RHSC`` per segment)."""
     prm = AUVParameters() if prm is None else prm
@@ -152,7 +155,7 @@ def build_controller(
     # equivalent control completes the shifted plan; it holds the last input instead
     ctrls = [
         RHSC(
-            _segment_model(model_prm, path, j),
+            _segment_model(model_prm, path, j, analytic),
             [op],
             X,
             U,
@@ -210,6 +213,7 @@ class RunResult:
             wall_time=self.wall_time,
             t=self.t.tolist(),
             position=self.x[: len(self.t), :3].tolist(),
+            roll=[roll_angle(q) for q in self.x[: len(self.t), 3:7]],
             quaternion_norm_max_dev=float(np.max(np.abs(np.linalg.norm(self.x[:, 3:7], axis=1) - 1))),
             u=self.u.tolist(),
             segment=self.segment.tolist(),
@@ -230,12 +234,13 @@ def run(
     steps: int = STEPS,
     progress=None,
     prm: AUVParameters | None = None,
+    analytic: bool = True,
 ) -> RunResult:
     """One closed loop of section 5.4 (``steps`` controller samples of ``Ts``)."""
     sc = SCENARIOS[scenario] if isinstance(scenario, str) else scenario
     prm = AUVParameters() if prm is None else prm
     path = WaypointPath()
-    ctrl = build_controller(rho, sc, kind, prm=prm, path=path)
+    ctrl = build_controller(rho, sc, kind, prm=prm, path=path, analytic=analytic)
     plant = RK4Plant(prm)
     rng = np.random.default_rng(seed)
     sigma = sc.noise_sigma
