@@ -37,8 +37,11 @@ def default_parts():
     """``[(name, thesis_rows), ...]`` of the three parts (imported only now: they are heavy)."""
     from thesis import linear, nonlinear, sets
 
+    from thesis import engine
+
     return [("thesis.sets", sets.thesis_rows), ("thesis.linear", linear.thesis_rows),
-            ("thesis.nonlinear", nonlinear.thesis_rows)]
+            ("thesis.nonlinear", nonlinear.thesis_rows),
+            ("thesis.engine", engine.thesis_rows)]
 
 
 def main(argv=None, parts=None) -> int:
