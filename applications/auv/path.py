@@ -21,6 +21,13 @@ TABLE_5_1 = np.array(
 )
 
 
+def _cross(a, b) -> np.ndarray:
+    """``a × b`` for 3-vectors (``np.cross`` costs ~0.5 ms per call in the NLP's inner loop)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 class WaypointPath:
     """Straight segments through ``waypoints`` (rows, at least two, consecutive ones distinct)."""
 
@@ -47,19 +54,19 @@ class WaypointPath:
 
     def cross_track(self, p, j: int) -> float:
         """``e_j = ||(p - w_j) × t_j||`` (5.8), exact."""
-        return float(np.linalg.norm(np.cross(np.asarray(p, dtype=float) - self.waypoints[j], self.tangents[j])))
+        return float(np.linalg.norm(_cross(np.asarray(p, dtype=float) - self.waypoints[j], self.tangents[j])))
 
     def smooth_cross_track(self, p, j: int) -> float:
         """``sqrt(e_j² + ε²)`` (G5.9), the output of the controller's model."""
-        c = np.cross(np.asarray(p, dtype=float) - self.waypoints[j], self.tangents[j])
+        c = _cross(np.asarray(p, dtype=float) - self.waypoints[j], self.tangents[j])
         return float(np.sqrt(c @ c + self.smoothing**2))
 
     def smooth_cross_track_gradient(self, p, j: int) -> np.ndarray:
         """``∂/∂p sqrt(e_j² + ε²)``: with ``c = (p - w_j) × t_j = -S(t_j)(p - w_j)``, ``-cᵀ S(t_j) / e``."""
         t = self.tangents[j]
-        c = np.cross(np.asarray(p, dtype=float) - self.waypoints[j], t)
+        c = _cross(np.asarray(p, dtype=float) - self.waypoints[j], t)
         e = np.sqrt(c @ c + self.smoothing**2)
-        return np.cross(t, c) / e  # -S(t)ᵀ c = -(c × t) = t × c
+        return _cross(t, c) / e  # -S(t)ᵀ c = -(c × t) = t × c
 
     def segment_distance(self, p, j: int) -> float:
         """Euclidean distance from ``p`` to the finite segment ``l_j``."""
