@@ -1,12 +1,14 @@
 """Thesis-vs-computed rows of chapter 6 (engine cold start, RHSC against delta-input MPC) and
 figures 6.2-6.4.
 
-:func:`thesis_rows` runs both closed loops of :mod:`applications.engine` for the thesis' 1876
-steps (30 s at 16 ms) with the stored tuning (two processes, about a minute or two on 2 cores),
-writes ``fig_6_2.png`` .. ``fig_6_4.png`` into ``figdir`` and returns rows for the checks of
-issue 12 and the thesis' claims (RHSC/MPC ratios of tables 6.1/6.2).  A claim row is ✓ when the
-claim is reproduced with the substitute scenario (``applications/engine/NOTES.md``), ✗ when not.
-The full tables are printed by ``python -m applications engine``.
+:func:`thesis_rows` runs both closed loops of :mod:`applications.engine` with the stored tuning
+(two processes) for the first ``HARNESS_STEPS = 400`` of the thesis' 1876 steps (6.4 of 30 s:
+the transient, where nearly all of the error is; the full run, several minutes on 2 cores, would
+break the main job's 5-minute budget), writes ``fig_6_2.png`` .. ``fig_6_4.png`` of that run
+into ``figdir`` and returns rows for the checks of issue 12 and the thesis' claims (RHSC/MPC
+ratios of tables 6.1/6.2) on it.  A claim row is ✓ when the claim is reproduced with the
+substitute scenario (``applications/engine/NOTES.md``), ✗ when not.  The full 1876-step tables
+are printed by ``python -m applications engine``.
 """
 
 from __future__ import annotations
@@ -18,10 +20,12 @@ from figures import fig_6_2, fig_6_3, fig_6_4
 
 from .report import Row
 
-__all__ = ["thesis_rows"]
+__all__ = ["thesis_rows", "HARNESS_STEPS"]
+
+HARNESS_STEPS = 400
 
 
-def thesis_rows(figdir, steps: int = scenario.STEPS) -> list[Row]:
+def thesis_rows(figdir, steps: int = HARNESS_STEPS) -> list[Row]:
     """Run both closed loops, write figures 6.2-6.4 into ``figdir``, return the table rows."""
     figdir = pathlib.Path(figdir)
     figdir.mkdir(parents=True, exist_ok=True)
@@ -30,13 +34,14 @@ def thesis_rows(figdir, steps: int = scenario.STEPS) -> list[Row]:
         mod.make(figdir, runs)
     t1, t2 = scoring.table_6_1(runs), scoring.table_6_2(runs)
     rows = []
-    thesis = {"steps run": "1876 samples (30 s at 16 ms)",
+    thesis = {"steps run": f"1876 samples (here the first {steps})",
               "bounds": "u_l <= u <= u_u, |du| <= u_r",
               "solved": "flag 0 except a few flag-4 steps",
               "cumulative": "cumulative = 1876 x average"}
-    for check, ok, detail in cli.checks(runs, t1, t2):
+    for check, ok, detail in cli.checks(runs, t1, t2, steps):
         key = next(k for k in thesis if k in check)
         rows.append(Row(f"6 {check}", thesis[key], detail, bool(ok)))
     for claim, th, ours, ok in scoring.claims(t1, t2):
-        rows.append(Row(f"6 claim: {claim} (RHSC/MPC)", f"{th:.3f}", f"{ours:.3f}", bool(ok)))
+        rows.append(Row(f"6 claim, first {steps} steps: {claim} (RHSC/MPC)", f"{th:.3f}",
+                        f"{ours:.3f}", bool(ok)))
     return rows

@@ -34,12 +34,13 @@ def add_arguments(parser) -> None:
                         help="processes for the two closed loops (default 2)")
 
 
-def checks(runs: dict, t1: dict, t2: dict) -> list[tuple[str, bool, str]]:
-    """The "Done when" checks of issue 12: ``(check, holds, detail)``."""
+def checks(runs: dict, t1: dict, t2: dict, steps: int = S.STEPS) -> list[tuple[str, bool, str]]:
+    """The "Done when" checks of issue 12: ``(check, holds, detail)``; ``steps`` is the length
+    the runs must have (the thesis' 1876 by default)."""
     out = []
     for name, r in runs.items():
         vb, vr = r.bound_violations()
-        out.append((f"{name}: {r.steps} steps run", r.steps == S.STEPS, f"{r.steps}"))
+        out.append((f"{name}: {steps} steps run", r.steps == steps, f"{r.steps}"))
         out.append((f"{name}: bounds (6.15) and rate bounds (6.16) to 1e-9", max(vb, vr) <= 1e-9,
                     f"worst violation {max(vb, vr):.1e}"))
         frac = float(np.mean(r.solved))

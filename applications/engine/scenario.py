@@ -32,7 +32,7 @@ from rhsc_nonlinear import RHSC, DeltaInputMPC, DifferenceOperator, NLPSettings,
 from . import model as M
 
 __all__ = ["N", "STEPS", "X0", "U_PREV", "SETTINGS", "omega_des", "afr_des", "T_DES",
-           "reference_window", "make_rhsc", "make_mpc", "Run", "run", "build", "run_both"]
+           "reference_window", "make_rhsc", "make_mpc", "Run", "run", "build", "run_both", "load_runs"]
 
 N = 4  #: horizon, section 6.4.1
 STEPS = 1876  #: [D] cumulative / average of tables 6.1/6.2 = 1876 samples = 30.0 s
@@ -218,6 +218,22 @@ def build(name: str, params: dict):
     if name == "MPC":
         return make_mpc(params["Q"], params["R"])
     raise ParameterError(f"controller must be 'RHSC' or 'MPC', got {name!r}")
+
+
+def load_runs(path) -> dict:
+    """``{"MPC": Run, "RHSC": Run}`` from the JSON of ``python -m applications engine --json``."""
+    import json
+    from pathlib import Path
+
+    data = json.loads(Path(path).read_text())["runs"]
+    out = {}
+    for name, d in data.items():
+        out[name] = Run(name, np.array(d["x"]), np.array(d["u"]), np.array(d["y"]),
+                        np.array(d["r"]), np.array(d["iterations"], dtype=float),
+                        np.array(d["solve_times"]), list(d["statuses"]),
+                        np.array(d["fallbacks"], dtype=bool), float(d["wall_time"]), d["params"],
+                        None if d.get("projection") is None else np.array(d["projection"]))
+    return out
 
 
 def _run_one(args):

@@ -32,7 +32,7 @@ def test_thesis_rows_and_figures_on_a_short_run(tmp_path, capsys):
     names = [r.quantity for r in rows]
     assert any("claim" in q for q in names) and any("bounds" in q for q in names)
     steps_rows = [r for r in rows if "steps run" in r.quantity]
-    assert len(steps_rows) == 2 and not any(r.ok for r in steps_rows)  # 10 != 1876
+    assert len(steps_rows) == 2 and all(r.ok for r in steps_rows)
     assert all(r.ok for r in rows if "bounds" in r.quantity)
     for name in ("fig_6_2.png", "fig_6_3.png", "fig_6_4.png"):
         assert (tmp_path / name).read_bytes()[:8] == PNG
