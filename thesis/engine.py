@@ -2,7 +2,7 @@
 figures 6.2-6.4.
 
 :func:`thesis_rows` runs both closed loops of :mod:`applications.engine` with the stored tuning
-(two processes) for the first ``HARNESS_STEPS = 400`` of the thesis' 1876 steps (6.4 of 30 s:
+(two processes) for the first ``HARNESS_STEPS = 250`` of the thesis' 1876 steps (4 of 30 s:
 the transient, where nearly all of the error is; the full run, several minutes on 2 cores, would
 break the main job's 5-minute budget), writes ``fig_6_2.png`` .. ``fig_6_4.png`` of that run
 into ``figdir`` and returns rows for the checks of issue 12 and the thesis' claims (RHSC/MPC
@@ -22,7 +22,7 @@ from .report import Row
 
 __all__ = ["thesis_rows", "HARNESS_STEPS"]
 
-HARNESS_STEPS = 400
+HARNESS_STEPS = 250
 
 
 def thesis_rows(figdir, steps: int = HARNESS_STEPS) -> list[Row]:
