@@ -41,8 +41,10 @@ def checks(runs: dict, t1: dict, t2: dict, steps: int = S.STEPS) -> list[tuple[s
     for name, r in runs.items():
         vb, vr = r.bound_violations()
         out.append((f"{name}: {steps} steps run", r.steps == steps, f"{r.steps}"))
+        proj = "" if r.projection is None else (
+            f" (the actuator moved the controller's u by at most {float(np.max(r.projection)):.1e})")
         out.append((f"{name}: bounds (6.15) and rate bounds (6.16) to 1e-9", max(vb, vr) <= 1e-9,
-                    f"worst violation {max(vb, vr):.1e}"))
+                    f"worst violation {max(vb, vr):.1e}{proj}"))
         frac = float(np.mean(r.solved))
         out.append((f"{name}: >= 99 % of steps solved (not fallback)", frac >= 0.99,
                     f"{100 * frac:.2f} %"))

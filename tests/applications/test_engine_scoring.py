@@ -106,3 +106,29 @@ def test_tuning_is_deterministic_for_a_seed():
     assert a["log"][0]["z"] == pytest.approx([0.95, 0.0, 5.0, math.log10(0.05)])
     for e in a["log"]:
         assert all(lo <= z <= hi for z, (lo, hi) in zip(e["z"], tuning.BOUNDS["RHSC"]))
+
+
+def test_actuator_projects_onto_bounds_and_rate_bounds():
+    import dataclasses
+
+    real = S.make_rhsc(0.9, [1.0, 1e5, 0.05]).step(list(S.X0), S.reference_window(0, S.X0),
+                                                   u_prev=list(S.U_PREV))
+
+    class Fake:
+        n, m, p = 4, 3, 3
+        output = staticmethod(S.M.h)
+
+        def step(self, x, r=None, *, u_prev=None, previous=None):
+            return dataclasses.replace(real, u=np.array([1.0, -1.0, 100.0]))
+
+    act = S.Actuator(Fake())
+    # by hand: u_ai = min(u_u 0.0063, 0.001 + 0.012) = 0.0063; u_fc = max(u_l 0, 0.001 - 0.04099)
+    # = 0; Delta = min(40, 0 + 5) = 5 (rate bound active)
+    res = act.step(S.X0, u_prev=[0.001, 0.001, 0.0])
+    np.testing.assert_allclose(res.u, [0.0063, 0.0, 5.0], rtol=0, atol=1e-15)
+    assert act.projections == [pytest.approx(95.0)]
+    # the solver's own first input needs at most a projection of SLSQP's tolerance's size
+    ok = S.Actuator(type("Ok", (Fake,), {"step": lambda self, x, r=None, **k: real})())
+    out = ok.step(S.X0, u_prev=list(S.U_PREV))
+    assert ok.projections[-1] <= 1e-5
+    assert (out is real) == (ok.projections[-1] == 0.0)
