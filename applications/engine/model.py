@@ -124,18 +124,19 @@ def afr(x) -> float:
 
 
 def _check(x, u):
+    """``x``, ``u`` as Python floats (4 and 3 of them), checked; cheap, it runs ~10^3 times a step."""
     x = np.asarray(x, dtype=float)
     u = np.asarray(u, dtype=float)
     if x.shape != (4,) or u.shape != (3,):
         raise DimensionError(f"engine model: x must have 4 entries and u 3, got shapes "
                              f"{x.shape} and {u.shape}")
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
-        raise NonFiniteError(f"engine model: non-finite state or input x = {x.tolist()}, "
-                             f"u = {u.tolist()}")
-    if x[1] <= 0.0 or x[2] <= 0.0:
+    xs, us = x.tolist(), u.tolist()
+    if not math.isfinite(math.fsum(map(abs, xs + us))):
+        raise NonFiniteError(f"engine model: non-finite state or input x = {xs}, u = {us}")
+    if xs[1] <= 0.0 or xs[2] <= 0.0:
         raise ParameterError(f"engine model: omega_e and mdot_f must be positive (tau_e = 4 pi / "
-                             f"omega_e, AFR = mdot_ao / mdot_f), got x = {x.tolist()}")
-    return x, u
+                             f"omega_e, AFR = mdot_ao / mdot_f), got x = {xs}")
+    return xs, us
 
 
 def continuous(x, u) -> np.ndarray:
@@ -152,7 +153,8 @@ def continuous(x, u) -> np.ndarray:
 
 def f(x, u, Ts: float = TS) -> np.ndarray:
     """Forward-Euler step (6.13): ``x_{k+1} = x_k + Ts * F(x_k, u_k)``."""
-    return np.asarray(x, dtype=float) + Ts * continuous(x, u)
+    F = continuous(x, u)
+    return np.asarray(x, dtype=float) + Ts * F
 
 
 def jacobians(x, u, Ts: float = TS) -> tuple[np.ndarray, np.ndarray]:
