@@ -42,7 +42,8 @@ def checks(runs: dict, t1: dict, t2: dict, steps: int = S.STEPS) -> list[tuple[s
         vb, vr = r.bound_violations()
         out.append((f"{name}: {steps} steps run", r.steps == steps, f"{r.steps}"))
         proj = "" if r.projection is None else (
-            f" (the actuator moved the controller's u by at most {float(np.max(r.projection)):.1e})")
+            f" (the actuator moved the controller's u by at most "
+            f"{float(np.max(r.projection)):.1e})")
         out.append((f"{name}: bounds (6.15) and rate bounds (6.16) to 1e-9", max(vb, vr) <= 1e-9,
                     f"worst violation {max(vb, vr):.1e}{proj}"))
         frac = float(np.mean(r.solved))

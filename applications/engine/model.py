@@ -124,7 +124,7 @@ def afr(x) -> float:
 
 
 def _check(x, u):
-    """``x``, ``u`` as Python floats (4 and 3 of them), checked; cheap, it runs ~10^3 times a step."""
+    """``x``, ``u`` as Python floats (4 and 3 of them), checked (cheaply: ~10^3 calls a step)."""
     x = np.asarray(x, dtype=float)
     u = np.asarray(u, dtype=float)
     if x.shape != (4,) or u.shape != (3,):
@@ -232,7 +232,8 @@ def idle_equilibrium(w: float = 125.0, afr_target: float = STOICH, T: float = 65
               -mao]
     roots = [r.real for r in np.roots(coeffs) if abs(r.imag) < 1e-12 and r.real > 0]
     if not roots:
-        raise NotConvergedError(f"idle_equilibrium: no positive m_a gives mdot_ao = {mao} at w = {w}")
+        raise NotConvergedError(
+            f"idle_equilibrium: no positive m_a gives mdot_ao = {mao} at w = {w}")
     m_a = min(roots)
     mf = mao / afr_target
     x = np.array([m_a, w, mf, T])
@@ -272,7 +273,8 @@ def equivalent_control(x, R1, rho: float, Ts: float = TS) -> np.ndarray:
     w2 = r2[0] + rho * (w1 - r1[0])
     te = J * (w2 - w1) / Ts
     c = tp.H_l / tp.sigma0 * (tp.eta0 / w1 + tp.eta1) * 0.0254 * w1
-    roots = np.roots([c * _poly(_P2, w1), c * _poly(_P1, w1), -c * _poly(_P0, w1), -(te + tp.beta0)])
+    roots = np.roots([c * _poly(_P2, w1), c * _poly(_P1, w1), -c * _poly(_P0, w1),
+                      -(te + tp.beta0)])
     real = roots[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots))].real
     if real.size == 0:  # a cubic has a real root; rounding aside
         real = roots.real[[int(np.argmin(np.abs(roots.imag)))]]

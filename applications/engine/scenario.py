@@ -19,7 +19,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from dataclasses import dataclass
 
@@ -32,7 +31,8 @@ from rhsc_nonlinear import RHSC, DeltaInputMPC, DifferenceOperator, NLPSettings,
 from . import model as M
 
 __all__ = ["N", "STEPS", "X0", "U_PREV", "SETTINGS", "omega_des", "afr_des", "T_DES",
-           "reference_window", "make_rhsc", "make_mpc", "Run", "run", "build", "run_both", "load_runs"]
+           "reference_window", "make_rhsc", "make_mpc", "Run", "run", "build", "run_both",
+           "load_runs", "Actuator"]
 
 N = 4  #: horizon, section 6.4.1
 STEPS = 1876  #: [D] cumulative / average of tables 6.1/6.2 = 1876 samples = 30.0 s
@@ -72,8 +72,15 @@ def _weights(name, w, n):
     return w
 
 
-def make_rhsc(rho: float, W, settings: NLPSettings = SETTINGS, formulation: str = "difference") -> RHSC:
-    """RHSC (6.23) with the operators (6.19) and ``W = diag(W)``."""
+def make_rhsc(rho: float, W, settings: NLPSettings = SETTINGS,
+              formulation: str = "difference") -> RHSC:
+    """RHSC (6.23) with the operators (6.19), ``W = diag(W)``, the rate bounds (6.16).
+
+    ``formulation="difference"`` is (3.25)/(3.45), which is (6.23) as printed: errors up to
+    ``e_{k+N+1}`` (6.21), inputs ``u_k .. u_{k+N}`` (6.22); ``"psi"`` ((3.22)/(3.42)) has the
+    same optimum and was about twice as slow here.  The equivalent control of the warm start and
+    fallback (3.33) is the closed form :func:`applications.engine.model.equivalent_control`.
+    """
     if not 0.0 < rho < 1.0:
         raise ParameterError(f"rho of (6.19) must lie in (0, 1), got {rho}")
     ops = [DifferenceOperator.first_order(float(rho)), DifferenceOperator((1.0,)),
