@@ -39,9 +39,12 @@ def default_parts():
 
     from thesis import engine
 
+    from thesis import auv
+
     return [("thesis.sets", sets.thesis_rows), ("thesis.linear", linear.thesis_rows),
             ("thesis.nonlinear", nonlinear.thesis_rows),
-            ("thesis.engine", engine.thesis_rows)]
+            ("thesis.engine", engine.thesis_rows),
+            ("thesis.auv", auv.thesis_rows)]
 
 
 def main(argv=None, parts=None) -> int:
