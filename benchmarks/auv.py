@@ -67,7 +67,7 @@ def main(argv=None) -> int:
     for rho, kind, st, so, p90, it, itm, fb, l0, l1 in rows:
         lines.append(f"| {rho} | {kind} | {st:.1f} | {so:.1f} | {p90:.1f} | {it:.1f} | {itm:.0f} | {fb} "
                      f"| {l0:.1f} / {l1:.1f} |")
-    lines += ["", "The load average shows how busy the 2 cores were (other engineers' jobs ran at the same "
+    lines += ["", "The load average shows how busy the 2 cores were (other jobs, including this session's own, ran at the same "
               "time): times on an idle machine are lower."]
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out}")
