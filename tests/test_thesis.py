@@ -196,6 +196,20 @@ def test_exit_status_is_1_iff_a_row_disagrees(tmp_path, capsys):
     assert capsys.readouterr().err.count("\n") == 1
 
 
+def test_claims_of_the_applications_are_counted_but_do_not_fail_the_job(tmp_path, capsys):
+    from thesis.__main__ import main
+
+    def part(figdir):
+        return [Row("q1", "1", "1", True), Row("c1", "less", "more", False, claim=True),
+                Row("c2", "less", "less", True, claim=True)]
+
+    assert main(["--figdir", str(tmp_path)], parts=[("part", part)]) == 0
+    out = capsys.readouterr().out
+    assert "≠" in out and "✗" not in out
+    assert "1 of 1 rows agree; 1 of 2 claims of the application chapters reproduced" in out
+    assert Row("c", "a", "b", False, claim=True).mark == "≠" and Row("c", "a", "b", False).mark == "✗"
+
+
 def test_invsets_thesis_points_to_the_new_command():
     res = subprocess.run([sys.executable, "-m", "invsets", "thesis", "--figdir", "x"], cwd=ROOT,
                          capture_output=True, text=True, timeout=60)

@@ -4,8 +4,10 @@ Computes every set and closed loop of the thesis' examples (sections 3.5, 4.4.1,
 prints one progress line per part, the table "quantity · thesis · computed · ✓/✗" and a
 summary, and writes the figures into ``DIR`` (default ``figures/``).
 
-Exit status: 0 if every row agrees, 1 if a row disagrees, 2 if ``DIR`` cannot be created or
-written (checked first, before any computation, with one line on standard error).
+Exit status: 0 if every check agrees, 1 if a check disagrees (✗), 2 if ``DIR`` cannot be
+created or written (checked first, before any computation, with one line on standard error).
+Claims of the application chapters that the substitute scenarios do not reproduce are marked ≠
+and counted in the summary without failing the job (:class:`thesis.report.Row`).
 """
 
 from __future__ import annotations
@@ -69,9 +71,15 @@ def main(argv=None, parts=None) -> int:
         print(f"{name}: {time.perf_counter() - t:.1f} s", flush=True)
     print()
     print(format_table(rows))
-    bad = [r for r in rows if not r.ok]
-    print(f"\n{len(rows) - len(bad)} of {len(rows)} rows agree; figures in {args.figdir}/; "
-          f"{time.perf_counter() - t0:.0f} s in all")
+    checks = [r for r in rows if not r.claim]
+    claims = [r for r in rows if r.claim]
+    bad = [r for r in checks if not r.ok]
+    summary = f"\n{len(checks) - len(bad)} of {len(checks)} rows agree"
+    if claims:
+        summary += (f"; {sum(r.ok for r in claims)} of {len(claims)} claims of the application "
+                    "chapters reproduced with the substitute scenarios (≠: not reproduced, see "
+                    "applications/*/NOTES.md)")
+    print(f"{summary}; figures in {args.figdir}/; {time.perf_counter() - t0:.0f} s in all")
     return 1 if bad else 0
 
 

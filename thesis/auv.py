@@ -59,7 +59,7 @@ def thesis_rows(figdir) -> list[Row]:
         v = [nominal[r] for r in RHOS]
         rows.append(Row("5.2 nominal RMS strictly decreasing in ρ (cached)", "yes",
                         " > ".join(f"{x:.4f}" for x in v),
-                        all(a > b for a, b in zip(v, v[1:], strict=False))))
+                        all(a > b for a, b in zip(v, v[1:], strict=False)), claim=True))
     for rho in RHOS:
         rs = by.get(("perturbed", rho))
         if not rs:
@@ -76,7 +76,7 @@ def thesis_rows(figdir) -> list[Row]:
         else:
             rows.append(Row(f"5.2 perturbed ρ={rho}: 'fail' (D–E not reached; cached, seeds {seeds})",
                             "fail", f"{'reproduced' if reached < len(rs) else 'not reproduced'}: D–E "
-                            f"{reached}/{len(rs)}, RMS {mean:.4f}", reached < len(rs)))
+                            f"{reached}/{len(rs)}, RMS {mean:.4f}", reached < len(rs), claim=True))
     every = [r for r in runs]
     umax_ok = all(np.max(np.abs(r["u"])) <= r["bound"] + 1e-9 for r in every)
     qdev = max(r["quaternion_norm_max_dev"] for r in every)
