@@ -87,10 +87,8 @@ def test_bank_switches_controller_with_the_closest_segment():
 
 
 @pytest.mark.slow
-def test_nominal_row_of_table_5_2(request):
-    # five full runs (about 5 minutes): only with -m slow (the marker is not excluded by addopts)
-    if "slow" not in (request.config.getoption("markexpr") or ""):
-        pytest.skip("slow: run with -m slow")
+def test_nominal_row_of_table_5_2():
+    # five full runs (about 5 minutes): excluded by addopts' -m 'not slow'; ./test.sh -m slow runs it
     rms = []
     for rho in (0.975, 0.95, 0.9, 0.8, 0.6):
         r = run(rho, "nominal")
