@@ -62,8 +62,6 @@ def _plant(plant, n, m):
     step = getattr(plant, "step", None)
     if not callable(plant) and callable(step):  # a NonlinearModel
         plant = step
-    elif hasattr(plant, "f") and hasattr(plant, "output") and callable(step):
-        plant = step
     if not callable(plant):
         raise ArgumentTypeError(
             "plant must be a callable x_next = plant(x, u), a NonlinearModel, or a tuple (A, B); "

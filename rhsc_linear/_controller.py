@@ -73,7 +73,7 @@ class CvxpyModel:
 class RecedingHorizonController(Controller, abc.ABC):
     """Base class of :class:`~rhsc_linear.TrackingRHSC` and :class:`~rhsc_linear.TrackingMPC`."""
 
-    def _finish_init(self, settings, fallback_policy=None, terminal_check="raise"):
+    def _finish_init(self, settings, fallback_policy=None):
         if settings is None:
             settings = SolverSettings()
         V.instance("settings", settings, SolverSettings, "a rhsc_linear.SolverSettings")
