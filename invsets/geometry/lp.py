@@ -4,14 +4,21 @@ Redundancy removal, emptiness, containment, support functions and the
 Chebyshev centre all reduce to LPs with a handful of variables.  Their cost is
 dominated by per-call overhead, so the back end matters:
 
-* ``"cdd"`` (default): cddlib's criss-cross simplex through pycddlib, about 10-100 us
+* ``"daqp"`` (default): DAQP, a dual active-set solver for small dense problems (MIT licence,
+  a dependency), about 20-40 us per LP up to ~100 rows from Python, 3-15x faster than cddlib
+  and highspy on the LPs of this package (``benchmarks/results/invsets.md``).  Only an optimum
+  certified from both sides (:func:`_certified`, with DAQP's multipliers as the dual
+  certificate) is accepted; anything else -- an infeasibility or unboundedness verdict, cycling,
+  the iteration limit, a certificate that fails -- goes on to cddlib, as below.
+* ``"cdd"``: cddlib's criss-cross simplex through pycddlib, about 10-100 us of solver time
   for these sizes.  Its answer is checked (an optimum is certified from both
   sides, :func:`_lp_certified`) and any failure -- an exception such as "LP cycling", an undecided
   status, an infeasible "optimum", an infeasibility or unboundedness claim --
   is re-solved with HiGHS, so a fast answer is never a wrong one.
 * ``"highs"``: scipy's HiGHS, about 2-5 ms per call on this machine class.
 
-Large LPs (see :func:`_use_highspy`) go to HiGHS through ``highspy`` instead,
+LPs that DAQP does not settle go to cddlib, or, when they are large (see :func:`_use_highspy`),
+to HiGHS through ``highspy``,
 at feasibility tolerances of 1e-10.  :func:`max_linear` / :func:`max_linear_dual`,
 the support-function LPs of redundancy removal and of the invariant-set
 iterations, certify every optimum from both sides to 1e-9 (:func:`_certified`);
@@ -55,9 +62,14 @@ try:  # HiGHS' own bindings (a dependency of cvxpy); without them scipy's linpro
 except ImportError:  # pragma: no cover
     _hs = None
 
+try:  # DAQP: a dual active-set solver for small dense LPs/QPs (a dependency; see _daqp_max)
+    import daqp as _daqp
+except ImportError:  # pragma: no cover
+    _daqp = None
+
 __all__ = ["LPResult", "solve_lp", "max_linear", "max_linear_dual", "count_lps", "BACKENDS"]
 
-BACKENDS = ("cdd", "highs")
+BACKENDS = ("daqp", "cdd", "highs")
 # cddlib's default dual simplex corrupts the heap on some small LPs (pycddlib 3.0.2 with
 # Debian's libcdd 094m: "munmap_chunk(): invalid pointer", the process aborts; reproduced on a
 # 39x9 LP from a sliding-domain iteration).  The criss-cross method solves the same LPs at the
@@ -66,7 +78,7 @@ _CDD_SOLVER = cdd.LPSolverType.CRISS_CROSS
 # above this many rows HiGHS beats the criss-cross method (measured: 500 rows x 7 variables,
 # criss-cross 18 ms, HiGHS about 4 ms)
 _CDD_MAX_ROWS = 150
-_DEFAULT_BACKEND = "cdd"
+_DEFAULT_BACKEND = "daqp"
 # LPs with many variables and rows go to HiGHS through highspy (dual form, see _highspy_solve)
 # instead of cddlib: the criss-cross method's cost grows quickly with both (8 variables: 0.25 ms
 # at 30 rows, 1.4 ms at 50, 5.5 ms at 100; highspy 0.4-0.6 ms throughout; 6 variables: the
@@ -84,6 +96,81 @@ def _use_highspy(n: int, m: int) -> bool:
     if m > _CDD_MAX_ROWS:
         return True
     return n >= 5 and m >= _HIGHSPY_MIN_ROWS.get(n, 40)
+
+
+# DAQP is tried first for LPs up to this many rows (measured in benchmarks/results/invsets.md and
+# geometry.md: 20-40 us per LP up to ~100 rows, against 0.1-0.4 ms for cddlib and highspy);
+# above it the active set grows with the rows and HiGHS's simplex wins.
+_DAQP_MAX_ROWS = 1000
+# DAQP's settings for LPs.  primal_tol: a row violated by less counts as satisfied, so it must
+# sit below the 1e-9 certificate (_certified); iter_limit: a degenerate LP that cycles stops
+# early and goes to the next back end instead of spending DAQP's default 10 000 iterations.
+_DAQP_LP_SETTINGS = {"primal_tol": 1e-11, "iter_limit": 2000}
+_DAQP_INF = 1e30  # DAQP reads bounds at or beyond +-1e30 as absent
+
+
+def _daqp_lp(c, A, bu, bl, sense):
+    """``min c . x  s.t.  bl <= A x <= bu`` by DAQP: ``(x, lam)`` when it reports an optimum, else None.
+
+    ``lam`` are DAQP's multipliers (``c + A^T lam = 0``; positive on rows at their upper bound,
+    negative at the lower, free on equalities).  The caller certifies the answer."""
+    if _daqp is None:
+        return None
+    try:
+        x, _, flag, info = _daqp.solve(None, c, A, bu, bl, sense, **_DAQP_LP_SETTINGS)
+    except Exception:  # noqa: BLE001 - any failure is settled by the caller's next back end
+        return None
+    _tick("daqp")
+    if flag != 1:  # 1: optimal; -1 infeasible, -3 unbounded, -2/-4 cycling/iteration limit: unproved
+        return None
+    x = np.asarray(x, dtype=float)
+    lam = np.asarray(info["lam"], dtype=float)
+    if x.shape != c.shape or lam.shape != (A.shape[0],):
+        return None
+    return x, lam
+
+
+def _daqp_max(a, G, g):
+    """``max a . x  s.t.  G x <= g`` by DAQP, certified (:func:`_certified`): ``(value, x, y)`` or None."""
+    m = G.shape[0]
+    if _daqp is None or m == 0 or m > _DAQP_MAX_ROWS:
+        return None
+    G = np.ascontiguousarray(G, dtype=float)
+    g = np.ascontiguousarray(g, dtype=float)
+    out = _daqp_lp(np.ascontiguousarray(-a, dtype=float), G, g, np.full(m, -_DAQP_INF),
+                   np.zeros(m, dtype=np.int32))
+    if out is None:
+        return None
+    x, y = out
+    val = float(a @ x)
+    return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+
+
+def _solve_daqp(c, A_ub, b_ub, A_eq, b_eq):
+    """:func:`solve_lp` by DAQP: a certified optimum (:func:`_lp_certified`) or None."""
+    m, p = A_ub.shape[0], A_eq.shape[0]
+    if _daqp is None or m + p == 0 or m + p > _DAQP_MAX_ROWS:
+        return None
+    A = np.ascontiguousarray(np.vstack([A_ub, A_eq]) if p else A_ub, dtype=float)
+    bu = np.concatenate([b_ub, b_eq]).astype(float)
+    bl = np.concatenate([np.full(m, -_DAQP_INF), b_eq]).astype(float)
+    sense = np.concatenate([np.zeros(m, dtype=np.int32), np.full(p, 5, dtype=np.int32)])
+    out = _daqp_lp(np.ascontiguousarray(c, dtype=float), A, bu, bl, sense)
+    if out is None:
+        return None
+    x, lam = out
+    fun = float(c @ x)
+    if not _lp_certified(c, A_ub, b_ub, A_eq, b_eq, x, lam[:m], lam[m:], fun):
+        return None
+    return LPResult("optimal", x, fun, "daqp")
+
+
+def warm_highspy_preferred(n: int, m: int) -> bool:
+    """Whether an iteration should ask :class:`~invsets.geometry.support_oracle.SupportOracle`
+    (warm-started highspy models) rather than :func:`max_linear` for an LP in ``n`` variables
+    and ``m`` rows: only where DAQP does not take the LP (too many rows, or DAQP missing) and
+    cddlib would be slow (:func:`_use_highspy`)."""
+    return _use_highspy(n, m) and (_daqp is None or m > _DAQP_MAX_ROWS)
 
 
 _devnull_fd: list = []  # one descriptor on os.devnull, opened on first use
@@ -234,7 +321,8 @@ class LPResult:
 class _Counter:
     def __init__(self) -> None:
         self.total = 0
-        self.by_backend = {b: 0 for b in (*BACKENDS, "highspy")}  # highspy: HiGHS via its own bindings
+        # highspy: HiGHS via its own bindings
+        self.by_backend = {b: 0 for b in (*BACKENDS, "highspy")}
 
 
 _COUNTERS: list[_Counter] = []
@@ -508,6 +596,9 @@ def max_linear_dual(a, A_ub, b_ub):
     LP has no optimum.
     """
     n = a.shape[0]
+    out = _daqp_max(a, A_ub, b_ub)
+    if out is not None:
+        return out
     if _use_highspy(n, A_ub.shape[0]):
         out = _highspy_once(a, A_ub, b_ub)
         return out if out is not None else _scipy_max(a, A_ub, b_ub)
@@ -572,8 +663,8 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
     c : array_like, shape (n,)
     A_ub, b_ub : array_like, shapes (m, n), (m,), optional
     A_eq, b_eq : array_like, shapes (p, n), (p,), optional
-    backend : {"cdd", "highs"}, optional
-        Default ``"cdd"`` with automatic HiGHS fallback (see module docstring).
+    backend : {"daqp", "cdd", "highs"}, optional
+        Default ``"daqp"``: DAQP first, then cddlib, then HiGHS (see module docstring).
 
     Returns
     -------
@@ -593,6 +684,11 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
         if np.any(c != 0):
             return LPResult("unbounded", None, -np.inf, backend)
         return LPResult("optimal", np.zeros(n), 0.0, backend)
+    if backend == "daqp":
+        res = _solve_daqp(c, A_ub, b_ub, A_eq, b_eq)
+        if res is not None:
+            return res  # certified optimal
+        backend = "cdd"  # no optimum proved (or DAQP claims infeasible/unbounded): the chain decides
     if backend == "cdd" and _use_highspy(n, A_ub.shape[0] + A_eq.shape[0]):
         backend = "cdd-highspy"  # the criss-cross method is slow there (see _use_highspy)
     elif backend == "cdd" and A_ub.shape[0] + A_eq.shape[0] > _CDD_MAX_ROWS:

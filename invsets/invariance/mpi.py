@@ -60,7 +60,7 @@ import numpy as np
 
 from .. import _validate as check
 from ..errors import ArgumentTypeError, AssumptionError, DimensionError, NonFiniteError
-from ..geometry.lp import _use_highspy, count_lps, max_linear
+from ..geometry.lp import count_lps, max_linear, warm_highspy_preferred
 from ..geometry.polytope import Polytope
 from ..geometry.support_oracle import SupportOracle
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
@@ -498,7 +498,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=()):
     mirror, centre = _symmetry(A, c, F, G, g)
     Ainv = np.linalg.pinv(A)
     rng = np.random.default_rng(20171)
-    oracle = SupportOracle(G, g)  # warm-started HiGHS models, used where cddlib is slow (_use_highspy)
+    oracle = SupportOracle(G, g)  # warm-started HiGHS models, for LPs DAQP does not take (lp.warm_highspy_preferred)
     alive = np.arange(F.shape[0])  # rows j of F whose successors F A^k are still candidates
     wit = None  # per alive row: the point of the previous iterate that its last row cut off
     pool = np.zeros((0, n))  # maximisers of earlier LPs that lie in the current iterate
@@ -563,7 +563,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=()):
                     val, xm = by_lp[int(mirror[key])]
                     val, x = val - off[int(mate[i])] + off[i], (None if xm is None else 2 * centre - xm)
                 else:
-                    val, x = oracle.max(cand[i], key) if _use_highspy(n, G.shape[0]) else max_linear(cand[i], G, g)
+                    val, x = (oracle.max(cand[i], key) if warm_highspy_preferred(n, G.shape[0])
+                              else max_linear(cand[i], G, g))
                     if mirror is not None:
                         by_lp[key] = (val, x)
                 if val == -np.inf:

@@ -109,6 +109,7 @@ def test_a_stalled_criss_cross_run_is_silent_and_re_solved(monkeypatch, capfd):
     assert "criss-cross" in capfd.readouterr().err  # the fixture still stalls cddlib
 
     monkeypatch.setattr(lp, "_use_highspy", lambda n, m: False)  # force the cddlib path
+    monkeypatch.setattr(lp, "_daqp", None)
     with lp.count_lps() as c:
         val, x, y = max_linear_dual(a, G, g)
     os.write(2, b"fd 2 restored\n")

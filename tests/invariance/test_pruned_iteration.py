@@ -112,7 +112,8 @@ def test_support_oracle_falls_back_when_highs_fails(monkeypatch):
     assert Q.max(np.array([0.0, 1.0]))[0] == np.inf
 
 
-def test_large_lps_go_to_highspy_and_agree_with_scipy():
+def test_large_lps_go_to_highspy_and_agree_with_scipy(monkeypatch):
+    monkeypatch.setattr(lp, "_daqp", None)  # the chain behind DAQP (DAQP itself: test_lp_daqp.py)
     rng = np.random.default_rng(7)
     d, m = 8, 80
     G = rng.standard_normal((m, d))
