@@ -60,6 +60,7 @@ from .equivalent import equivalent_control, explicit_value
 from .errors import EquivalentControlError
 from .model import NonlinearModel
 from .nlp import SOLVERS, TRANSCRIPTIONS, HorizonNLP
+from .sqp import HESSIANS
 from .sliding import DifferenceOperator, SlidingSurface, sample_points
 
 __all__ = ["NLPSettings", "StepResult", "RHSC", "FORMULATIONS", "STATUSES"]
@@ -77,9 +78,12 @@ class NLPSettings:
 
     Parameters
     ----------
-    solver : {"slsqp", "trust-constr"}
-        scipy method.  SLSQP is the default (fewer iterations and less overhead
-        on these small problems, see ``benchmarks/results/rhsc_nonlinear.md``).
+    solver : {"slsqp", "trust-constr", "sqp"}
+        ``"slsqp"`` (the default, the reference) and ``"trust-constr"`` are scipy's methods;
+        ``"sqp"`` is this package's SQP with dense QP subproblems solved by DAQP
+        (:func:`rhsc_nonlinear.sqp.sqp`): the same optimum at a fraction of SLSQP's overhead on
+        these small problems (``benchmarks/results/rhsc_nonlinear.md``).  Its status codes are
+        SLSQP's and map through :func:`rhsc_core.status.from_scipy` alike.
     transcription : {"sequential", "simultaneous"}
         Single shooting (inputs only) or the thesis' simultaneous form (states
         and inputs, model as equality constraints); see :mod:`rhsc_nonlinear.nlp`.
@@ -102,6 +106,18 @@ class NLPSettings:
         Relative change of an output below which it counts as independent of the inputs.
     derivative_rtol : float
         Allowed relative gap between user Jacobians and central differences.
+    hessian : {"auto", "gauss-newton", "bfgs"}
+        Hessian of the ``"sqp"`` solver: ``"auto"`` (default) and ``"gauss-newton"`` use
+        ``2 J_r' J_r`` of the least-squares costs (3.22)/(3.25)/(6.23)/(2.33) (their residuals
+        ``W s`` and ``(Q^1/2 e, R^1/2 Δu)``), ``"bfgs"`` a damped BFGS matrix as SLSQP.  Ignored
+        by the scipy solvers.
+    project_inputs : bool
+        ``True``: the plan applied at each step (the solver's point and the fallback plan alike)
+        is first projected row by row onto the box 𝒰 and the rate bounds
+        ``|u_i - u_{i-1}| <= du_max`` (``u_{-1} = u(k-1)``), ``u_i <- clip(u_i, max(lo,
+        u_{i-1} - du), min(hi, u_{i-1} + du))``, and its states, cost and check recomputed, so
+        the applied inputs satisfy (6.15)-(6.16) to rounding instead of to the solver's
+        tolerance.  Needs 𝒰 to be a box (``ConfigurationError`` otherwise).  Default ``False``.
     """
 
     solver: str = "slsqp"
@@ -114,9 +130,12 @@ class NLPSettings:
     check_samples: int = 8
     relative_degree_tol: float = 1e-9
     derivative_rtol: float = 1e-4
+    hessian: str = "auto"
+    project_inputs: bool = False
 
     def __post_init__(self) -> None:
         check.choice(self.solver, "NLPSettings.solver", SOLVERS)
+        check.choice(self.hessian, "NLPSettings.hessian", HESSIANS)
         check.choice(self.transcription, "NLPSettings.transcription", TRANSCRIPTIONS)
         # stored as plain float / int (numpy scalars are accepted and converted)
         for name in (
@@ -134,6 +153,11 @@ class NLPSettings:
                 f"NLPSettings.warm_start must be True or False, got {self.warm_start!r}"
             )
         object.__setattr__(self, "warm_start", bool(self.warm_start))
+        if not isinstance(self.project_inputs, (bool, np.bool_)):
+            raise ParameterError(
+                f"NLPSettings.project_inputs must be True or False, got {self.project_inputs!r}"
+            )
+        object.__setattr__(self, "project_inputs", bool(self.project_inputs))
 
 
 class _HorizonController(Controller):
@@ -176,6 +200,14 @@ class _HorizonController(Controller):
         d["_u_center"] = np.asarray(uc, dtype=float)
         Uv = U.vertices
         d["_u_box"] = (Uv.min(axis=0), Uv.max(axis=0))
+        if settings.project_inputs:
+            A = np.asarray(U.A, dtype=float)
+            if U.Ae.shape[0] or np.any(np.count_nonzero(np.abs(A) > 1e-14, axis=1) != 1):
+                raise ConfigurationError(
+                    "NLPSettings(project_inputs=True) projects onto a box, but U has rows that "
+                    "are not axis-aligned (or equalities): give U as a box "
+                    "(Polytope.box(lo, hi)) or set project_inputs=False"
+                )
         # probe the model once at the centres (shapes, finiteness)
         xc, _ = X.chebyshev_center()
         model.output(model.step(np.asarray(xc, dtype=float), self._u_center))
@@ -302,8 +334,32 @@ class _HorizonController(Controller):
         args = dict(self._init_args)
         return type(self)(settings=settings, fallback_policy=fallback_policy, **args)
 
+    def _project(self, U, u_prev) -> np.ndarray:
+        """``U`` projected row by row onto the box 𝒰 and the rate bounds (``project_inputs``).
+
+        Row ``i`` is clipped to ``[max(lo, u_{i-1} - du), min(hi, u_{i-1} + du)]`` with
+        ``u_{i-1}`` the projected previous row (``u_prev`` for ``i = 0``; no rate bound on row 0
+        without it); where that interval is empty (``u_prev`` outside 𝒰 by more than ``du``) the
+        row is clipped to 𝒰 only.  For row 0 this is the Euclidean projection of ``u_0`` onto
+        its feasible interval box.
+        """
+        lo, hi = self._u_box
+        du = self.du_max
+        P = np.array(U, dtype=float, copy=True)
+        prev = None if u_prev is None else np.asarray(u_prev, dtype=float).reshape(-1)
+        for i in range(P.shape[0]):
+            if du is not None and prev is not None:
+                low, high = np.maximum(lo, prev - du), np.minimum(hi, prev + du)
+                empty = low > high
+                low, high = np.where(empty, lo, low), np.where(empty, hi, high)
+            else:
+                low, high = lo, hi
+            P[i] = np.minimum(np.maximum(P[i], low), high)
+            prev = P[i]
+        return P
+
     # -- the step --------------------------------------------------------------------------------
-    def _run(self, x, R, u_prev, previous, cost, extra, note="") -> StepResult:
+    def _run(self, x, R, u_prev, previous, cost, extra, note="", residual=None) -> StepResult:
         st = self.settings
         mdl = self.model
         M = self.nlp.M
@@ -318,7 +374,7 @@ class _HorizonController(Controller):
             Xg, Ug = cand
         else:
             Xg, Ug = self._cold(x, R, u_prev)
-        out = self.nlp.solve(x, cost, Xg, Ug, u_prev)
+        out = self.nlp.solve(x, cost, Xg, Ug, u_prev, residual=residual)
         x_viol = self._Xrows.violation(x)
         x_viol = x_viol if x_viol > st.feasibility_tol else 0.0
 
@@ -331,11 +387,13 @@ class _HorizonController(Controller):
             v = max(self.nlp.violation(Xs, Useq, u_prev), x_viol)
             return Plan(Xs, np.asarray(Useq, dtype=float), np.zeros(0), J, float(v))
 
-        status = ST.from_scipy(st.solver, out.status, out.success)
+        # the "sqp" solver reports SLSQP's codes (rhsc_nonlinear.sqp)
+        status = ST.from_scipy("slsqp" if st.solver == "sqp" else st.solver, out.status, out.success)
         if x_viol > 0:
             status = ST.INFEASIBLE  # (3.22) constrains x_k ∈ 𝒳: no plan can satisfy it
-        sol = evaluate(out.U)
-        candidate = evaluate(cand[1]) if cand is not None else None
+        project = self._project if st.project_inputs else (lambda Useq, up: Useq)
+        sol = evaluate(project(out.U, u_prev))
+        candidate = evaluate(project(cand[1], u_prev)) if cand is not None else None
         if sol is None and candidate is None:  # the model blew up on both: report the guess
             guess = Plan(np.full((M + 1, mdl.n), np.nan), np.asarray(Ug), np.zeros(0), np.nan, np.inf)
             candidate = guess
@@ -611,6 +669,7 @@ class RHSC(_HorizonController):
             settings.solver,
             settings.tol,
             settings.max_iterations,
+            settings.hessian,
         )
         if terminal_set is not None and terminal_check != "off":
             self._check_terminal(terminal_check)
@@ -731,6 +790,47 @@ class RHSC(_HorizonController):
 
         return cost
 
+    def _residual(self, R) -> Callable:
+        """The cost of :meth:`_cost` as ``||r||^2`` with ``r = (W s_{k+1}, .., W s_{k+N})``
+        stacked: ``residual(X, U, jac)`` -> ``r`` or ``(r, dr/dX, dr/dU)`` (see
+        :meth:`rhsc_nonlinear.nlp.HorizonNLP.solve`); the Gauss-Newton model of the SQP."""
+        mdl, sf, N, ell, W = self.model, self.surface, self.N, self.l, np.asarray(self.W)
+        M, n, m, p = self.horizon, mdl.n, mdl.m, mdl.p
+
+        if self.formulation == "psi":
+
+            def residual(X, U, jac):
+                if not jac:
+                    S = np.array([sf.psi(X[i], R[i : i + ell + 1]) for i in range(1, N + 1)])
+                    return (S @ W.T).ravel()
+                r = np.empty(N * p)
+                rX = np.zeros((N * p, M + 1, n))
+                for i in range(1, N + 1):
+                    s, Jp = sf.psi_and_jacobian(X[i], R[i : i + ell + 1])
+                    rows = slice((i - 1) * p, i * p)
+                    r[rows] = W @ s
+                    rX[rows, i] = W @ Jp
+                return r, rX, np.zeros((N * p, M, m))
+        else:
+            Nb = N + ell
+            alpha = sf.alpha
+
+            def residual(X, U, jac):
+                E = np.array([mdl.output(X[t]) for t in range(1, Nb + 1)]) - R[1 : Nb + 1]
+                r = (sf.from_errors(E) @ W.T).ravel()
+                if not jac:
+                    return r
+                C = [mdl.output_jacobian(X[t]) for t in range(1, Nb + 1)]
+                rX = np.zeros((N * p, M + 1, n))
+                for t in range(N):
+                    rows = slice(t * p, (t + 1) * p)
+                    for j in range(ell + 1):
+                        # s_t uses e_{t+j} (row t + j of E, the state x_{t+j+1})
+                        rX[rows, t + j + 1] += W @ (alpha[:, j][:, None] * C[t + j])
+                return r, rX, np.zeros((N * p, M, m))
+
+        return residual
+
     def cost_of(self, x, U, r=None) -> float:
         """``V(x, U) = ||W S_{k+1}||_F^2`` (3.29)/(3.46) of an input sequence ``U`` (``M`` rows)."""
         x = self._x(x)
@@ -849,6 +949,8 @@ class RHSC(_HorizonController):
                     "terminal_set=None",
                     TerminalSetWarning,
                 )
+        residual = self._residual(R) if self.settings.solver == "sqp" else None
         return self._run(
-            x, R, self._u_prev(u_prev, previous), previous, self._cost(R), self._sliding, note
+            x, R, self._u_prev(u_prev, previous), previous, self._cost(R), self._sliding, note,
+            residual,
         )

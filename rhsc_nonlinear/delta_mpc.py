@@ -127,6 +127,7 @@ class DeltaInputMPC(_HorizonController):
             settings.solver,
             settings.tol,
             settings.max_iterations,
+            settings.hessian,
         )
 
     def _cost(self, Rref, u_prev):
@@ -152,6 +153,44 @@ class DeltaInputMPC(_HorizonController):
             return J, gX, gU
 
         return cost
+
+    @staticmethod
+    def _root(W) -> np.ndarray:
+        """``L`` with ``L' L = W`` (``W`` symmetric positive semidefinite)."""
+        w, V = np.linalg.eigh(W)
+        return np.sqrt(np.clip(w, 0.0, None))[:, None] * V.T
+
+    def _residual(self, Rref, u_prev):
+        """The cost of :meth:`_cost` as ``||r||^2``, ``r = (Q^1/2 e_k, .., Q^1/2 e_{k+N},
+        R^1/2 Δu_k, ..)``: ``residual(X, U, jac)`` -> ``r`` or ``(r, dr/dX, dr/dU)``
+        (:meth:`rhsc_nonlinear.nlp.HorizonNLP.solve`); the Gauss-Newton model of the SQP."""
+        mdl, N = self.model, self.N
+        n, m, p = mdl.n, mdl.m, mdl.p
+        LQ, LR = self._root(np.asarray(self.Q)), self._root(np.asarray(self.R))
+        up = None if u_prev is None else np.asarray(u_prev, dtype=float).reshape(m)
+        off = 0 if up is not None else 1  # D[t] = u_{t+off} - u_{t+off-1}
+        nD = N - off
+
+        def residual(X, U, jac):
+            E = np.array([mdl.output(X[i]) for i in range(N + 1)]) - Rref[: N + 1]
+            D = np.diff(U, axis=0) if up is None else np.diff(np.vstack([up, U]), axis=0)
+            r = np.concatenate([(E @ LQ.T).ravel(), (D @ LR.T).ravel()])
+            if not jac:
+                return r
+            nr = r.size
+            rX = np.zeros((nr, N + 1, n))
+            for i in range(1, N + 1):
+                rX[i * p : (i + 1) * p, i] = LQ @ mdl.output_jacobian(X[i])
+            rU = np.zeros((nr, N, m))
+            base = (N + 1) * p
+            for t in range(nD):
+                rows = slice(base + t * m, base + (t + 1) * m)
+                rU[rows, t + off] = LR
+                if t + off - 1 >= 0:
+                    rU[rows, t + off - 1] = -LR
+            return r, rX, rU
+
+        return residual
 
     def cost_of(self, x, U, r=None, u_prev=None) -> float:
         """The objective of (2.33) for an input sequence ``U`` (``N`` rows)."""
@@ -182,6 +221,8 @@ class DeltaInputMPC(_HorizonController):
         Rref, note = self._clip(self._window(r, self.N + 1))
         up = self._u_prev(u_prev, previous)
         p = self.model.p
+        residual = self._residual(Rref, up) if self.settings.solver == "sqp" else None
         return self._run(
-            x, Rref, up, previous, self._cost(Rref, up), lambda X, R: np.zeros((0, p)), note
+            x, Rref, up, previous, self._cost(Rref, up), lambda X, R: np.zeros((0, p)), note,
+            residual,
         )

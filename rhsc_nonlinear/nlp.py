@@ -43,11 +43,12 @@ from invsets.errors import NonFiniteError
 from rhsc_core.validate import Rows
 
 from .model import NonlinearModel
+from .sqp import HESSIANS, sqp
 
 __all__ = ["HorizonNLP", "NLPOutcome", "TRANSCRIPTIONS", "SOLVERS"]
 
 TRANSCRIPTIONS = ("simultaneous", "sequential")
-SOLVERS = ("slsqp", "trust-constr")
+SOLVERS = ("slsqp", "trust-constr", "sqp")
 
 
 def _rows(P: Polytope | None, n: int):
@@ -139,10 +140,13 @@ class HorizonNLP:
         Rate bound ``|u_i - u_{i-1}| <= du_max`` (6.16), with ``u_{-1}`` the
         previously applied input when known.
     transcription : {"simultaneous", "sequential"}
-    solver : {"slsqp", "trust-constr"}
+    solver : {"slsqp", "trust-constr", "sqp"}
+        ``"sqp"`` is :func:`rhsc_nonlinear.sqp.sqp` (DAQP subproblems).
     tol : float
-        SLSQP ``ftol``; trust-constr ``gtol`` and ``xtol``.
+        SLSQP ``ftol``; trust-constr ``gtol`` and ``xtol``; the ``acc`` of :func:`~.sqp.sqp`.
     max_iterations : int
+    hessian : {"auto", "gauss-newton", "bfgs"}
+        Hessian of the ``"sqp"`` solver (ignored by the scipy methods).
     """
 
     def __init__(
@@ -156,7 +160,11 @@ class HorizonNLP:
         solver: str,
         tol: float,
         max_iterations: int,
+        hessian: str = "auto",
     ) -> None:
+        if hessian not in HESSIANS:
+            raise ValueError(f"hessian must be one of {HESSIANS}, got {hessian!r}")
+        self.hessian = hessian
         self.model, self.M = model, int(M)
         self.transcription, self.solver = transcription, solver
         self.tol, self.max_iterations = float(tol), int(max_iterations)
@@ -229,6 +237,23 @@ class HorizonNLP:
         # stacked state rows (sequential): rows per stage with their stage index
         self._srows = [(i, A, b) for i, (A, b, _, _) in enumerate(self._stage) if A.shape[0]]
         self._serows = [(i, Ae, be) for i, (_, _, Ae, be) in enumerate(self._stage) if Ae.shape[0]]
+        # the same rows as one block matrix on the stacked states x_0 .. x_M (one product per
+        # evaluation instead of one per stage)
+        self._Sblock = self._block(self._srows)
+        self._SEblock = self._block(self._serows)
+
+    def _block(self, rows):
+        """``(A_big, b_big)`` with ``A_big @ X.ravel()`` the rows of ``rows`` on ``x_{i+1}``."""
+        n, M = self.model.n, self.M
+        k = sum(A.shape[0] for _, A, _ in rows)
+        Ab = np.zeros((k, (M + 1) * n))
+        bb = np.zeros(k)
+        r = 0
+        for i, A, b in rows:
+            Ab[r : r + A.shape[0], (i + 1) * n : (i + 2) * n] = A
+            bb[r : r + A.shape[0]] = b
+            r += A.shape[0]
+        return Ab, bb
 
     # -- helpers ------------------------------------------------------------------------------------
     def pack(self, X, U) -> np.ndarray:
@@ -261,17 +286,27 @@ class HorizonNLP:
         return max(worst, 0.0)
 
     # -- solve --------------------------------------------------------------------------------------
-    def solve(self, x0, cost: Callable, X_guess, U_guess, u_prev=None) -> NLPOutcome:
+    def solve(self, x0, cost: Callable, X_guess, U_guess, u_prev=None, residual=None) -> NLPOutcome:
         """Minimise ``cost(X, U, grad)`` from the initial guess.
 
         ``cost(X, U, grad) -> J`` when ``grad`` is False, ``(J, dJ/dX, dJ/dU)``
         when True (``dJ/dX`` has the rows of ``X``; row 0 is ignored).
+
+        ``residual`` (optional) is the same cost as a sum of squares, ``J = ||r||^2``:
+        ``residual(X, U, False) -> r`` and ``residual(X, U, True) -> (r, dr/dX, dr/dU)`` with
+        ``dr/dX`` of shape ``(len(r), M + 1, n)`` and ``dr/dU`` of shape ``(len(r), M, m)``.
+        The ``"sqp"`` solver then uses the Gauss-Newton Hessian (``hessian="auto"``); the
+        scipy methods ignore it.
+
+        Every quantity at one decision vector (cost, gradient, constraints, their Jacobians)
+        comes from one rollout and one set of model Jacobians, cached by the vector.
         """
         mdl = self.model
         n, m, M = mdl.n, mdl.m, self.M
         nu = M * m
         x0 = np.asarray(x0, dtype=float).reshape(n)
         sim = self.transcription == "simultaneous"
+        use_res = residual is not None and self.solver == "sqp" and self.hessian != "bfgs"
         cache: dict = {}
 
         def values(z):
@@ -284,28 +319,35 @@ class HorizonNLP:
                 else:
                     X = mdl.rollout(x0, U)
                     F = None
+                cache.clear()
                 cache.update(vkey=key, X=X, U=U, F=F, J=None)
             return cache
 
         def derivs(z):
             c = values(z)
-            key = z.tobytes()
-            if cache.get("dkey") != key:
+            if "AB" not in c:
                 X, U = c["X"], c["U"]
                 AB = [
                     mdl.jacobians(X[i], U[i], x_scale=self.x_scale, u_scale=self.u_scale)
                     for i in range(M)
                 ]
-                J, gX, gU = cost(X, U, True)
-                c.update(dkey=key, AB=AB, J=J, gX=gX, gU=gU)
+                c["AB"] = AB
                 if not sim:
+                    # forward sensitivities dx_i/dU, rows of the stacked states
                     Sx = np.zeros((M + 1, n, nu))
                     for i in range(M):
                         A, B = AB[i]
-                        Sx[i + 1] = A @ Sx[i]
-                        Sx[i + 1][:, i * m : (i + 1) * m] += B
+                        Sx[i + 1, :, : i * m] = A @ Sx[i, :, : i * m]
+                        Sx[i + 1, :, i * m : (i + 1) * m] = B
                     c["Sx"] = Sx
-            return cache
+            return c
+
+        def cost_derivs(z):
+            c = derivs(z)
+            if "gU" not in c:
+                J, gX, gU = cost(c["X"], c["U"], True)
+                c.update(J=J, gX=gX, gU=gU)
+            return c
 
         def fun(z):
             c = values(z)
@@ -314,13 +356,10 @@ class HorizonNLP:
             return c["J"]
 
         def grad(z):
-            c = derivs(z)
+            c = cost_derivs(z)
             if sim:
                 return np.concatenate([c["gU"].ravel(), c["gX"][1:].ravel()])
-            g = c["gU"].ravel().copy()
-            for i in range(1, M + 1):
-                g += c["gX"][i] @ c["Sx"][i]
-            return g
+            return c["gU"].ravel() + np.einsum("ij,ijk->k", c["gX"][1:], c["Sx"][1:])
 
         # linear inequality rows (input general rows, state general rows if simultaneous, rates)
         G, g = self._G, self._g
@@ -355,24 +394,22 @@ class HorizonNLP:
                 return Jc
         else:
             if self._srows:
+                Ab, bb = self._Sblock
 
                 def nl_ineq(z):  # >= 0
-                    c = values(z)
-                    return np.concatenate([b - A @ c["X"][i + 1] for i, A, b in self._srows])
+                    return bb - Ab @ values(z)["X"].ravel()
 
                 def nl_ineq_jac(z):
-                    c = derivs(z)
-                    return np.vstack([-A @ c["Sx"][i + 1] for i, A, _ in self._srows])
+                    return -(Ab @ derivs(z)["Sx"].reshape((M + 1) * n, nu))
 
             if self._serows:
+                Aeb, beb = self._SEblock
 
                 def nl_eq(z):
-                    c = values(z)
-                    return np.concatenate([Ae @ c["X"][i + 1] - be for i, Ae, be in self._serows])
+                    return Aeb @ values(z)["X"].ravel() - beb
 
                 def nl_eq_jac(z):
-                    c = derivs(z)
-                    return np.vstack([Ae @ c["Sx"][i + 1] for i, Ae, _ in self._serows])
+                    return Aeb @ derivs(z)["Sx"].reshape((M + 1) * n, nu)
 
         # the scaled problem in z̃ = z / D (module docstring): rows renormalised in z̃
         D = self._D
@@ -409,12 +446,65 @@ class HorizonNLP:
                 return (in_w[:, None] * nl_ineq_jac(D * zt)) * D
 
         z0 = np.clip(self.pack(X_guess, U_guess), self._lo, self._hi) / D
-        bounds = Bounds(self._lo / D, self._hi / D)
         t0 = time.perf_counter()
         try:
-            res, iterations = self._minimize(
-                fun_s, grad_s, z0, bounds, Gs, gs, Ges, ges, eq_s, eq_jac_s, in_s, in_jac_s, sim
-            )
+            if self.solver == "sqp":
+                empty = np.zeros(0)
+                empty_rows = np.zeros((0, self.nz))
+
+                def res_derivs(z):
+                    c = derivs(z)
+                    if "Jr" not in c:
+                        r, rX, rU = residual(c["X"], c["U"], True)
+                        if sim:
+                            Jr = np.hstack([rU.reshape(-1, nu), rX[:, 1:].reshape(-1, M * n)])
+                        else:
+                            Jr = rU.reshape(-1, nu) + np.einsum("rin,ink->rk", rX[:, 1:], c["Sx"][1:])
+                        c.update(r=r, Jr=Jr, J=float(r @ r))
+                    return c
+
+                def fun_r(z):
+                    c = values(z)
+                    if c["J"] is None:
+                        r = residual(c["X"], c["U"], False)
+                        c["J"] = float(r @ r)
+                    return c["J"]
+
+                def evaluate(zt, order):
+                    z = D * zt
+                    cin = in_s(zt) if in_s is not None else empty
+                    ceq = eq_s(zt) if eq_s is not None else empty
+                    if order == 0:
+                        return (fun_r(z) if use_res else fun(z)), cin, ceq
+                    if use_res:
+                        c = res_derivs(z)
+                        f_, Jr = c["J"], c["Jr"] * D
+                        g_ = 2.0 * (Jr.T @ c["r"])
+                    else:
+                        f_, g_, Jr = fun(z), grad_s(zt), None
+                    Jin = in_jac_s(zt) if in_jac_s is not None else empty_rows
+                    Jeq = eq_jac_s(zt) if eq_jac_s is not None else empty_rows
+                    return f_, g_, cin, Jin, ceq, Jeq, Jr
+
+                res = sqp(
+                    evaluate,
+                    z0,
+                    self._lo / D,
+                    self._hi / D,
+                    Gs,
+                    gs,
+                    Ges,
+                    ges,
+                    tol=self.tol,
+                    max_iterations=self.max_iterations,
+                    hessian="gauss-newton" if use_res else "bfgs",
+                )
+                iterations = res.nit
+            else:
+                bounds = Bounds(self._lo / D, self._hi / D)
+                res, iterations = self._minimize(
+                    fun_s, grad_s, z0, bounds, Gs, gs, Ges, ges, eq_s, eq_jac_s, in_s, in_jac_s, sim
+                )
         except NonFiniteError as exc:  # the model returned NaN/inf at a trial point: a status
             return NLPOutcome(
                 U=np.asarray(U_guess, dtype=float).reshape(M, m).copy(),
