@@ -1,7 +1,8 @@
 """Thesis figure 6.4: solver exit flags, iterations and CPU time per step.
 
 "Solver exit flags, required number of NPSOL SQP iterations, and CPU execution time" of MPC
-(blue) and RHSC (red); here SLSQP (G6.9, [S]) with its statuses mapped to NPSOL-like flags
+(blue) and RHSC (red); here rhsc_nonlinear's SQP with DAQP subproblems (G6.9, [S]), whose
+status codes are SLSQP's, with its statuses mapped to NPSOL-like flags
 (:data:`FLAGS`: 0 optimal, 4 iteration limit as in the thesis; the others are ours) and the wall
 time of each solve.  ``.venv/bin/python -m figures.fig_6_4 [OUTDIR]``.
 """
@@ -36,7 +37,7 @@ def make(outdir=_style.HERE, runs=None) -> Path:
     ax[2].set_yscale("log")
     ax[2].set_xlabel("time [s]")
     ax[0].legend(loc="upper right", fontsize=8)
-    ax[0].set_title("Figure 6.4: solver exit flags, iterations and solve time (SLSQP)")
+    ax[0].set_title("Figure 6.4: solver exit flags, iterations and solve time (SQP, DAQP subproblems)")
     fig.tight_layout()
     return _style.save(fig, outdir, "fig_6_4.png")
 

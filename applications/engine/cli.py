@@ -41,9 +41,9 @@ def checks(runs: dict, t1: dict, t2: dict, steps: int = S.STEPS) -> list[tuple[s
     for name, r in runs.items():
         vb, vr = r.bound_violations()
         out.append((f"{name}: {steps} steps run", r.steps == steps, f"{r.steps}"))
-        proj = "" if r.projection is None else (
-            f" (the actuator moved the controller's u by at most "
-            f"{float(np.max(r.projection)):.1e})")
+        proj = " (inputs projected by rhsc_nonlinear, project_inputs)" if r.projection is None \
+            else (f" (the actuator moved the controller's u by at most "
+                  f"{float(np.max(r.projection)):.1e})")
         out.append((f"{name}: bounds (6.15) and rate bounds (6.16) to 1e-9", max(vb, vr) <= 1e-9,
                     f"worst violation {max(vb, vr):.1e}{proj}"))
         frac = float(np.mean(r.solved))
@@ -73,7 +73,8 @@ def run(args) -> int:
     params = {k: rec[k]["params"] for k in ("RHSC", "MPC")}
     runs, t1, t2 = compute(params, args.steps, args.workers)
     print(f"engine cold start, {args.steps} steps of {S.M.TS * 1e3:.0f} ms, N = {S.N}, "
-          f"SLSQP (max {S.SETTINGS.max_iterations} iterations) for both")
+          f"solver {S.SETTINGS.solver!r} (max {S.SETTINGS.max_iterations} iterations, tol "
+          f"{S.SETTINGS.tol:g}) for both")
     for k in ("RHSC", "MPC"):
         print(f"  {k}: {params[k]}  (tuning index J = {rec[k]['J']:.4f}, "
               f"{rec[k]['evaluations']} evaluations, seed {rec[k]['seed']})")

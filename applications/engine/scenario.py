@@ -11,8 +11,10 @@
   ``(rho, -1)``, ``(1,)``, ``(1,)``), weight ``W = diag(w)``, rate bounds (6.16), no terminal set;
 * MPC (6.25) = :class:`rhsc_nonlinear.DeltaInputMPC` (2.33) without terminal set, ``Q``, ``R``
   diagonal;
-* both: ``N = 4``, ``Ts = 16 ms``, the same :class:`rhsc_nonlinear.NLPSettings` (SLSQP, [S] G6.9
-  for NPSOL), plant = the Euler model itself (G6.11, [S]), 1876 steps (30 s, derived from the
+* both: ``N = 4``, ``Ts = 16 ms``, the same :class:`rhsc_nonlinear.NLPSettings` ([S] G6.9 for
+  NPSOL: the package's SQP with dense QP subproblems solved by DAQP, ``solver="sqp"``, an SQP
+  method like NPSOL; applied inputs projected exactly onto (6.15)-(6.16),
+  ``project_inputs=True``; :data:`SLSQP_SETTINGS` is the earlier SLSQP set-up), plant = the Euler model itself (G6.11, [S]), 1876 steps (30 s, derived from the
   tables: cumulative / average = 1876 for every row).
 """
 
@@ -32,7 +34,7 @@ from . import model as M
 
 __all__ = ["N", "STEPS", "X0", "U_PREV", "SETTINGS", "omega_des", "afr_des", "T_DES",
            "reference_window", "make_rhsc", "make_mpc", "Run", "run", "build", "run_both",
-           "load_runs", "Actuator"]
+           "load_runs", "Actuator", "SLSQP_SETTINGS"]
 
 N = 4  #: horizon, section 6.4.1
 STEPS = 1876  #: [D] cumulative / average of tables 6.1/6.2 = 1876 samples = 30.0 s
@@ -41,8 +43,13 @@ U_PREV = (1.15e-3, 8e-5, 0.0)  #: [S] G6.5, u(-1)
 T_DES = 650.0  #: [T] section 6.4.3
 #: default constant reference (the final values of the trajectories; every step passes a window)
 REFERENCE = (125.0, 1.15294118e-3 / 14.7, T_DES)
-#: [S] G6.9: SLSQP for NPSOL, an iteration limit of 100 for both controllers
-SETTINGS = NLPSettings(solver="slsqp", tol=1e-10, max_iterations=100)
+#: [S] G6.9: an SQP method for NPSOL (rhsc_nonlinear's "sqp": DAQP subproblems, Gauss-Newton /
+#: BFGS Hessian), an iteration limit of 100 and tolerance 1e-10 for both controllers; the
+#: applied inputs are projected onto (6.15)-(6.16) by the library (``project_inputs``)
+SETTINGS = NLPSettings(solver="sqp", tol=1e-10, max_iterations=100, project_inputs=True)
+#: the set-up of the first full run (SLSQP, applied inputs projected by :class:`Actuator`): the
+#: baseline of ``benchmarks/engine.py``
+SLSQP_SETTINGS = NLPSettings(solver="slsqp", tol=1e-10, max_iterations=100)
 #: a fallback streak is reported in the statistics, not warned about on every run
 POLICY = FallbackPolicy(warn_after=None)
 
@@ -181,6 +188,10 @@ class Actuator:
     """The controller followed by the actuators' limits: the applied input is the controller's
     ``u`` projected onto (6.15)-(6.16), ``clip(u, max(u_l, u(k-1) - u_r), min(u_u, u(k-1) + u_r))``.
 
+    Superseded by ``NLPSettings(project_inputs=True)`` (the library projects the applied plan
+    itself, :data:`SETTINGS`); :func:`run` wraps a controller in it only when its settings do
+    not project (the SLSQP baseline :data:`SLSQP_SETTINGS`).
+
     SLSQP returns points that satisfy the constraints only to its tolerance (up to about 4e-6 on
     the 5 deg/step rate bound of Delta, i.e. 1e-6 of the row; the library accepts 1e-6); the
     actuator removes that residue, so the applied inputs hold (6.15)-(6.16) to rounding.  The size
@@ -207,23 +218,27 @@ class Actuator:
 
 
 def run(controller, steps: int = STEPS, *, name: str = "", progress=None, params=None) -> Run:
-    """Closed loop of ``controller`` (behind :class:`Actuator`) from ``X0`` with
-    ``u(-1) = U_PREV`` on the Euler plant (G6.11)."""
-    act = Actuator(controller)
+    """Closed loop of ``controller`` from ``X0`` with ``u(-1) = U_PREV`` on the Euler plant
+    (G6.11).  A controller whose settings do not project the applied inputs onto
+    (6.15)-(6.16) (``project_inputs=False``, e.g. :data:`SLSQP_SETTINGS`) runs behind
+    :class:`Actuator`, whose projections are kept in ``Run.projection``."""
+    act = None if controller.settings.project_inputs else Actuator(controller)
     t0 = time.perf_counter()
-    cl = simulate(act, M.f, list(X0), lambda k, x_hat, previous: reference_window(k, x_hat),
+    cl = simulate(controller if act is None else act, M.f, list(X0),
+                  lambda k, x_hat, previous: reference_window(k, x_hat),
                   steps=steps, u_prev=list(U_PREV), progress=progress)
     out = Run.from_closed_loop(name, cl, time.perf_counter() - t0, params)
-    out.projection = np.array(act.projections)
+    if act is not None:
+        out.projection = np.array(act.projections)
     return out
 
 
-def build(name: str, params: dict):
+def build(name: str, params: dict, settings: NLPSettings = SETTINGS):
     """The controller ``"RHSC"`` (``rho``, ``W``) or ``"MPC"`` (``Q``, ``R``) with ``params``."""
     if name == "RHSC":
-        return make_rhsc(params["rho"], params["W"])
+        return make_rhsc(params["rho"], params["W"], settings)
     if name == "MPC":
-        return make_mpc(params["Q"], params["R"])
+        return make_mpc(params["Q"], params["R"], settings)
     raise ParameterError(f"controller must be 'RHSC' or 'MPC', got {name!r}")
 
 

@@ -93,7 +93,8 @@ def format_tables(t1: dict, t2: dict) -> str:
     for title, tab, ref, keys, cols in (
             ("Table 6.1  tracking errors", t1, THESIS_6_1, SIGNALS,
              ("average |e|", "std", "cumulative")),
-            ("Table 6.2  solver (thesis: NPSOL; here: SLSQP, CPU time = wall time per solve [s])",
+            ("Table 6.2  solver (thesis: NPSOL; here: rhsc_nonlinear's SQP with DAQP subproblems, "
+             "CPU time = wall time per solve [s])",
              t2, THESIS_6_2, FEATURES, ("average", "std", "cumulative"))):
         lines.append(title)
         head = f"{'':22}{'':6}" + "".join(f"{c + ' thesis':>20}{c + ' here':>18}" for c in cols)

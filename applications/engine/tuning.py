@@ -16,7 +16,9 @@ characteristics", neither given.  [S] the same procedure for both:
 * optimiser: :func:`scipy.optimize.differential_evolution` with the same population (the hand
   tuning plus ``POPULATION - 1`` Latin-hypercube points from ``SEED``), ``MAXITER`` generations,
   no polishing: ``POPULATION * (MAXITER + 1)`` closed-loop evaluations per controller, the same
-  budget for both, deterministic for a seed (SLSQP and the plant are deterministic).
+  budget for both, deterministic for a seed (the solver and the plant are deterministic).
+  The stored tuning (``tuning.json``) was computed with SLSQP (:data:`~.scenario.SLSQP_SETTINGS`);
+  the parameters are the solver-independent result and are used as they are.
 """
 
 from __future__ import annotations
