@@ -43,10 +43,13 @@ def default_parts():
 
     from thesis import auv
 
+    from thesis import lane_change
+
     return [("thesis.sets", sets.thesis_rows), ("thesis.linear", linear.thesis_rows),
             ("thesis.nonlinear", nonlinear.thesis_rows),
             ("thesis.engine", engine.thesis_rows),
-            ("thesis.auv", auv.thesis_rows)]
+            ("thesis.auv", auv.thesis_rows),
+            ("thesis.lane_change", lane_change.thesis_rows)]
 
 
 def main(argv=None, parts=None) -> int:
