@@ -13,6 +13,10 @@ analytic Jacobians.  RHSC: rho = 0.8, r = 0.8, terminal set S of figure 3.5
 Q = 1, R = 0.1, terminal set X_f = X (the oscillator has no terminal set for
 (2.33) in the thesis), same :class:`rhsc_nonlinear.NLPSettings`.
 
+Solvers: scipy's SLSQP (the package's default and reference), trust-constr, and the package's
+own SQP with DAQP subproblems (``NLPSettings(solver="sqp")``, Gauss-Newton/BFGS Hessian by
+default, "SQP/DAQP BFGS" with ``hessian="bfgs"``), on the same problems in the same run.
+
 Each configuration runs the closed loop for ``STEPS`` steps from each of the
 ``STARTS`` (all feasible for (3.22)), ``REPS`` times; every step is timed.
 "solve" is the wall time of the scipy ``minimize`` call, "step" the whole
@@ -96,8 +100,24 @@ def configurations(quick: bool):
     seq, sim = NLPSettings(transcription="sequential"), NLPSettings(transcription="simultaneous")
     tc = NLPSettings(solver="trust-constr", transcription="sequential")
     cold = NLPSettings(transcription="sequential", warm_start=False)
+    sqp = NLPSettings(solver="sqp", transcription="sequential")
+    sqp_sim = NLPSettings(solver="sqp", transcription="simultaneous")
+    sqp_bfgs = NLPSettings(solver="sqp", transcription="sequential", hessian="bfgs")
     reps_tc = 1
     return [
+        ("RHSC (3.22) Ψ", "SQP/DAQP", "sequential", oscillator_rhsc(settings=sqp), REPS),
+        (
+            "RHSC (3.25) D(e)",
+            "SQP/DAQP",
+            "sequential",
+            oscillator_rhsc(formulation="difference", settings=sqp),
+            REPS,
+        ),
+        ("delta-input MPC (2.33)", "SQP/DAQP", "sequential", mpc(sqp), REPS),
+        ("RHSC (3.22) Ψ", "SQP/DAQP", "simultaneous", oscillator_rhsc(settings=sqp_sim), REPS),
+        ("delta-input MPC (2.33)", "SQP/DAQP", "simultaneous", mpc(sqp_sim), REPS),
+        ("RHSC (3.22) Ψ", "SQP/DAQP BFGS", "sequential", oscillator_rhsc(settings=sqp_bfgs), REPS),
+        ("delta-input MPC (2.33)", "SQP/DAQP BFGS", "sequential", mpc(sqp_bfgs), REPS),
         ("RHSC (3.22) Ψ", "SLSQP", "sequential", oscillator_rhsc(settings=seq), REPS),
         (
             "RHSC (3.25) D(e)",
@@ -267,6 +287,19 @@ def _notes(rows) -> list[str]:
         f"{a['solve_med']} ms, transient {t['tr_med']} vs {a['tr_med']} ms.  Its fallbacks "
         f"({t['fb']}) are steps where its point, accurate to its gtol only, cost more than the "
         "shifted plan, which the controller then applies (remark 3.4)."
+    )
+    q = by[("RHSC (3.22) Ψ", "SQP/DAQP", "sequential")]
+    qm = by[("delta-input MPC (2.33)", "SQP/DAQP", "sequential")]
+    qb = by[("delta-input MPC (2.33)", "SQP/DAQP BFGS", "sequential")]
+    ratio = float(a["solve_med"]) / float(q["solve_med"])
+    ratio_m = float(b["solve_med"]) / float(qm["solve_med"])
+    out.append(
+        f"- SQP/DAQP (`solver=\"sqp\"`) vs SLSQP, sequential: RHSC Ψ median solve {q['solve_med']} "
+        f"vs {a['solve_med']} ms ({ratio:.1f}x), cold first step {q['cold']} vs {a['cold']}; "
+        f"delta-input MPC {qm['solve_med']} vs {b['solve_med']} ms ({ratio_m:.1f}x), median "
+        f"iterations {qm['it_med']} vs {b['it_med']} (BFGS Hessian only: {qb['solve_med']} ms, "
+        f"{qb['it_med']} iterations).  Same closed loops: max |y - r| at the end "
+        f"{q['err']} / {qm['err']} vs {a['err']} / {b['err']}."
     )
     out.append(
         "- The machine is shared (2 cores, other jobs running, see the load average): absolute "

@@ -815,9 +815,17 @@ class RHSC(_HorizonController):
             Nb = N + ell
             alpha = sf.alpha
 
+            memo = {}  # the errors of the last states seen: the solver asks for r, then at the
+            # accepted point for r with its Jacobian
+
             def residual(X, U, jac):
-                E = np.array([mdl.output(X[t]) for t in range(1, Nb + 1)]) - R[1 : Nb + 1]
-                r = (sf.from_errors(E) @ W.T).ravel()
+                key = X.tobytes()
+                if memo.get("key") == key:
+                    r = memo["r"]
+                else:
+                    E = np.array([mdl.output(X[t]) for t in range(1, Nb + 1)]) - R[1 : Nb + 1]
+                    r = (sf.from_errors(E) @ W.T).ravel()
+                    memo.update(key=key, r=r)
                 if not jac:
                     return r
                 C = [mdl.output_jacobian(X[t]) for t in range(1, Nb + 1)]

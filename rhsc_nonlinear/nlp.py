@@ -265,19 +265,21 @@ class HorizonNLP:
 
     def violation(self, X, U, u_prev=None) -> float:
         """Largest constraint violation of ``(X, U)`` (normalised rows; 0 when feasible)."""
+        X = np.asarray(X, dtype=float)
+        U = np.asarray(U, dtype=float)
         worst = 0.0
-        for i, (A, b, Ae, be) in enumerate(self._stage):
-            x = X[i + 1]
-            if A.shape[0]:
-                worst = max(worst, float(np.max(A @ x - b)))
-            if Ae.shape[0]:
-                worst = max(worst, float(np.max(np.abs(Ae @ x - be))))
+        Xf = X[: self.M + 1].ravel()
+        Ab, bb = self._Sblock
+        if Ab.shape[0]:
+            worst = max(worst, float(np.max(Ab @ Xf - bb)))
+        Aeb, beb = self._SEblock
+        if Aeb.shape[0]:
+            worst = max(worst, float(np.max(np.abs(Aeb @ Xf - beb))))
         Au, bu, Aue, bue = self._urows
-        for u in U:
-            if Au.shape[0]:
-                worst = max(worst, float(np.max(Au @ u - bu)))
-            if Aue.shape[0]:
-                worst = max(worst, float(np.max(np.abs(Aue @ u - bue))))
+        if Au.shape[0]:
+            worst = max(worst, float(np.max(U @ Au.T - bu)))
+        if Aue.shape[0]:
+            worst = max(worst, float(np.max(np.abs(U @ Aue.T - bue))))
         if self.du_max is not None:
             prev = U[:-1] if u_prev is None else np.vstack([np.reshape(u_prev, (1, -1)), U[:-1]])
             cur = U[1:] if u_prev is None else U

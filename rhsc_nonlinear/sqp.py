@@ -16,9 +16,18 @@ solver of the thesis' chapter 6 -- written for these problems:
 
   with DAQP (a dual active-set solver for dense QPs); linear rows are thus met exactly
   (to DAQP's tolerance) by every full step, and the bounds at every trial point;
+* the start is first moved to the closest point satisfying the bounds and linear rows (one QP),
+  so that every iterate satisfies them and the merit function weighs the nonlinear rows only
+  (a cold start of the engine problem violates the rate bounds (6.16), and SLSQP, which starts
+  from it, often stops there with "Inequality constraints incompatible");
 * ``H`` is the Gauss-Newton matrix ``2 J_r' J_r`` when the cost is a sum of squares
   ``||r(z)||^2`` and its residual Jacobian is supplied (the costs (3.22), (3.25), (6.23) and
-  (2.33) all are), otherwise a damped BFGS approximation (Powell's update, as SLSQP);
+  (2.33) all are), otherwise a damped BFGS approximation (Powell's update, as SLSQP).  With
+  Gauss-Newton a BFGS matrix (started from the first Gauss-Newton matrix) is updated alongside
+  and takes over after a step on which the Gauss-Newton model failed -- a shortened step, or
+  less than a quarter of the predicted decrease (large residuals, where Gauss-Newton is slow:
+  the first engine steps); a successful step returns to Gauss-Newton.  Tracking problems with
+  small residuals thus converge in a few Gauss-Newton steps, and the others no worse than BFGS;
 * a QP whose linearised nonlinear rows are incompatible is re-solved with those rows soft
   (DAQP's elastic mode) before the step is given up;
 * the step length is found by backtracking on ``phi(z) = f(z) + sum_i mu_i |viol_i(z)|`` with
