@@ -12,11 +12,15 @@ from __future__ import annotations
 import json
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 
-from .experiment import RHOS, STEPS, THESIS_TABLE_5_2
+from rhsc_nonlinear import NLPSettings
+
+from .experiment import HORIZON, RHOS, SCENARIOS, STEPS, THESIS_TABLE_5_2
 from .experiment import run as run_once
+from .model import AUVParameters
 
 __all__ = ["add_arguments", "run_table", "format_table", "summarise", "run"]
 
@@ -33,10 +37,35 @@ def add_arguments(parser) -> None:
                         "consistent: second-order (z - ρ)² matching relative degree 3")
     parser.add_argument("--steps", type=int, default=STEPS, help="controller samples (300 = 30 s)")
     parser.add_argument("--no-progress", action="store_true", help="no progress display")
+    g = parser.add_argument_group("variants (studies of applications/auv/NOTES.md, not the thesis' setup)")
+    g.add_argument("--bound", type=float, default=None,
+                   help="bound on |τ_θ̇|, |τ_ψ̇| (rad/s²) for every scenario (default: 25 nominal, 10 perturbed)")
+    g.add_argument("--da-scale", type=float, default=1.5,
+                   help="D_A factor of the perturbed controller model (G5.6: 1.5; variant 0.5)")
+    g.add_argument("--roll", default="euler", choices=["euler", "tilt"],
+                   help="angle of the roll loop (5.10): euler = φ of (5.11); tilt = cos θ · φ")
+    g.add_argument("--tol", type=float, default=1e-8, help="SLSQP ftol")
+    g.add_argument("--max-iterations", type=int, default=100, help="SLSQP iteration limit")
+    g.add_argument("--horizon", type=int, default=HORIZON, help="horizon N (thesis: 8)")
 
 
-def run_table(rhos, scenarios, seeds, kind="thesis", steps=STEPS, progress=True, stream=sys.stderr):
-    """All runs, in order; ``progress`` shows one line per run and a bar within it."""
+def _variant(args) -> dict:
+    """The non-default options of ``args`` (empty for the thesis' setup)."""
+    defaults = dict(bound=None, da_scale=1.5, roll="euler", tol=1e-8, max_iterations=100, horizon=HORIZON)
+    return {k: getattr(args, k) for k, v in defaults.items() if getattr(args, k, v) != v}
+
+
+def run_table(rhos, scenarios, seeds, kind="thesis", steps=STEPS, progress=True, stream=sys.stderr,
+              variant=None):
+    """All runs, in order; ``progress`` shows one line per run and a bar within it.
+
+    ``variant``: non-default options (keys of :func:`_variant`: ``bound``, ``da_scale``,
+    ``roll``, ``tol``, ``max_iterations``, ``horizon``), stored with every run.
+    """
+    variant = {} if variant is None else dict(variant)
+    prm = AUVParameters(roll=variant.get("roll", "euler"))
+    settings = NLPSettings(max_iterations=variant.get("max_iterations", 100), tol=variant.get("tol", 1e-8))
+    N = variant.get("horizon", HORIZON)
     plan = [(sc, rho, None if sc == "nominal" else s)
             for sc in scenarios for rho in rhos for s in ([0] if sc == "nominal" else seeds)]
     out = []
@@ -51,7 +80,12 @@ def run_table(rhos, scenarios, seeds, kind="thesis", steps=STEPS, progress=True,
                              f"{time.perf_counter() - t0:6.0f} s")
                 stream.flush()
 
-        r = run_once(rho, sc, 0 if seed is None else seed, kind=kind, steps=steps, progress=bar)
+        scen = SCENARIOS[sc]
+        if variant.get("bound") is not None or variant.get("da_scale", 1.5) != 1.5:
+            scen = replace(scen, bound=variant.get("bound") or scen.bound,
+                           da_scale=variant.get("da_scale", 1.5))
+        r = run_once(rho, scen, 0 if seed is None else seed, kind=kind, steps=steps, progress=bar,
+                     prm=prm, settings=settings, N=N, variant=variant)
         if progress:
             stream.write(f"\r{label}: RMS {r.rms:.4f} m, D–E {'yes' if r.reached_DE else 'no'}, "
                          f"median step {1e3 * np.nanmedian(r.step_times):.0f} ms{' ' * 20}\n")
@@ -66,9 +100,15 @@ def summarise(runs) -> dict:
         table.setdefault((r.scenario, r.rho), []).append(r)
     summ = {}
     for (sc, rho), rs in table.items():
+        each = np.array([r.rms for r in rs])
         summ[(sc, rho)] = dict(
-            rms=float(np.mean([r.rms for r in rs])),
-            rms_each=[r.rms for r in rs],
+            rms=float(np.mean(each)),
+            rms_each=each.tolist(),
+            rms_std=float(np.std(each, ddof=1)) if len(rs) > 1 else 0.0,
+            rms_min=float(np.min(each)),
+            rms_max=float(np.max(each)),
+            seeds=[r.seed for r in rs],
+            reached_each=[bool(r.reached_DE) for r in rs],
             reached_all=all(r.reached_DE for r in rs),
             reached_count=sum(r.reached_DE for r in rs),
             runs=len(rs),
@@ -90,9 +130,14 @@ def format_table(summ) -> str:
                 continue
             s = summ[(sc, rho)]
             th = THESIS_TABLE_5_2[sc][rho]
-            comp = f"{s['rms']:.4f}" + ("" if s["reached_all"] else f" (D–E {s['reached_count']}/{s['runs']})")
+            comp = f"{s['rms']:.4f}"
+            if s["runs"] > 1:
+                comp += f" ± {s['rms_std']:.4f} [{s['rms_min']:.4f}, {s['rms_max']:.4f}]"
+            comp += "" if s["reached_all"] else f" (D–E {s['reached_count']}/{s['runs']})"
             ratio = f"{s['rms'] / th:.3f}" if th else "--"
             lines.append(f"  {sc:9s} ρ={rho:<6} {('fail' if th is None else f'{th:.4f}'):>7} · {comp:>18} · {ratio}")
+    if any(s["runs"] > 1 for s in summ.values()):
+        lines.append("  (several seeds: mean ± sample standard deviation [min, max])")
     lines.append("Checks:")
     nom = [(rho, summ[("nominal", rho)]) for rho in RHOS if ("nominal", rho) in summ]
     if nom:
@@ -120,13 +165,16 @@ def format_table(summ) -> str:
 
 
 def run(args) -> int:
+    variant = _variant(args)
     runs = run_table(args.rhos, args.scenarios, args.seeds, args.operator, args.steps,
-                     progress=not args.no_progress)
+                     progress=not args.no_progress, variant=variant)
     summ = summarise(runs)
+    if variant:
+        print(f"VARIANT (not the thesis' setup): {variant}")
     print(format_table(summ))
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump(dict(operator=args.operator, steps=args.steps, seeds=args.seeds,
+            json.dump(dict(operator=args.operator, steps=args.steps, seeds=args.seeds, variant=variant,
                            summary=[dict(scenario=k[0], rho=k[1], **v) for k, v in summ.items()],
                            runs=[r.to_json() for r in runs]), fh)
         print(f"wrote {args.json}")

@@ -66,6 +66,8 @@ class Scenario:
     bound: float
     perturbed_model: bool
     noise_sigma: float
+    #: the controller's ``D_A`` factor when ``perturbed_model`` (G5.6: 1.5; variant 0.5)
+    da_scale: float = 1.5
 
 
 SCENARIOS = {
@@ -143,7 +145,7 @@ def build_controller(
     """The RHSC of (5.18)-(5.19) for one tuning ``ρ`` (one ``RHSC`` per segment)."""
     prm = AUVParameters() if prm is None else prm
     path = WaypointPath() if path is None else path
-    model_prm = prm.perturbed() if scenario.perturbed_model else prm
+    model_prm = prm.perturbed(scenario.da_scale) if scenario.perturbed_model else prm
     b = scenario.bound
     U = Polytope.box([-b, -b], [b, b])
     X = Polytope.full(13)  # no state constraints (section 5.2)
@@ -199,6 +201,7 @@ class RunResult:
     n_fallbacks: int = 0
     wall_time: float = 0.0
     bound: float = 0.0
+    variant: dict = field(default_factory=dict)  # non-default settings (studies of NOTES.md)
 
     def to_json(self) -> dict:
         return dict(
@@ -209,6 +212,7 @@ class RunResult:
             rms=self.rms,
             reached_DE=self.reached_DE,
             bound=self.bound,
+            variant=dict(self.variant),
             n_fallbacks=self.n_fallbacks,
             wall_time=self.wall_time,
             t=self.t.tolist(),
@@ -235,12 +239,19 @@ def run(
     progress=None,
     prm: AUVParameters | None = None,
     analytic: bool = True,
+    settings: NLPSettings | None = None,
+    N: int = HORIZON,
+    variant: dict | None = None,
 ) -> RunResult:
-    """One closed loop of section 5.4 (``steps`` controller samples of ``Ts``)."""
+    """One closed loop of section 5.4 (``steps`` controller samples of ``Ts``).
+
+    ``prm``, ``settings``, ``N`` and a :class:`Scenario` object in place of its name are for
+    the studies of ``NOTES.md``; ``variant`` (a label dict) is stored with the run.
+    """
     sc = SCENARIOS[scenario] if isinstance(scenario, str) else scenario
     prm = AUVParameters() if prm is None else prm
     path = WaypointPath()
-    ctrl = build_controller(rho, sc, kind, prm=prm, path=path, analytic=analytic)
+    ctrl = build_controller(rho, sc, kind, prm=prm, path=path, analytic=analytic, settings=settings, N=N)
     plant = RK4Plant(prm)
     rng = np.random.default_rng(seed)
     sigma = sc.noise_sigma
@@ -288,4 +299,5 @@ def run(
         n_fallbacks=int(cl.n_fallbacks),
         wall_time=wall,
         bound=sc.bound,
+        variant={} if variant is None else dict(variant),
     )

@@ -32,6 +32,7 @@ __all__ = [
     "rotation",
     "quaternion_rates",
     "roll_angle",
+    "roll_feedback",
     "continuous",
     "continuous_jacobians",
     "euler_step",
@@ -61,6 +62,9 @@ class AUVParameters:
     kp_surge: float = -10.0  # G5.3, (5.9): the thesis' sign convention needs k < 0
     kp_roll: float = -4.0  # G5.3, (5.10)
     kd_roll: float = -2.0  # G5.3, (5.10)
+    #: the angle fed back by (5.10): ``"euler"`` = φ of (5.11) (the thesis); ``"tilt"`` = the
+    #: variant ``cos θ · φ`` of :func:`roll_feedback` (NOTES.md, roll study; not the thesis)
+    roll: str = "euler"
     Ts: float = 0.1  # controller sample time [T]
     dt: float = 0.01  # plant RK4 step and inner-loop rate [T]
 
@@ -73,12 +77,15 @@ class AUVParameters:
                 raise NonFiniteError(f"AUVParameters.{name} contains NaN or inf")
         if np.any(np.asarray(self.M) + np.asarray(self.MA) <= 0):
             raise ParameterError("M + M_A must be positive definite (diagonal entries > 0)")
+        if self.roll not in ("euler", "tilt"):
+            raise ParameterError(f"AUVParameters.roll must be 'euler' (5.11) or 'tilt', got {self.roll!r}")
         if not (self.Ts > 0 and self.dt > 0):
             raise ParameterError(f"Ts and dt must be positive, got Ts={self.Ts}, dt={self.dt}")
 
-    def perturbed(self) -> AUVParameters:
-        """The controller's model of the perturbed scenario: ``C_A ≡ 0``, ``1.5 D_A`` (G5.6)."""
-        return replace(self, ca_scale=0.0, da_scale=1.5)
+    def perturbed(self, da_scale: float = 1.5) -> AUVParameters:
+        """The controller's model of the perturbed scenario: ``C_A ≡ 0``, ``1.5 D_A`` (G5.6;
+        ``da_scale=0.5`` is the other direction of the thesis' "error of 50 %")."""
+        return replace(self, ca_scale=0.0, da_scale=da_scale)
 
     @property
     def inertia(self) -> np.ndarray:
@@ -169,6 +176,43 @@ def _roll_gradient(q) -> np.ndarray:
     return (b * da - a * db) / (a * a + b * b)
 
 
+def roll_feedback(q, roll: str = "euler") -> float:
+    """The angle the roll loop (5.10) regulates.
+
+    ``"euler"``: φ of (5.11), ``atan2(R32, R33)`` with ``R = J1(q)`` (5.4): the ZYX-Euler roll.
+    Its sensitivity to the attitude grows as ``1/cos θ`` (``(R32, R33) = cos θ (sin φ, cos φ)``),
+    and its rate is ``φ̇ = p + tan θ (q sin φ + r cos φ)``: on the climbs of the path (θ ≈ 65°-71°)
+    a body yaw rate ``r`` of the RHSC appears as 2-3 times as much Euler roll rate.
+
+    ``"tilt"`` (variant, not the thesis): ``cos θ · φ = sqrt(R32² + R33²) · atan2(R32, R33)``,
+    which equals φ in level flight, is ``≈ R32`` (the height of the body y axis: "wings
+    level") for small φ at any pitch, and fades to 0 as the nose turns vertical, where roll has
+    no meaning; its gradient is bounded.
+    """
+    e0, e1, e2, e3 = q
+    a = 2 * (e2 * e3 + e1 * e0)
+    b = 1 - 2 * (e1 * e1 + e2 * e2)
+    phi = float(np.arctan2(a, b))
+    if roll == "euler":
+        return phi
+    return float(np.hypot(a, b)) * phi
+
+
+def _roll_feedback_gradient(q, roll: str) -> np.ndarray:
+    if roll == "euler":
+        return _roll_gradient(q)
+    e0, e1, e2, e3 = q
+    a = 2 * (e2 * e3 + e1 * e0)
+    b = 1 - 2 * (e1 * e1 + e2 * e2)
+    c = float(np.hypot(a, b))
+    if c < 1e-12:  # nose exactly vertical: the tilt is 0 in every direction
+        return np.zeros(4)
+    da = np.array([2 * e1, 2 * e0, 2 * e3, 2 * e2])
+    db = np.array([0.0, -4 * e1, -4 * e2, 0.0])
+    phi = np.arctan2(a, b)
+    return (phi * (a * da + b * db) + (b * da - a * db)) / c
+
+
 def _rotation_times_jacobian(q, v) -> np.ndarray:
     """``∂(J1(q) v)/∂q`` (3×4)."""
     e0, e1, e2, e3 = q
@@ -185,7 +229,8 @@ def _rotation_times_jacobian(q, v) -> np.ndarray:
 def _inner_loops(x, prm: AUVParameters) -> tuple[float, float]:
     """``(τ_ẋ, τ_φ̇)`` of (5.9)-(5.10) at the state ``x``."""
     tau_x = prm.kp_surge * (x[7] - prm.surge_des)
-    tau_phi = prm.kp_roll * roll_angle(x[QUAT]) + prm.kd_roll * x[10]
+    phi = roll_angle(x[QUAT]) if prm.roll == "euler" else roll_feedback(x[QUAT], prm.roll)
+    tau_phi = prm.kp_roll * phi + prm.kd_roll * x[10]
     return tau_x, tau_phi
 
 
@@ -237,7 +282,7 @@ def continuous_jacobians(x, u, prm: AUVParameters) -> tuple[np.ndarray, np.ndarr
     A[7:, 7:] = -prm.Minv[:, None] * (dC + np.diag(prm.D))
     # inner loops: τ_ẋ on row 7 (surge), τ_φ̇ on row 10 (roll rate)
     A[7, 7] += prm.kp_surge
-    A[10, QUAT] += prm.kp_roll * _roll_gradient(q)
+    A[10, QUAT] += prm.kp_roll * _roll_feedback_gradient(q, prm.roll)
     A[10, 10] += prm.kd_roll
     B = np.zeros((13, 2))
     B[11, 0] = B[12, 1] = 1.0

@@ -96,3 +96,26 @@ def test_nominal_row_of_table_5_2():
         assert abs(r.rms / THESIS_TABLE_5_2["nominal"][rho] - 1) <= 0.25
         rms.append(r.rms)
     assert rms[0] > rms[1] > rms[2] > rms[3]
+
+
+def test_table_summary_mean_spread_and_fail_verdict_by_hand():
+    # three seeds with hand-chosen RMS 0.3, 0.4, 0.5: mean 0.4, sample std 0.1; one misses D–E
+    from types import SimpleNamespace
+
+    from applications.auv.cli import format_table, summarise
+
+    def fake(rms, seed, reached):
+        x = np.zeros((3, 13))
+        x[:, 3] = 1.0
+        return SimpleNamespace(scenario="perturbed", rho=0.8, seed=seed, rms=rms, reached_DE=reached,
+                               u=np.array([[10.0, -10.0]]), bound=10.0, x=x,
+                               step_times=np.array([0.05]), iterations=np.array([7]))
+
+    summ = summarise([fake(0.3, 0, True), fake(0.4, 1, False), fake(0.5, 2, True)])
+    s = summ[("perturbed", 0.8)]
+    assert s["rms"] == pytest.approx(0.4, abs=1e-15) and s["rms_std"] == pytest.approx(0.1, abs=1e-15)
+    assert (s["rms_min"], s["rms_max"], s["reached_count"], s["runs"]) == (0.3, 0.5, 2, 3)
+    assert s["within_bounds"] and s["quaternion_ok"]
+    text = format_table(summ)
+    assert "0.4000 ± 0.1000 [0.3000, 0.5000] (D–E 2/3)" in text
+    assert "thesis 'fail' at ρ=0.8: reproduced (D–E reached in 2/3 seeds)" in text

@@ -20,6 +20,7 @@ from applications.auv.model import (  # noqa: I001
     quaternion_rates,
     rigid_body_coriolis,
     roll_angle,
+    roll_feedback,
     rotation,
 )
 from invsets.errors import DimensionError, ParameterError
@@ -82,9 +83,37 @@ def test_roll_angle_of_a_pure_roll():
         assert roll_angle([math.cos(phi / 2), math.sin(phi / 2), 0, 0]) == pytest.approx(phi, abs=1e-14)
 
 
-@pytest.mark.parametrize("perturbed", [False, True])
-def test_analytic_jacobians_against_central_differences(perturbed):
-    prm = AUVParameters().perturbed() if perturbed else AUVParameters()
+@pytest.mark.parametrize("theta", [0.0, 30.0, 70.5, -64.8])
+def test_roll_feedback_against_scipy_euler_angles(theta):
+    # an attitude built from ZYX angles (ψ, θ, φ) by scipy: "euler" returns φ (5.11), "tilt"
+    # returns cos θ · φ, which is sin-free only in level flight; the swap φ -> φ ± 180° with
+    # θ -> 180° - θ is the same attitude and the same angle mod 2π
+    for psi, phi in ((45.0, 20.0), (-120.0, -150.0), (10.0, 0.0)):
+        x, y, z, w = Rotation.from_euler("ZYX", [psi, theta, phi], degrees=True).as_quat()
+        q = [w, x, y, z]
+        assert math.degrees(roll_feedback(q, "euler")) == pytest.approx(phi, abs=1e-9)
+        assert roll_feedback(q, "euler") == roll_angle(q)
+        want = math.cos(math.radians(theta)) * math.radians(phi)
+        assert roll_feedback(q, "tilt") == pytest.approx(want, abs=1e-12)
+
+
+def test_tilt_roll_variant_selected_by_the_parameters():
+    with pytest.raises(ParameterError, match="roll"):
+        AUVParameters(roll="body")
+    # the inner loop feeds back cos θ · φ: at θ = 60° half the (5.11) angle
+    x_, y_, z_, w_ = Rotation.from_euler("ZYX", [0.0, 60.0, 10.0], degrees=True).as_quat()
+    x = np.zeros(13)
+    x[3:7] = [w_, x_, y_, z_]
+    tilt = _inner_loops(x, AUVParameters(roll="tilt"))[1]
+    euler = _inner_loops(x, AUVParameters())[1]
+    assert euler == pytest.approx(-4.0 * math.radians(10.0), rel=1e-12)
+    assert tilt == pytest.approx(0.5 * euler, rel=1e-12)
+
+
+@pytest.mark.parametrize("perturbed,roll", [(False, "euler"), (True, "euler"), (False, "tilt")])
+def test_analytic_jacobians_against_central_differences(perturbed, roll):
+    prm = AUVParameters(roll=roll)
+    prm = prm.perturbed() if perturbed else prm
     rng = np.random.default_rng(SEED + 4)
     for _ in range(5):
         x = np.concatenate([rng.standard_normal(3), _unit_quaternion(rng), rng.standard_normal(6)])
