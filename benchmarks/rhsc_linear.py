@@ -22,6 +22,12 @@ N = 5, 10, 20, 40:
 * back ends (``SolverSettings.backend``):
   ``clarabel`` -- the QP assembled once, ``q``/``b`` updated in a persistent
   ``clarabel.DefaultSolver`` per step (the default);
+  ``daqp`` -- the QP condensed once (states eliminated, inputs pre-stabilised
+  by the terminal gain), the vectors ``f``/``b`` updated in a persistent
+  ``daqp.Model`` per step (issue 15);
+  ``compiled`` -- not a back end but the lean evaluator ``ctrl.compile()``:
+  ``u = f(x, r)`` on the same condensed QP and DAQP, without argument checks
+  and without building a ``StepResult``;
   ``cvxpy`` -- the same QP written with cvxpy Parameters (DPP), built once,
   re-solved through cvxpy with Clarabel;
   ``cvxpy-rebuild`` -- the naive baseline: a new cvxpy problem with the data
@@ -72,7 +78,7 @@ from rhsc_linear import SolverSettings, TrackingMPC, TrackingRHSC, simulate  # n
 ROOT = Path(__file__).resolve().parent.parent
 HORIZONS = (5, 10, 20, 40)
 PROBLEMS = ("(4.23)", "(4.22)", "(2.27)")
-BACKENDS = ("clarabel", "cvxpy", "cvxpy-rebuild")
+BACKENDS = ("clarabel", "daqp", "compiled", "cvxpy", "cvxpy-rebuild")
 REBUILD_SAMPLES = 15
 REPEATS = 3  # passes over the instances (fast back ends); per instance the fastest pass is kept
 
@@ -111,8 +117,28 @@ def _controller(problem, ex, N, sets, backend):
     )
 
 
+def _time_compiled(f, xs, rs, idx):
+    """Time the lean evaluator f(x, r) on instances idx (same tuple as _time_steps)."""
+    wall, us = [], []
+    gc.collect()
+    gc.disable()
+    try:
+        for k in idx:
+            x, r = xs[k], rs[k]
+            t0 = time.perf_counter()
+            u = f(x, r)
+            wall.append(time.perf_counter() - t0)
+            us.append(u)
+    finally:
+        gc.enable()
+    n = len(wall)
+    return np.array(wall), np.full(n, np.nan), np.full(n, -1), np.array(us), n - f.n_fallbacks
+
+
 def _time_steps(ctrl, xs, rs, idx):
     """Time ctrl.step on instances idx: (times, Clarabel times, iterations, inputs, n_optimal)."""
+    if not hasattr(ctrl, "step"):
+        return _time_compiled(ctrl, xs, rs, idx)
     wall, solver, iters, us, n_opt = [], [], [], [], 0
     gc.collect()
     gc.disable()  # no collector pauses inside the timed calls
@@ -203,7 +229,7 @@ def main(argv=None) -> int:
         for N in horizons:
             ref = _controller("(4.23)", ex, N, sets, "clarabel")
             cl = simulate(ref, (ex.A, ex.B), np.zeros(n), r)
-            xs, rs = cl.x[:-1], cl.r
+            xs, rs = np.ascontiguousarray(cl.x[:-1]), np.ascontiguousarray(cl.r, dtype=float)
             steps = len(rs)
             sample = np.unique(
                 np.linspace(0, steps - 1, REBUILD_SAMPLES if not args.quick else 4).astype(int)
@@ -213,7 +239,10 @@ def main(argv=None) -> int:
                 per_backend = {}
                 for backend in BACKENDS:
                     tb = time.perf_counter()
-                    ctrl = _controller(problem, ex, N, sets, backend)
+                    if backend == "compiled":
+                        ctrl = _controller(problem, ex, N, sets, "clarabel").compile()
+                    else:
+                        ctrl = _controller(problem, ex, N, sets, backend)
                     t_build = time.perf_counter() - tb
                     first = None
                     if (
@@ -245,21 +274,23 @@ def main(argv=None) -> int:
                         "first": first,
                     }
                     rows.append(row)
-                    if problem == "(4.23)" and backend == "clarabel":
+                    if backend == "clarabel":
                         size_row[problem] = ctrl.qp_size
-                    elif backend == "clarabel":
-                        size_row[problem] = ctrl.qp_size
+                        cq = ctrl.condensed_qp
+                        size_row[problem + " condensed"] = (cq.nv, cq.G.shape[0])
                 # the back ends solve the same problems: compare their inputs
                 base_w, base_u, _ = per_backend["clarabel"]
-                for backend in ("cvxpy", "cvxpy-rebuild"):
+                for backend in ("daqp", "compiled", "cvxpy", "cvxpy-rebuild"):
                     w, u, idx = per_backend[backend]
                     du = float(np.max(np.abs(u - base_u[idx])))
                     speed = float(np.median(w)) / float(np.median(base_w))
-                    for row in rows[-3:]:
+                    for row in rows[-len(BACKENDS):]:
                         if row["backend"] == backend:
                             row["max_du"], row["slower"] = du, speed
                 print(
                     f"  {name} N={N:2d} {problem}: step {_ms(np.median(base_w))} ms (direct), "
+                    f"{_ms(np.median(per_backend['daqp'][0]))} ms (daqp), "
+                    f"{_ms(np.median(per_backend['compiled'][0]))} ms (compiled), "
                     f"{_ms(np.median(per_backend['cvxpy'][0]))} ms (cvxpy DPP), "
                     f"{_ms(np.median(per_backend['cvxpy-rebuild'][0]))} ms (rebuild)",
                     flush=True,
@@ -278,6 +309,7 @@ def main(argv=None) -> int:
     h = headline["clarabel"]
     ok = (
         h["median"] <= 3 * h["clarabel"]
+        and h["median"] >= 5 * headline["compiled"]["median"]
         and headline["cvxpy-rebuild"]["median"] >= 30 * h["median"]
         and all(
             s["(4.23)"].variables < s["(2.27)"].variables
@@ -294,6 +326,8 @@ def _row(*cells) -> str:
 
 def _report(rows, sizes, headline, machine, total, quick) -> str:
     h, d, b = headline["clarabel"], headline["cvxpy"], headline["cvxpy-rebuild"]
+    q, c = headline["daqp"], headline["compiled"]
+    us = lambda v: f"{1e6 * v:.1f} µs"  # noqa: E731
     ms = lambda v: f"{_ms(v)} ms"  # noqa: E731
     L = ["# Benchmark: linear tracking RHSC (4.23), (4.22) and tracking MPC (2.27)", ""]
     L += [
@@ -335,17 +369,50 @@ def _report(rows, sizes, headline, machine, total, quick) -> str:
             f"{d['median'] / h['median']:.0f}x",
         ),
         "",
+        "",
+        "### Condensed back end (issue 15)",
+        "",
+        "| quantity | value |",
+        "|---|---|",
+        _row("median `step()`, back end `daqp` (p95)", f"{us(q['median'])} ({us(q['p95'])})"),
+        _row("median DAQP solve time inside it (DAQP's own)", us(q["clarabel"])),
+        _row(
+            "median lean evaluator `compile()(x, r)` (p95)",
+            f"{us(c['median'])} ({us(c['p95'])})",
+        ),
+        _row("bar: lean evaluator <= 30 µs", "holds" if c["median"] <= 30e-6 else "NOT MET"),
+        _row(
+            "speed-up of `step()` daqp over `step()` clarabel",
+            f"{h['median'] / q['median']:.1f}x",
+        ),
+        _row(
+            "speed-up of the lean evaluator over `step()` clarabel (bar: >= 5)",
+            f"{h['median'] / c['median']:.1f}x",
+        ),
+        _row(
+            "speed-up of the lean evaluator over the raw Clarabel `solve()` call",
+            f"{h['raw'] / c['median']:.1f}x",
+        ),
+        _row(
+            "largest input difference from the Clarabel back end (daqp / lean)",
+            f"{q['max_du']:.1e} / {c['max_du']:.1e}",
+        ),
+        "",
         "## QP sizes (variables / constraints = equalities + inequalities, as handed to Clarabel)",
         "",
         "The measured state is data, not a variable; the 1-norm of (4.22)/(4.23) costs m auxiliary "
         "variables and 2m rows, the ∞-norm of (2.27) one variable and 2l rows.",
         "",
-        "| example | N | (4.23) | (4.22) | (2.27) | (4.23) smaller than (2.27) |",
-        "|---|---|---|---|---|---|",
+        "| example | N | (4.23) | (4.22) | (2.27) | (4.23) smaller than (2.27) "
+        "| condensed (4.23) / (4.22) / (2.27): variables / rows |",
+        "|---|---|---|---|---|---|---|",
     ]
     for s in sizes:
         a, c, m = s["(4.23)"], s["(4.22)"], s["(2.27)"]
         smaller = a.variables < m.variables and a.constraints < m.constraints
+        cond = " ; ".join(
+            "{} / {}".format(*s[k + " condensed"]) for k in ("(4.23)", "(4.22)", "(2.27)")
+        )
         L.append(
             _row(
                 s["example"],
@@ -354,14 +421,15 @@ def _report(rows, sizes, headline, machine, total, quick) -> str:
                 f"{c.variables} / {c.constraints}",
                 f"{m.variables} / {m.constraints}",
                 "yes" if smaller else "NO",
+                cond,
             )
         )
     L += [
         "",
         "## Per-step times [ms]",
         "",
-        "`step` = wall time of `controller.step(x, r)`; `Clarabel` = Clarabel's reported "
-        "solve_time; `raw` = bare `solve()` call (direct back end only); `x slower` = median step "
+        "`step` = wall time of `controller.step(x, r)` (for `compiled`: of the lean call "
+        "`f(x, r)`); `Clarabel` = the solver's reported solve_time (DAQP's for `daqp`); `raw` = bare `solve()` call (direct back end only); `x slower` = median step "
         "time relative to the direct back end on the same instances; `max |Δu|` = largest "
         "difference of the applied input from the direct back end's.  `build` = constructor time "
         "(terminal set passed in); for the cvxpy back end `first` = the first step, which compiles "

@@ -10,9 +10,11 @@
 
 Each controller assembles its QP once and solves one QP per step with
 Clarabel (directly, updating only the parameter-dependent vectors; or through
-cvxpy's DPP path, see :class:`SolverSettings`), and falls back to the shifted
-previous plan completed by the terminal control law when the solver does not
-return an optimal solution.
+cvxpy's DPP path, see :class:`SolverSettings`) or, condensed to the inputs, with
+DAQP (``backend="daqp"``, :mod:`rhsc_linear.condensed`; ``controller.compile()`` is
+the lean microsecond evaluator), and falls back to the shifted previous plan
+completed by the terminal control law when the solver does not return an optimal
+solution.
 """
 
 from rhsc_core import FallbackPolicy

@@ -32,6 +32,7 @@ from rhsc_core.controller import Controller
 from rhsc_core.fallback import Plan, select_plan, streak_before
 from rhsc_core.result import StepResult
 
+from .condensed import CondensedQP, DaqpQP, status_from_raw
 from .qp import ClarabelQP, QPAssembler
 from .result import QPSize
 from .settings import SolverSettings
@@ -88,6 +89,9 @@ class RecedingHorizonController(Controller, abc.ABC):
             ClarabelQP(self._qp, settings, scale=self._scale, iterate=True)
             if settings.backend == "clarabel"
             else None
+        )
+        self._daqp = (
+            DaqpQP(self.condensed_qp, settings) if settings.backend == "daqp" else None
         )
         self._lock = threading.RLock()
         self._freeze()
@@ -207,14 +211,53 @@ class RecedingHorizonController(Controller, abc.ABC):
             rows.fe,
         )
 
+    @cached_property
+    def condensed_qp(self) -> CondensedQP:
+        """The QP with the predicted states eliminated (:class:`~rhsc_linear.condensed.CondensedQP`).
+
+        ``min ½ vᵀ H v + (f0 + F p)ᵀ v  s.t.  G v <= w0 + E p`` in ``v = [c; aux; t]``, with
+        the parameter ``p`` of :meth:`parameter` and the inputs pre-stabilised by the terminal
+        gain, ``u_i = K x_i + c_i`` (``K̄`` of (4.13) for RHSC, the LQR gain of (2.22) for
+        MPC); the ``"daqp"`` back end solves it, and :mod:`rhsc_linear.explicit` solves it for
+        every ``p`` at once.
+        """
+        return CondensedQP.from_qp(self._qp, "x", feedback=self._condense_gain())
+
+    def parameter(self, x, r=None) -> np.ndarray:
+        """The QP's parameter ``p`` for the state ``x`` and reference ``r`` (see :meth:`step`).
+
+        ``p = [x; c]`` with ``c = T r`` ((4.22)/(4.23)) or ``c = T θ`` ((2.27)), each entry of
+        ``c`` moved to within a margin of the range it can affect (an exact change of the
+        problem, see the comments of ``_param``).
+        """
+        x = V.vector("x", x, self.n)
+        r = np.zeros(self.p) if r is None else V.vector("r", r, self.p)
+        return self._param(x, r)
+
+    def compile(self):
+        """A lean evaluator ``u = f(x, r)`` of this controller's first input (condensed QP, DAQP).
+
+        Returns a :class:`~rhsc_linear.condensed.CompiledStep`; see it for what is skipped (no
+        argument checks, no :class:`~rhsc_core.StepResult`) and what is kept (the same QP,
+        the same solution, the fallback of :meth:`step` when DAQP does not return optimal).
+        """
+        from .condensed import CompiledStep
+
+        return CompiledStep(self)
+
     # -- solving ---------------------------------------------------------------------------------
     def _solve(self, x, r):
         """``(Plan or None, status, raw status, iterations, solver time, QP residual)``."""
         backend = self.settings.backend
-        if backend == "clarabel":
+        if backend == "clarabel" or backend == "daqp":
             p = self._param(x, r)
-            z, raw, iters, stime, _ = self._clarabel.solve(p)
-            status = ST.from_clarabel(raw)
+            if backend == "clarabel":
+                z, raw, iters, stime, _ = self._clarabel.solve(p)
+                status = ST.from_clarabel(raw)
+            else:
+                with self._lock:  # the daqp.Model is shared state
+                    z, raw, iters, stime, _ = self._daqp.solve(p)
+                status = status_from_raw(raw)
             if z is None or status not in _ITERATES or not np.all(np.isfinite(z)):
                 return None, status, raw, iters, stime, float("nan")
             # the QP's rows are the plan's constraints (dynamics, 𝒰, 𝒳, terminal set) and the

@@ -312,6 +312,15 @@ class TrackingMPC(RecedingHorizonController):
             theta = _clip_reference(theta, self._clip)
         return np.concatenate([x, theta])
 
+    def _condense_gain(self):
+        """The pre-stabilising gain of the condensed QP: the LQR gain ``K`` of (2.22)."""
+        return self.K
+
+    def _param_map(self):
+        """``(Tc, bounds)`` with ``_param(x, r) = [x; clip(Tc r, *bounds)]`` (no clipping for
+        l > 1: ``bounds`` is ``None``), for compile()."""
+        return np.ascontiguousarray(self.T @ self._theta_of_r), self._clip if self.l == 1 else None
+
     def _aux_extent(self):
         ext_v = np.maximum(np.abs(self._Tv_lo), np.abs(self._Tv_hi))
         return {

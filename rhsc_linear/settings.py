@@ -14,8 +14,8 @@ from .errors import ConfigurationError
 
 __all__ = ["SolverSettings", "BACKENDS"]
 
-#: The three ways a controller can solve its QP (see :class:`SolverSettings`).
-BACKENDS = ("clarabel", "cvxpy", "cvxpy-rebuild")
+#: The four ways a controller can solve its QP (see :class:`SolverSettings`).
+BACKENDS = ("clarabel", "daqp", "cvxpy", "cvxpy-rebuild")
 
 
 @dataclass(frozen=True)
@@ -24,21 +24,29 @@ class SolverSettings:
 
     Parameters
     ----------
-    backend : {"clarabel", "cvxpy", "cvxpy-rebuild"}
+    backend : {"clarabel", "daqp", "cvxpy", "cvxpy-rebuild"}
         ``"clarabel"`` (default): the QP is assembled once as sparse Clarabel
         data ``(P, q, A, b, cones)``; each step only the parameter-dependent
         vectors ``q`` and ``b`` are updated in the persistent solver
-        (``DefaultSolver.update``) and solved.  ``"cvxpy"``: the same problem
+        (``DefaultSolver.update``) and solved.  ``"daqp"``: the same QP
+        condensed once to the inputs (the states eliminated,
+        :mod:`rhsc_linear.condensed`) and solved by the dual active-set solver
+        DAQP in a persistent ``daqp.Model`` (proximal-point iterations for the
+        semi-definite Hessians of (4.22)/(4.23)); the fastest back end for the
+        horizons of the thesis, see ``docs/controllers.md`` and
+        ``benchmarks/results/rhsc_linear.md``.  ``"cvxpy"``: the same problem
         written in cvxpy with ``Parameter`` objects, built once and re-solved
         through cvxpy's DPP fast path with Clarabel.  ``"cvxpy-rebuild"``: the
         naive baseline of the benchmark, which builds a fresh cvxpy problem
         with the measured state and reference as constants every step.
         All three solve the same optimisation problem.
     max_iter : int
-        Clarabel's iteration limit (default 200).  ``max_iter=1`` makes every
-        solve stop unsolved, which exercises the fallback.
+        Clarabel's iteration limit (default 200); DAQP's ``iter_limit`` for
+        ``"daqp"``.  ``max_iter=1`` makes every solve stop unsolved, which
+        exercises the fallback.
     tol_gap_abs, tol_gap_rel, tol_feas : float
-        Clarabel's stopping tolerances (defaults 1e-8).
+        Clarabel's stopping tolerances (defaults 1e-8); ``tol_feas`` is also
+        DAQP's ``primal_tol`` on the unit-normalised rows.
     time_limit : float
         Clarabel's time limit per solve in seconds (default: none).
     check_tol : float

@@ -303,6 +303,14 @@ class TrackingRHSC(RecedingHorizonController):
         # was mapped back to 0).  StepResult.cost is evaluated with the given r.
         return np.concatenate([x, _clip_reference(self.T @ r, self._clip)])
 
+    def _condense_gain(self):
+        """The pre-stabilising gain of the condensed QP: ``K̄`` of (4.13)."""
+        return np.asarray(self.design.Kbar, dtype=float)
+
+    def _param_map(self):
+        """``(Tc, bounds)`` with ``_param(x, r) = [x; clip(Tc r, *bounds)]`` (for compile())."""
+        return np.ascontiguousarray(self.T), self._clip
+
     def _aux_extent(self):
         ext_v = np.maximum(np.abs(self._Tv_lo), np.abs(self._Tv_hi))
         out = {"t": np.where(ext_v > 0, ext_v, 1.0)}

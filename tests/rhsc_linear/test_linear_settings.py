@@ -60,7 +60,7 @@ def test_error_hierarchy():
     assert issubclass(ConfigurationError, InvsetsError) and issubclass(
         ConfigurationError, ValueError
     )
-    assert BACKENDS == ("clarabel", "cvxpy", "cvxpy-rebuild")
+    assert BACKENDS == ("clarabel", "daqp", "cvxpy", "cvxpy-rebuild")
 
 
 def test_bad_options_are_parameter_errors_and_numbers_are_normalised():
