@@ -29,6 +29,15 @@ _EPS3 = float(np.finfo(float).eps ** (1.0 / 3.0))  # central-difference step sca
 
 _as_vector = check.as_vector
 _as_matrix = check.as_matrix
+_F64 = np.dtype(float)
+
+
+def _checked(name, v, size):
+    """``v`` as a checked float vector of ``size`` entries; a float64 array of that shape with
+    finite entries (the usual case, ~10^3 calls per step) passes without the general checks."""
+    if type(v) is np.ndarray and v.dtype == _F64 and v.shape == (size,) and math.isfinite(v.sum()):
+        return v
+    return _as_vector(name, v, size)
 
 
 @dataclass(frozen=True)
@@ -112,7 +121,7 @@ class NonlinearModel:
         x = np.asarray(x, dtype=float).reshape(self.n)
         u = np.asarray(u, dtype=float).reshape(self.m)
         try:
-            return _as_vector(f"{self.name}: f(x, u)", self.f(x, u), self.n)
+            return _checked(f"{self.name}: f(x, u)", self.f(x, u), self.n)
         except NonFiniteError as exc:
             raise NonFiniteError(f"{exc} at x = {x.tolist()}, u = {u.tolist()}") from None
 
@@ -120,7 +129,7 @@ class NonlinearModel:
         """``h(x)`` as a checked float vector of length ``p``."""
         x = np.asarray(x, dtype=float).reshape(self.n)
         try:
-            return _as_vector(f"{self.name}: h(x)", self.h(x), self.p)
+            return _checked(f"{self.name}: h(x)", self.h(x), self.p)
         except NonFiniteError as exc:
             raise NonFiniteError(f"{exc} at x = {x.tolist()}") from None
 
@@ -176,8 +185,12 @@ class NonlinearModel:
         U = np.asarray(U, dtype=float).reshape(-1, self.m)
         X = np.empty((U.shape[0] + 1, self.n))
         X[0] = np.asarray(x0, dtype=float).reshape(self.n)
+        f, n, name = self.f, self.n, f"{self.name}: f(x, u)"
         for i, u in enumerate(U):
-            X[i + 1] = self.step(X[i], u)
+            try:
+                X[i + 1] = _checked(name, f(X[i], u), n)
+            except NonFiniteError as exc:
+                raise NonFiniteError(f"{exc} at x = {X[i].tolist()}, u = {u.tolist()}") from None
         return X
 
     def check_derivatives(self, x, u) -> float:

@@ -265,14 +265,14 @@ def sqp(
         f_old, g_old, Jin_old, Jeq_old = f, g, J_in, J_eq
         z_old = z
         z = zt
-        f, g, c_in, J_in, c_eq, J_eq, Jr = evaluate(z, 1)
-        viol = _violation(c_in, c_eq, G @ z - b, Ge @ z - be)
         step = z - z_old
-        if float(viol.sum()) < tol and (
-            abs(f - f_old) < tol or float(np.linalg.norm(step)) < tol
-        ):
+        # the termination test needs only the values of the line search's last point: the
+        # derivatives are evaluated when the method goes on
+        if float(vt.sum()) < tol and (abs(ft - f_old) < tol or float(np.linalg.norm(step)) < tol):
             status = 0
             break
+        f, g, c_in, J_in, c_eq, J_eq, Jr = evaluate(z, 1)
+        viol = _violation(c_in, c_eq, G @ z - b, Ge @ z - be)
         # keep Gauss-Newton while its model predicts the decrease (a full step that achieves at
         # least a quarter of the predicted one); otherwise the BFGS matrix takes over
         gn_ok = use_gn and alpha == 1.0 and (f_old - f) >= -0.25 * predicted
