@@ -38,6 +38,8 @@ def add_arguments(parser) -> None:
                         help="steering-rate bound per 0.1 s sample (default 0.0433, G7.1)")
     parser.add_argument("--alignment", choices=["previous", "shifted"], default="previous",
                         help="rows of the previous plan used for the reference window (G7.10)")
+    parser.add_argument("--solver", choices=["slsqp", "sqp"], default="slsqp",
+                        help="NLP solver of rhsc_nonlinear (NLPSettings.solver; default SLSQP)")
     parser.add_argument("--x-end", type=float, default=X_END, help="stop when X reaches this (m)")
     parser.add_argument("--no-progress", action="store_true", help="no progress display")
 
@@ -79,7 +81,7 @@ def run(args) -> int:
             stream.flush()
 
         res = run_loop(track, estimator=args.estimator, lidar_range=args.lidar_range, rate=args.rate,
-                       alignment=args.alignment, X_end=args.x_end,
+                       alignment=args.alignment, X_end=args.x_end, solver=args.solver,
                        progress=None if args.no_progress else progress)
     except (InvsetsError, OSError) as exc:
         print(f"\nlane_change: {exc}", file=sys.stderr)

@@ -78,10 +78,15 @@ class SpeedLoop:
             self.integral += self.v_des - float(x[4])
 
 
-def state_box() -> Polytope:
-    """𝒳: wide bounds (the course is well inside them) with ``ẋ >= 1 m/s`` (G7.13)."""
-    return Polytope.box([-100.0, -30.0, -math.pi, -3.0, MIN_SPEED, -10.0],
-                        [300.0, 30.0, math.pi, 3.0, 40.0, 10.0])
+def state_box(kind: str = "box") -> Polytope:
+    """𝒳 (G7.13): ``"box"`` -- wide bounds (the course is well inside them) with ``ẋ >= 1 m/s``;
+    ``"speed"`` -- the half-space ``ẋ >= 1 m/s`` alone (one row per predicted state)."""
+    if kind == "box":
+        return Polytope.box([-100.0, -30.0, -math.pi, -3.0, MIN_SPEED, -10.0],
+                            [300.0, 30.0, math.pi, 3.0, 40.0, 10.0])
+    if kind == "speed":
+        return Polytope([[0.0, 0.0, 0.0, 0.0, -1.0, 0.0]], [-MIN_SPEED])
+    raise ParameterError(f"state set kind must be 'box' or 'speed', got {kind!r}")
 
 
 def build_controller(
@@ -95,10 +100,14 @@ def build_controller(
     rate: float = TUNING["rate"],
     settings: NLPSettings | None = None,
     analytic: bool = True,
+    states: str = "speed",
 ) -> RHSC:
     """The steering RHSC (7.25)/(7.26) (see the module docstring).  ``speed`` is read by the
     model at every prediction (its frozen integral, G7.3).  ``analytic=False`` leaves the
-    Jacobians to the toolkit's central differences (the benchmark's baseline)."""
+    Jacobians to the toolkit's central differences (the benchmark's baseline).  ``states``
+    picks 𝒳 (:func:`state_box`): the default ``"speed"`` (``ẋ >= 1 m/s`` only) gives the same
+    plans as the wide ``"box"`` (none of its bounds is ever active) with 16 instead of 192
+    state rows (about 8 % faster with SLSQP, ``benchmarks/results/lane_change.md``)."""
     prm = VehicleParameters() if prm is None else prm
     if not (eta > 0):
         raise ParameterError(f"η must be > 0 (7.19), got {eta}")
@@ -120,6 +129,6 @@ def build_controller(
     kw = dict(f_jac=f_jac, h_jac=lambda x: C) if analytic else {}
     model = NonlinearModel(f, h, n=6, m=1, p=1, **kw)
     settings = NLPSettings(max_iterations=100, tol=1e-8) if settings is None else settings
-    return RHSC(model, [DifferenceOperator.first_order(rho)], state_box(),
+    return RHSC(model, [DifferenceOperator.first_order(rho)], state_box(states),
                 Polytope.box([-steer_max], [steer_max]), N, formulation="difference",
                 du_max=[rate], settings=settings)

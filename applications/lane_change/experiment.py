@@ -26,6 +26,8 @@ import numpy as np
 from invsets.errors import ParameterError
 from rhsc_core import simulate
 
+from rhsc_nonlinear import NLPSettings
+
 from .controller import TUNING, SpeedLoop, build_controller
 from .estimation import NOISE, UKFSLAM
 from .model import RK4Plant, VehicleParameters, euler_step
@@ -156,6 +158,7 @@ class RunResult:
             n_gates=self.n_gates.tolist(),
             waypoints=[np.asarray(w).tolist() for w in self.waypoints],
             wall_time=self.wall_time,
+            slam_times=list(self.extra.get("slam_times", [])),
             checks=self.checks(),
         )
 
@@ -178,7 +181,8 @@ class LaneChangeLoop:
     def __init__(self, track: Track | None = None, *, estimator: str = "slam", lidar_range: float = 200.0,
                  rate: float = TUNING["rate"], prm: VehicleParameters | None = None, x0=None,
                  X_end: float = X_END, max_steps: int = MAX_STEPS, cross: str = "linearised",
-                 settings=None, analytic: bool = True, alignment: str = "previous") -> None:
+                 settings=None, analytic: bool = True, alignment: str = "previous",
+                 solver: str | None = None) -> None:
         if estimator not in ("slam", "exact"):
             raise ParameterError(f"estimator must be 'slam' or 'exact', got {estimator!r}")
         if not (lidar_range > 0):
@@ -189,6 +193,8 @@ class LaneChangeLoop:
         self.x0 = X0.copy() if x0 is None else np.array(x0, dtype=float)
         self.X_end, self.max_steps = float(X_end), int(max_steps)
         self.speed = SpeedLoop()
+        if solver is not None:  # "slsqp" (default of NLPSettings) or "sqp"
+            settings = NLPSettings(max_iterations=100, tol=1e-8, solver=solver)
         self.ctrl = build_controller(self.speed, self.prm, rate=self.rate, settings=settings, analytic=analytic)
         self.eta, self.N = TUNING["eta"], TUNING["N"]
         self.alignment = alignment
@@ -200,6 +206,7 @@ class LaneChangeLoop:
                      if estimator == "slam" else None)
         self.u_last = None
         self.x_hat = None
+        self.slam_times: list[float] = []  # wall time of each pass of algorithm 5
         self.log: dict[str, list] = {k: [] for k in ("accel", "reference", "y_des", "psi_des", "landmarks",
                                                      "landmark_cov", "vehicle_cov", "n_gates", "waypoints")}
         self.path = None
@@ -210,7 +217,9 @@ class LaneChangeLoop:
             raise _Finished
         if self.slam is not None:
             z, _ = lidar_scan(x, self.track.cones, self.lidar_range)
-            self.slam.step(self.u_last, x, z)  # noise-free: y = x (θ, φ, ω = 0, section 7.5.2)
+            t0 = time.perf_counter()
+            self.slam.step(self.u_last, x, z)
+            self.slam_times.append(time.perf_counter() - t0)  # noise-free: y = x (θ, φ, ω = 0, section 7.5.2)
             xh, lm = self.slam.vehicle, self.slam.landmarks
             self.log["landmark_cov"].append(self.slam.landmark_covariances())
             self.log["vehicle_cov"].append(self.slam.cov[:2, :2].copy())
@@ -276,6 +285,7 @@ class LaneChangeLoop:
             landmarks=L["landmarks"], landmark_cov=L["landmark_cov"], vehicle_cov=np.array(L["vehicle_cov"]),
             n_gates=np.array(L["n_gates"]), waypoints=L["waypoints"],
             repairs=0 if self.slam is None else self.slam.repairs, wall_time=wall,
+            extra=dict(slam_times=self.slam_times[:k]),
         )
 
 
