@@ -3,7 +3,9 @@
 Curves as in the thesis' captions: ρ = 0.975 blue dashed, 0.9 magenta solid, 0.6 red
 dash-dotted; the path black dotted.  5.3/5.7 3-D position, 5.4/5.8 cross-track error,
 5.5/5.9 pitch and yaw moments (the RHSC inputs τ_θ̇, τ_ψ̇, body accelerations), 5.6/5.10 roll.
-The perturbed figures show noise seed 0.
+The perturbed figures show noise seed 0.  ``fig_5_7_fail.png`` (not a thesis figure) shows the
+perturbed runs of every cached seed that did not reach segment D–E (the "fail" mechanism of
+NOTES.md): 3-D position and the closest segment over time.
 
 The runs are read from ``applications/auv/results/nominal.json`` and ``perturbed_seed0.json``
 (written by ``python -m applications auv --json``) when present, else simulated (about a minute
@@ -23,7 +25,7 @@ from applications.auv.path import TABLE_5_1
 from figures import _style
 from figures._style import BLUE, MAGENTA, RED, plt
 
-__all__ = ["make", "runs", "RESULTS", "SHOWN"]
+__all__ = ["make", "runs", "failed_runs", "RESULTS", "SHOWN"]
 
 RESULTS = Path(__file__).resolve().parent.parent / "applications" / "auv" / "results"
 SHOWN = {0.975: (BLUE, "--"), 0.9: (MAGENTA, "-"), 0.6: (RED, "-.")}
@@ -42,6 +44,46 @@ def runs(scenario: str, live: bool = True) -> dict:
         if (rho not in out or "roll" not in out[rho]) and live:
             out[rho] = run_loop(rho, scenario, 0).to_json()
     return out
+
+
+def failed_runs() -> list:
+    """The cached perturbed runs (thesis setup, every seed) that did not reach segment D–E."""
+    out = []
+    for f in sorted(RESULTS.glob("perturbed*.json")):
+        d = json.loads(f.read_text())
+        if d.get("variant") or d.get("operator", "thesis") != "thesis":
+            continue
+        out += [r for r in d["runs"] if not r["reached_DE"] and not r.get("variant")]
+    return sorted(out, key=lambda r: (-r["rho"], r["seed"]))
+
+
+def _fail_figure(outdir):
+    fails = failed_runs()
+    if not fails:
+        return None
+    fig = plt.figure(figsize=(11, 4.6))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    ax.plot(*TABLE_5_1.T, "k:", lw=1.5, label="path A–E")
+    for name, w in zip("ABCDE", TABLE_5_1, strict=True):
+        ax.text(*w, f" {name}")
+    colours = [RED, BLUE, MAGENTA, "#2a9d3a", "#e08a1e", "#6b4fbf"]
+    for i, r in enumerate(fails):
+        c = colours[i % len(colours)]
+        P = np.array(r["position"])
+        lab = f"ρ = {r['rho']}, seed {r['seed']} (RMS {r['rms']:.3f} m)"
+        ax.plot(*P.T, color=c, lw=1.1, label=lab)
+        ax.scatter(*P[-1], color=c, marker="x")
+        ax2.step(r["t"], np.array(r["segment"]) + 0.04 * i, where="post", color=c, label=lab)
+    ax.set_xlabel("X (m)"), ax.set_ylabel("Y (m)"), ax.set_zlabel("Z (m)")
+    ax.set_title("perturbed runs that miss D–E: position (x = t = 29.9 s)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    ax2.set_yticks([0, 1, 2, 3], ["A–B", "B–C", "C–D", "D–E"])
+    ax2.set_xlabel("t (s)"), ax2.set_ylabel("closest segment j (true position)")
+    ax2.set_title("the closest segment goes back: the vehicle follows the path backwards", fontsize=9)
+    ax2.legend(fontsize=7)
+    fig.tight_layout()
+    return _style.save(fig, outdir, "fig_5_7_fail.png")
 
 
 def _label(rho, r):
@@ -95,6 +137,9 @@ def make(outdir=_style.HERE, live: bool = True):
             axs[0, 0].set_title(f"Figure 5.{num}: {names[what]}, {title}", fontsize=9)
             fig.tight_layout()
             written.append(_style.save(fig, outdir, f"fig_5_{num}.png"))
+    fail = _fail_figure(outdir)
+    if fail is not None:
+        written.append(fail)
     return written
 
 

@@ -47,11 +47,18 @@ def add_arguments(parser) -> None:
     g.add_argument("--tol", type=float, default=1e-8, help="SLSQP ftol")
     g.add_argument("--max-iterations", type=int, default=100, help="SLSQP iteration limit")
     g.add_argument("--horizon", type=int, default=HORIZON, help="horizon N (thesis: 8)")
+    g.add_argument("--solver", default="slsqp", choices=["slsqp", "sqp"],
+                   help="NLP solver: slsqp (scipy, the reference) or sqp (rhsc_nonlinear's SQP with DAQP)")
+    g.add_argument("--sigma", type=float, default=None,
+                   help="position noise σ (m) of the perturbed scenario (default 0.1)")
+    g.add_argument("--exact-model", action="store_true",
+                   help="perturbed scenario with the controller's model = plant (noise and bound only)")
 
 
 def _variant(args) -> dict:
     """The non-default options of ``args`` (empty for the thesis' setup)."""
-    defaults = dict(bound=None, da_scale=1.5, roll="euler", tol=1e-8, max_iterations=100, horizon=HORIZON)
+    defaults = dict(bound=None, da_scale=1.5, roll="euler", tol=1e-8, max_iterations=100, horizon=HORIZON,
+                    solver="slsqp", sigma=None, exact_model=False)
     return {k: getattr(args, k) for k, v in defaults.items() if getattr(args, k, v) != v}
 
 
@@ -60,11 +67,13 @@ def run_table(rhos, scenarios, seeds, kind="thesis", steps=STEPS, progress=True,
     """All runs, in order; ``progress`` shows one line per run and a bar within it.
 
     ``variant``: non-default options (keys of :func:`_variant`: ``bound``, ``da_scale``,
-    ``roll``, ``tol``, ``max_iterations``, ``horizon``), stored with every run.
+    ``roll``, ``tol``, ``max_iterations``, ``horizon``, ``solver``, ``sigma``, ``exact_model``),
+    stored with every run.
     """
     variant = {} if variant is None else dict(variant)
     prm = AUVParameters(roll=variant.get("roll", "euler"))
-    settings = NLPSettings(max_iterations=variant.get("max_iterations", 100), tol=variant.get("tol", 1e-8))
+    settings = NLPSettings(max_iterations=variant.get("max_iterations", 100), tol=variant.get("tol", 1e-8),
+                           solver=variant.get("solver", "slsqp"))
     N = variant.get("horizon", HORIZON)
     plan = [(sc, rho, None if sc == "nominal" else s)
             for sc in scenarios for rho in rhos for s in ([0] if sc == "nominal" else seeds)]
@@ -81,9 +90,12 @@ def run_table(rhos, scenarios, seeds, kind="thesis", steps=STEPS, progress=True,
                 stream.flush()
 
         scen = SCENARIOS[sc]
-        if variant.get("bound") is not None or variant.get("da_scale", 1.5) != 1.5:
-            scen = replace(scen, bound=variant.get("bound") or scen.bound,
-                           da_scale=variant.get("da_scale", 1.5))
+        if sc == "perturbed":
+            scen = replace(scen, da_scale=variant.get("da_scale", 1.5),
+                           perturbed_model=not variant.get("exact_model", False),
+                           noise_sigma=scen.noise_sigma if variant.get("sigma") is None else variant["sigma"])
+        if variant.get("bound") is not None:
+            scen = replace(scen, bound=variant["bound"])
         r = run_once(rho, scen, 0 if seed is None else seed, kind=kind, steps=steps, progress=bar,
                      prm=prm, settings=settings, N=N, variant=variant)
         if progress:
