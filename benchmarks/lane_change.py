@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    .venv/bin/python benchmarks/lane_change.py [--x-end 30] [--out benchmarks/results/lane_change.md]
+    .venv/bin/python benchmarks/lane_change.py [--x-end 30] [--out benchmarks/results/X.md]
 
 The closed loop of section 7.5.2 from X = -10 m to ``--x-end`` (the entry and the first lane
 change, where the solver works hardest).  "step" is the wall time of one ``controller.step``
@@ -59,13 +59,29 @@ class _Timed:
 def _rhsc(label, x_end, *, analytic=True, states="speed", solver="slsqp"):
     load0 = os.getloadavg()[0]
     loop = LaneChangeLoop(estimator="exact", X_end=x_end)
-    loop.ctrl = _Timed(C.build_controller(loop.speed, loop.prm, analytic=analytic, states=states,
-                                          settings=NLPSettings(max_iterations=100, tol=1e-8, solver=solver)))
+    loop.ctrl = _Timed(
+        C.build_controller(
+            loop.speed,
+            loop.prm,
+            analytic=analytic,
+            states=states,
+            settings=NLPSettings(max_iterations=100, tol=1e-8, solver=solver),
+        )
+    )
     r = loop.run()
     st = 1e3 * np.array(loop.ctrl.times)
-    return dict(label=label, steps=r.steps, step=np.median(st), p90=np.percentile(st, 90),
-                solve=1e3 * np.median(r.solve_times), it=np.mean(r.iterations), itmed=np.median(r.iterations),
-                fb=int(np.sum(r.fallbacks)), hits=r.checks()["cone_hits"], load=(load0, os.getloadavg()[0]))
+    return dict(
+        label=label,
+        steps=r.steps,
+        step=np.median(st),
+        p90=np.percentile(st, 90),
+        solve=1e3 * np.median(r.solve_times),
+        it=np.mean(r.iterations),
+        itmed=np.median(r.iterations),
+        fb=int(np.sum(r.fallbacks)),
+        hits=r.checks()["cone_hits"],
+        load=(load0, os.getloadavg()[0]),
+    )
 
 
 def _slam(label, x_end, cross):
@@ -73,8 +89,14 @@ def _slam(label, x_end, cross):
     loop = LaneChangeLoop(estimator="slam", X_end=x_end, cross=cross)
     r = loop.run()
     t = 1e3 * np.array(r.extra["slam_times"][1:])  # after the first scan: 30 landmarks, 30 updates
-    return dict(label=label, steps=len(t), median=np.median(t), p90=np.percentile(t, 90),
-                err=r.checks()["vehicle_error_max"], load=(load0, os.getloadavg()[0]))
+    return dict(
+        label=label,
+        steps=len(t),
+        median=np.median(t),
+        p90=np.percentile(t, 90),
+        err=r.checks()["vehicle_error_max"],
+        load=(load0, os.getloadavg()[0]),
+    )
 
 
 def main(argv=None) -> int:
@@ -90,8 +112,10 @@ def main(argv=None) -> int:
     ]
     for r in rh:
         print(r, flush=True)
-    sl = [_slam("cross-covariance linearised (default)", args.x_end, "linearised"),
-          _slam("cross-covariance kept at k-1 (7.43)", args.x_end, "thesis")]
+    sl = [
+        _slam("cross-covariance linearised (default)", args.x_end, "linearised"),
+        _slam("cross-covariance kept at k-1 (7.43)", args.x_end, "thesis"),
+    ]
     for r in sl:
         print(r, flush=True)
     base = rh[0]["step"]
@@ -100,10 +124,13 @@ def main(argv=None) -> int:
         "# Chapter-7 lane change: RHSC step and UKF-SLAM pass (benchmarks/lane_change.py)",
         "",
         f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit "
-        f"{_common.git_commit(_HERE.parent)}; {info['nproc']} cores, {info['cpu']}, {info['platform']}, "
+        f"{_common.git_commit(_HERE.parent)}; {info['nproc']} cores, {info['cpu']}, "
+        f"{info['platform']}, "
         f"Python {info['python']}, numpy {info['numpy']}, scipy {info['scipy']}.",
-        f"Closed loop of section 7.5.2 on ISO 3888-2, X = -10 m .. {args.x_end:g} m (entry and first lane "
-        "change), N = 15, D(e) form (7.25), rate bound 0.0433 rad/sample, tol 1e-8, at most 100 iterations. "
+        f"Closed loop of section 7.5.2 on ISO 3888-2, X = -10 m .. {args.x_end:g} m (entry and "
+        "first lane "
+        "change), N = 15, D(e) form (7.25), rate bound 0.0433 rad/sample, tol 1e-8, at most 100 "
+        "iterations. "
         "Real time at Ts = 0.1 s means RHSC step + SLAM pass + path generation of at most 100 ms.",
         "",
         "| RHSC | steps | median step (ms) | ratio to default | p90 step (ms) | median solve (ms) "
@@ -111,16 +138,30 @@ def main(argv=None) -> int:
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rh:
-        lines.append(f"| {r['label']} | {r['steps']} | {r['step']:.1f} | {r['step'] / base:.2f} | {r['p90']:.1f} "
-                     f"| {r['solve']:.1f} | {r['it']:.1f} / {r['itmed']:.0f} | {r['fb']} | {r['hits']} "
-                     f"| {r['load'][0]:.1f} / {r['load'][1]:.1f} |")
-    lines += ["", "| UKF-SLAM pass (30 landmarks, n̄ = 66) | passes | median (ms) | p90 (ms) | max vehicle error (m) "
-              "| load avg before/after |", "|---|---|---|---|---|---|"]
+        lines.append(
+            f"| {r['label']} | {r['steps']} | {r['step']:.1f} | {r['step'] / base:.2f} | "
+            f"{r['p90']:.1f} "
+            f"| {r['solve']:.1f} | {r['it']:.1f} / {r['itmed']:.0f} | {r['fb']} | {r['hits']} "
+            f"| {r['load'][0]:.1f} / {r['load'][1]:.1f} |"
+        )
+    lines += [
+        "",
+        "| UKF-SLAM pass (30 landmarks, n̄ = 66) | passes | median (ms) | p90 (ms) | max vehicle "
+        "error (m) "
+        "| load avg before/after |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in sl:
-        lines.append(f"| {r['label']} | {r['steps']} | {r['median']:.1f} | {r['p90']:.1f} | {r['err']:.4f} "
-                     f"| {r['load'][0]:.1f} / {r['load'][1]:.1f} |")
-    lines += ["", "The load average shows how busy the 2 cores were (other sessions' jobs ran at the same time): "
-              "times on an idle machine are lower."]
+        lines.append(
+            f"| {r['label']} | {r['steps']} | {r['median']:.1f} | {r['p90']:.1f} | {r['err']:.4f} "
+            f"| {r['load'][0]:.1f} / {r['load'][1]:.1f} |"
+        )
+    lines += [
+        "",
+        "The load average shows how busy the 2 cores were (other sessions' jobs ran at the same "
+        "time): "
+        "times on an idle machine are lower.",
+    ]
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out}")
     return 0

@@ -24,7 +24,13 @@ import numpy as np
 
 from figures import _style
 
-CACHE = Path(__file__).resolve().parent.parent / "applications" / "lane_change" / "results" / "iso3888_2.json"
+CACHE = (
+    Path(__file__).resolve().parent.parent
+    / "applications"
+    / "lane_change"
+    / "results"
+    / "iso3888_2.json"
+)
 SNAPSHOTS = (-9.0, 19.0, 65.0)
 ELLIPSE_SCALE = 1.0  # 3σ ellipses drawn to scale
 
@@ -79,8 +85,12 @@ def fig_7_5(d, outdir) -> Path:
         ax.set_ylabel(r"$Y_O$ [m]")
         big = 3 * np.sqrt(max(float(np.linalg.eigvalsh(P).max()) for P in lc)) if len(lc) else 0.0
         veh = 3 * np.sqrt(float(np.linalg.eigvalsh(np.asarray(d["vehicle_cov"][k])).max()))
-        ax.set_title(f"X ≈ {xh[k, 0]:.1f} m (step {k}): {len(lm)} landmarks, {len(wp)} waypoints; largest 3σ "
-                     f"semi-axis: cones {100 * big:.1f} cm, vehicle {100 * veh:.1f} cm", fontsize=9)
+        ax.set_title(
+            f"X ≈ {xh[k, 0]:.1f} m (step {k}): {len(lm)} landmarks, {len(wp)} waypoints; largest "
+            "3σ "
+            f"semi-axis: cones {100 * big:.1f} cm, vehicle {100 * veh:.1f} cm",
+            fontsize=9,
+        )
         ax.set_xlim(-12, 67)
         ax.set_ylim(-3, 7)
     axes[-1].set_xlabel(r"$X_O$ [m]")
@@ -97,8 +107,14 @@ def fig_7_6(d, outdir) -> Path:
     rate = np.abs(np.diff(np.concatenate([[0.0], delta])))
     active = rate >= d["rate_bound"] - 1e-6
     ax[0].step(t, delta, where="post", color=_style.BLUE, lw=1.2, label=r"$\delta$")
-    ax[0].plot(t[active], delta[active], ".", color=_style.RED, ms=5,
-               label=f"rate bound active ({active.sum()} of {len(t)} steps)")
+    ax[0].plot(
+        t[active],
+        delta[active],
+        ".",
+        color=_style.RED,
+        ms=5,
+        label=f"rate bound active ({active.sum()} of {len(t)} steps)",
+    )
     ax[0].set_ylabel(r"$\delta$ [rad]")
     ax[0].legend(fontsize=8, loc="upper right")
     cost = np.asarray(d["cost"])

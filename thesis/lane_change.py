@@ -1,4 +1,4 @@
-"""Thesis-vs-computed rows of chapter 7 (ISO 3888-2 double lane change, UKF-SLAM) and figures 7.5-7.8.
+"""Thesis-vs-computed rows of chapter 7 (ISO 3888-2 double lane change, UKF-SLAM), figures 7.5-7.8.
 
 A whole course takes 30-80 s on this shared 2-core machine (82 samples, 0.2-0.5 s per RHSC
 step), so :func:`thesis_rows` reads the runs that ``python -m applications lane_change --json``
@@ -26,7 +26,9 @@ from .report import Row
 
 __all__ = ["thesis_rows", "RESULTS", "LIVE_X"]
 
-RESULTS = pathlib.Path(__file__).resolve().parent.parent / "applications" / "lane_change" / "results"
+RESULTS = (
+    pathlib.Path(__file__).resolve().parent.parent / "applications" / "lane_change" / "results"
+)
 LIVE_X = 0.5  # the live rerun stops at the first gate: X from -10 m to 0.5 m, 11 samples
 
 
@@ -38,48 +40,107 @@ def _load(name):
 def thesis_rows(figdir) -> list[Row]:
     run = _load("iso3888_2.json")
     if run is None:
-        return [Row("ch. 7: cached run applications/lane_change/results/iso3888_2.json", "present", "missing",
-                    False)]
+        return [
+            Row(
+                "ch. 7: cached run applications/lane_change/results/iso3888_2.json",
+                "present",
+                "missing",
+                False,
+            )
+        ]
     c = run["checks"]
     rows = [
-        Row("7.5 SLAM first scan: landmarks / gates / waypoints (cached)", "30 / 15 / 15",
+        Row(
+            "7.5 SLAM first scan: landmarks / gates / waypoints (cached)",
+            "30 / 15 / 15",
             f"{c['landmarks_first_scan']} / {c['gates_first_scan']} / {c['waypoints_first_scan']}",
-            (c["landmarks_first_scan"], c["gates_first_scan"], c["waypoints_first_scan"]) == (30, 15, 15)),
-        Row("7.5 SLAM end: landmarks, max |estimate - cone| (cached)", "30, <= 0.05 m",
+            (c["landmarks_first_scan"], c["gates_first_scan"], c["waypoints_first_scan"])
+            == (30, 15, 15),
+        ),
+        Row(
+            "7.5 SLAM end: landmarks, max |estimate - cone| (cached)",
+            "30, <= 0.05 m",
             f"{c['landmarks_final']}, {c['landmark_error_max']:.4f} m",
-            c["landmarks_final"] == 30 and c["landmark_error_max"] <= 0.05),
-        Row("7.5 vehicle estimate error, every sample (cached)", "<= 0.05 m", f"{c['vehicle_error_max']:.4f} m",
-            c["vehicle_error_max"] <= 0.05),
-        Row("7.6 |δ| <= 0.4333, |Δδ| <= 0.0433 + 1e-9 rad/sample (cached)", "yes",
+            c["landmarks_final"] == 30 and c["landmark_error_max"] <= 0.05,
+        ),
+        Row(
+            "7.5 vehicle estimate error, every sample (cached)",
+            "<= 0.05 m",
+            f"{c['vehicle_error_max']:.4f} m",
+            c["vehicle_error_max"] <= 0.05,
+        ),
+        Row(
+            "7.6 |δ| <= 0.4333, |Δδ| <= 0.0433 + 1e-9 rad/sample (cached)",
+            "yes",
             f"max {c['max_abs_delta']:.4f}, {c['max_rate']:.6f}",
-            c["max_abs_delta"] <= 0.4333 and c["max_rate"] <= 0.0433 + 1e-9),
-        Row("7.4.1 a = 0 once X > 2 m; run reaches X = 65 m (cached)", "yes",
+            c["max_abs_delta"] <= 0.4333 and c["max_rate"] <= 0.0433 + 1e-9,
+        ),
+        Row(
+            "7.4.1 a = 0 once X > 2 m; run reaches X = 65 m (cached)",
+            "yes",
             f"{'yes' if c['accel_zero_after_release'] else 'no'}; X = {c['X_final']:.2f} m",
-            c["accel_zero_after_release"] and c["X_final"] >= 65.0),
-        Row("7.7 no cone centre inside the car, 10 ms steps (cached)", "no collision",
-            f"{c['cone_hits']} hits, min clearance {c['min_clearance']:.3f} m", c["cone_hits"] == 0, claim=True),
-        Row("7.8 RMS e_Y on 0 <= X <= 61 m (cached; issue bar 0.15)", "close to zero",
-            f"{c['rms_eY']:.4f} m (max {c['max_abs_eY']:.3f})", c["rms_eY"] <= 0.15, claim=True),
-        Row("7.6 SQP iterations per step (cached; SLSQP, not NPSOL)", "fewer than ten",
-            f"median {c['median_iterations']:.1f}, mean {c['mean_iterations']:.1f}, max {c['max_iterations']}",
-            c["median_iterations"] < 10, claim=True),
-        Row("7.6 steering-rate bound active (cached; issue bar 10 %)", "frequently",
-            f"{100 * c['rate_active_fraction']:.0f} % of {c['steps']} steps", c["rate_active_fraction"] >= 0.10,
-            claim=True),
+            c["accel_zero_after_release"] and c["X_final"] >= 65.0,
+        ),
+        Row(
+            "7.7 no cone centre inside the car, 10 ms steps (cached)",
+            "no collision",
+            f"{c['cone_hits']} hits, min clearance {c['min_clearance']:.3f} m",
+            c["cone_hits"] == 0,
+            claim=True,
+        ),
+        Row(
+            "7.8 RMS e_Y on 0 <= X <= 61 m (cached; issue bar 0.15)",
+            "close to zero",
+            f"{c['rms_eY']:.4f} m (max {c['max_abs_eY']:.3f})",
+            c["rms_eY"] <= 0.15,
+            claim=True,
+        ),
+        Row(
+            "7.6 SQP iterations per step (cached; SLSQP, not NPSOL)",
+            "fewer than ten",
+            f"median {c['median_iterations']:.1f}, mean {c['mean_iterations']:.1f}, max "
+            f"{c['max_iterations']}",
+            c["median_iterations"] < 10,
+            claim=True,
+        ),
+        Row(
+            "7.6 steering-rate bound active (cached; issue bar 10 %)",
+            "frequently",
+            f"{100 * c['rate_active_fraction']:.0f} % of {c['steps']} steps",
+            c["rate_active_fraction"] >= 0.10,
+            claim=True,
+        ),
     ]
     var = _load("variants.json") or {}
-    for key, label in (("mirrored", "mirrored course (offset lane at -Y)"), ("range30", "30 m LIDAR range")):
+    for key, label in (
+        ("mirrored", "mirrored course (offset lane at -Y)"),
+        ("range30", "30 m LIDAR range"),
+    ):
         v = var.get(key)
         if v is None:
-            rows.append(Row(f"7.9-7.11 {label} (cached)", "no collision", "not cached", False, claim=True))
+            rows.append(
+                Row(f"7.9-7.11 {label} (cached)", "no collision", "not cached", False, claim=True)
+            )
             continue
-        rows.append(Row(f"7.9-7.11 {label}, SLAM (cached)", "no collision",
-                        f"{v['cone_hits']} hits, X = {v['X_final']:.1f} m, RMS e_Y {v['rms_eY']:.3f} m",
-                        v["cone_hits"] == 0 and v["X_final"] >= 65.0, claim=True))
+        rows.append(
+            Row(
+                f"7.9-7.11 {label}, SLAM (cached)",
+                "no collision",
+                f"{v['cone_hits']} hits, X = {v['X_final']:.1f} m, RMS e_Y {v['rms_eY']:.3f} m",
+                v["cone_hits"] == 0 and v["X_final"] >= 65.0,
+                claim=True,
+            )
+        )
     v = var.get("rate00433")
     if v is not None:
-        rows.append(Row("G7.1 literal rate bound 0.00433 rad/sample fails (cached)", "fails (substitute 0.0433)",
-                        f"{v['cone_hits']} hits, RMS e_Y {v['rms_eY']:.2f} m", v["cone_hits"] > 0))
+        rows.append(
+            Row(
+                "G7.1 literal rate bound 0.00433 rad/sample fails (cached)",
+                "fails (substitute 0.0433)",
+                f"{v['cone_hits']} hits, RMS e_Y {v['rms_eY']:.2f} m",
+                v["cone_hits"] > 0,
+            )
+        )
     # live: the first samples against the cache
     from applications.lane_change.experiment import run as run_live
 
@@ -88,9 +149,14 @@ def thesis_rows(figdir) -> list[Row]:
     ref_d = np.asarray(run["delta"][:k])
     ref_x = np.asarray(run["x_true"][: k + 1])
     gap = max(float(np.max(np.abs(live.delta - ref_d))), float(np.max(np.abs(live.x - ref_x))))
-    rows.append(Row(f"ch. 7 live rerun with SLAM, X = -10 .. {LIVE_X} m ({k} samples) vs cache",
-                    "max gap < 1e-6", f"{gap:.1e} (median step {1e3 * np.nanmedian(live.step_times):.0f} ms)",
-                    k >= 10 and gap < 1e-6))
+    rows.append(
+        Row(
+            f"ch. 7 live rerun with SLAM, X = -10 .. {LIVE_X} m ({k} samples) vs cache",
+            "max gap < 1e-6",
+            f"{gap:.1e} (median step {1e3 * np.nanmedian(live.step_times):.0f} ms)",
+            k >= 10 and gap < 1e-6,
+        )
+    )
     from figures import fig_7_5_7_8
 
     fig_7_5_7_8.make(figdir, data=run)

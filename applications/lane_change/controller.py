@@ -27,8 +27,17 @@ from .model import MIN_SPEED, VehicleParameters, euler_jacobians, euler_step
 __all__ = ["TUNING", "SpeedLoop", "build_controller", "state_box"]
 
 #: table 7.2 and section 7.5.1 (thesis values) -- ``rate`` is per sample (G7.1)
-TUNING = dict(rho=0.9, eta=1.0, N=15, steer_max=0.4333, rate=0.0433, kp=0.8, ki=0.02, v_des=10.0,
-              release_X=2.0)
+TUNING = dict(
+    rho=0.9,
+    eta=1.0,
+    N=15,
+    steer_max=0.4333,
+    rate=0.0433,
+    kp=0.8,
+    ki=0.02,
+    v_des=10.0,
+    release_X=2.0,
+)
 
 
 @dataclass
@@ -53,7 +62,8 @@ class SpeedLoop:
                 raise ParameterError(f"SpeedLoop.{name} must be finite")
         if self.kp < 0 or self.ki < 0:
             raise ParameterError(
-                f"SpeedLoop gains must be >= 0 (the sign of (7.51) is in the law, G7.2), got kp={self.kp}, ki={self.ki}"
+                "SpeedLoop gains must be >= 0 (the sign of (7.51) is in the law, G7.2), got "
+                f"kp={self.kp}, ki={self.ki}"
             )
 
     def active(self, x) -> bool:
@@ -82,8 +92,10 @@ def state_box(kind: str = "box") -> Polytope:
     """𝒳 (G7.13): ``"box"`` -- wide bounds (the course is well inside them) with ``ẋ >= 1 m/s``;
     ``"speed"`` -- the half-space ``ẋ >= 1 m/s`` alone (one row per predicted state)."""
     if kind == "box":
-        return Polytope.box([-100.0, -30.0, -math.pi, -3.0, MIN_SPEED, -10.0],
-                            [300.0, 30.0, math.pi, 3.0, 40.0, 10.0])
+        return Polytope.box(
+            [-100.0, -30.0, -math.pi, -3.0, MIN_SPEED, -10.0],
+            [300.0, 30.0, math.pi, 3.0, 40.0, 10.0],
+        )
     if kind == "speed":
         return Polytope([[0.0, 0.0, 0.0, 0.0, -1.0, 0.0]], [-MIN_SPEED])
     raise ParameterError(f"state set kind must be 'box' or 'speed', got {kind!r}")
@@ -129,6 +141,13 @@ def build_controller(
     kw = dict(f_jac=f_jac, h_jac=lambda x: C) if analytic else {}
     model = NonlinearModel(f, h, n=6, m=1, p=1, **kw)
     settings = NLPSettings(max_iterations=100, tol=1e-8) if settings is None else settings
-    return RHSC(model, [DifferenceOperator.first_order(rho)], state_box(states),
-                Polytope.box([-steer_max], [steer_max]), N, formulation="difference",
-                du_max=[rate], settings=settings)
+    return RHSC(
+        model,
+        [DifferenceOperator.first_order(rho)],
+        state_box(states),
+        Polytope.box([-steer_max], [steer_max]),
+        N,
+        formulation="difference",
+        du_max=[rate],
+        settings=settings,
+    )

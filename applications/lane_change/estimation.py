@@ -74,7 +74,9 @@ def sigma_weights(n: int, alpha: float = 0.5, beta: float = 2.0, kappa: float = 
         raise DimensionError(f"the unscented transform needs n >= 1, got {n}")
     c = alpha * alpha * (n + kappa)
     if not (c > 0 and math.isfinite(c)):
-        raise ParameterError(f"α²(n + κ) must be > 0 for the sigma points, got α={alpha}, κ={kappa}, n={n}")
+        raise ParameterError(
+            f"α²(n + κ) must be > 0 for the sigma points, got α={alpha}, κ={kappa}, n={n}"
+        )
     lam = c - n
     wm = np.full(2 * n + 1, 0.5 / c)
     wm[0] = lam / c
@@ -172,8 +174,19 @@ class UKFSLAM:
         Vehicle-map cross-covariance after the prediction (see the module docstring).
     """
 
-    def __init__(self, f: Callable, x0, P0=None, *, Theta=None, Phi=None, Omega=None, gate: float = 1.0,
-                 params=UT_PARAMETERS, cross: str = "linearised") -> None:
+    def __init__(
+        self,
+        f: Callable,
+        x0,
+        P0=None,
+        *,
+        Theta=None,
+        Phi=None,
+        Omega=None,
+        gate: float = 1.0,
+        params=UT_PARAMETERS,
+        cross: str = "linearised",
+    ) -> None:
         self.f = f
         self.mean = np.array(x0, dtype=float)
         if self.mean.shape != (6,):
@@ -184,8 +197,12 @@ class UKFSLAM:
         self.Phi = NOISE["Phi"] if Phi is None else np.asarray(Phi, dtype=float)
         self.Omega = NOISE["Omega"] if Omega is None else np.asarray(Omega, dtype=float)
         self.cov = _sym(self.Phi.copy() if P0 is None else np.array(P0, dtype=float))
-        for name, M, k in (("Theta", self.Theta, 6), ("Phi", self.Phi, 6), ("Omega", self.Omega, 2),
-                           ("P0", self.cov, 6)):
+        for name, M, k in (
+            ("Theta", self.Theta, 6),
+            ("Phi", self.Phi, 6),
+            ("Omega", self.Omega, 2),
+            ("P0", self.cov, 6),
+        ):
             if M.shape != (k, k):
                 raise DimensionError(f"{name} must be {k}×{k}, got {M.shape}")
         if not (gate > 0):
@@ -212,7 +229,7 @@ class UKFSLAM:
     def landmark_covariances(self) -> np.ndarray:
         """``n_m × 2 × 2`` marginal covariances of the landmarks."""
         idx = 6 + 2 * np.arange(self.n_landmarks)
-        return np.array([self.cov[i:i + 2, i:i + 2] for i in idx]).reshape(-1, 2, 2)
+        return np.array([self.cov[i : i + 2, i : i + 2] for i in idx]).reshape(-1, 2, 2)
 
     # -- algorithm 5 -------------------------------------------------------------------
     def predict(self, u) -> None:

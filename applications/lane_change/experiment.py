@@ -25,13 +25,20 @@ import numpy as np
 
 from invsets.errors import ParameterError
 from rhsc_core import simulate
-
 from rhsc_nonlinear import NLPSettings
 
 from .controller import TUNING, SpeedLoop, build_controller
 from .estimation import NOISE, UKFSLAM
 from .model import RK4Plant, VehicleParameters, euler_step
-from .track import PiecewiseAffinePath, Track, cone_hits, detect_gates, iso3888_2, lidar_scan, reference_window
+from .track import (
+    PiecewiseAffinePath,
+    Track,
+    cone_hits,
+    detect_gates,
+    iso3888_2,
+    lidar_scan,
+    reference_window,
+)
 
 __all__ = ["X0", "X_END", "RunResult", "LaneChangeLoop", "run", "rms_tracking"]
 
@@ -124,7 +131,9 @@ class RunResult:
             err = np.linalg.norm(final[:, None, :] - cones[None], axis=2)
             out["landmark_error_max"] = float(err.min(axis=1).max()) if len(final) else float("nan")
             out["cones_matched"] = int(len(set(err.argmin(axis=1).tolist()))) if len(final) else 0
-            out["vehicle_error_max"] = float(np.max(np.hypot(*(self.x_hat[:, :2] - self.x[:-1, :2]).T)))
+            out["vehicle_error_max"] = float(
+                np.max(np.hypot(*(self.x_hat[:, :2] - self.x[:-1, :2]).T))
+            )
             out["covariance_repairs"] = self.repairs
         return out
 
@@ -178,11 +187,23 @@ def rms_tracking(states, path: PiecewiseAffinePath, lo: float = 0.0, hi: float =
 class LaneChangeLoop:
     """The hooks of one closed loop (see the module docstring); :meth:`run` runs it."""
 
-    def __init__(self, track: Track | None = None, *, estimator: str = "slam", lidar_range: float = 200.0,
-                 rate: float = TUNING["rate"], prm: VehicleParameters | None = None, x0=None,
-                 X_end: float = X_END, max_steps: int = MAX_STEPS, cross: str = "linearised",
-                 settings=None, analytic: bool = True, alignment: str = "previous",
-                 solver: str | None = None) -> None:
+    def __init__(
+        self,
+        track: Track | None = None,
+        *,
+        estimator: str = "slam",
+        lidar_range: float = 200.0,
+        rate: float = TUNING["rate"],
+        prm: VehicleParameters | None = None,
+        x0=None,
+        X_end: float = X_END,
+        max_steps: int = MAX_STEPS,
+        cross: str = "linearised",
+        settings=None,
+        analytic: bool = True,
+        alignment: str = "previous",
+        solver: str | None = None,
+    ) -> None:
         if estimator not in ("slam", "exact"):
             raise ParameterError(f"estimator must be 'slam' or 'exact', got {estimator!r}")
         if not (lidar_range > 0):
@@ -195,20 +216,39 @@ class LaneChangeLoop:
         self.speed = SpeedLoop()
         if solver is not None:  # "slsqp" (default of NLPSettings) or "sqp"
             settings = NLPSettings(max_iterations=100, tol=1e-8, solver=solver)
-        self.ctrl = build_controller(self.speed, self.prm, rate=self.rate, settings=settings, analytic=analytic)
+        self.ctrl = build_controller(
+            self.speed, self.prm, rate=self.rate, settings=settings, analytic=analytic
+        )
         self.eta, self.N = TUNING["eta"], TUNING["N"]
         self.alignment = alignment
-        reference_window(PiecewiseAffinePath([[0.0, 0.0]]), self.x0, None, 2, 0.1, 1.0, alignment)  # check
+        reference_window(
+            PiecewiseAffinePath([[0.0, 0.0]]), self.x0, None, 2, 0.1, 1.0, alignment
+        )  # check
         self.trace = [self.x0.copy()]
         self.plant = RK4Plant(self.prm, trace=self.trace)
         prm = self.prm
-        self.slam = (UKFSLAM(lambda x, u: euler_step(x, u, prm), self.x0, NOISE["Phi"], cross=cross)
-                     if estimator == "slam" else None)
+        self.slam = (
+            UKFSLAM(lambda x, u: euler_step(x, u, prm), self.x0, NOISE["Phi"], cross=cross)
+            if estimator == "slam"
+            else None
+        )
         self.u_last = None
         self.x_hat = None
         self.slam_times: list[float] = []  # wall time of each pass of algorithm 5
-        self.log: dict[str, list] = {k: [] for k in ("accel", "reference", "y_des", "psi_des", "landmarks",
-                                                     "landmark_cov", "vehicle_cov", "n_gates", "waypoints")}
+        self.log: dict[str, list] = {
+            k: []
+            for k in (
+                "accel",
+                "reference",
+                "y_des",
+                "psi_des",
+                "landmarks",
+                "landmark_cov",
+                "vehicle_cov",
+                "n_gates",
+                "waypoints",
+            )
+        }
         self.path = None
 
     # -- hooks ---------------------------------------------------------------------------
@@ -219,7 +259,9 @@ class LaneChangeLoop:
             z, _ = lidar_scan(x, self.track.cones, self.lidar_range)
             t0 = time.perf_counter()
             self.slam.step(self.u_last, x, z)
-            self.slam_times.append(time.perf_counter() - t0)  # noise-free: y = x (θ, φ, ω = 0, section 7.5.2)
+            self.slam_times.append(
+                time.perf_counter() - t0
+            )  # noise-free: y = x (θ, φ, ω = 0, section 7.5.2)
             xh, lm = self.slam.vehicle, self.slam.landmarks
             self.log["landmark_cov"].append(self.slam.landmark_covariances())
             self.log["vehicle_cov"].append(self.slam.cov[:2, :2].copy())
@@ -237,8 +279,9 @@ class LaneChangeLoop:
         return xh
 
     def reference(self, k, x_hat, previous):
-        R = reference_window(self.path, x_hat, previous, self.N + 3, self.prm.Ts, self.eta,
-                             self.alignment)
+        R = reference_window(
+            self.path, x_hat, previous, self.N + 3, self.prm.Ts, self.eta, self.alignment
+        )
         self.log["reference"].append(float(R[0, 0]))
         self.log["y_des"].append(self.path.y(float(x_hat[0])))
         self.log["psi_des"].append(self.path.psi(float(x_hat[0])))
@@ -262,8 +305,16 @@ class LaneChangeLoop:
 
         t0 = stamps[0]
         try:
-            cl = simulate(self.ctrl, self.plant_step, self.x0, self.reference, self.max_steps,
-                          measure=self.measure, u_prev=np.zeros(1), progress=tick)
+            cl = simulate(
+                self.ctrl,
+                self.plant_step,
+                self.x0,
+                self.reference,
+                self.max_steps,
+                measure=self.measure,
+                u_prev=np.zeros(1),
+                progress=tick,
+            )
         except _Finished as exc:
             cl = exc.partial
         wall = time.perf_counter() - t0
@@ -274,22 +325,46 @@ class LaneChangeLoop:
         res = cl.results
         st = np.diff(stamps)
         return RunResult(
-            track=self.track, estimator=self.estimator, lidar_range=self.lidar_range, rate=self.rate,
-            t=np.arange(k + 1) * self.prm.Ts, x=np.asarray(cl.x), x_hat=np.asarray(cl.x_hat),
-            trace=np.array(self.trace), delta=np.asarray(cl.u)[:, 0], accel=np.array(L["accel"]),
-            reference=np.array(L["reference"]), y_des=np.array(L["y_des"]), psi_des=np.array(L["psi_des"]),
-            cost=np.array([r.cost for r in res]), iterations=np.array([r.iterations for r in res]),
+            track=self.track,
+            estimator=self.estimator,
+            lidar_range=self.lidar_range,
+            rate=self.rate,
+            t=np.arange(k + 1) * self.prm.Ts,
+            x=np.asarray(cl.x),
+            x_hat=np.asarray(cl.x_hat),
+            trace=np.array(self.trace),
+            delta=np.asarray(cl.u)[:, 0],
+            accel=np.array(L["accel"]),
+            reference=np.array(L["reference"]),
+            y_des=np.array(L["y_des"]),
+            psi_des=np.array(L["psi_des"]),
+            cost=np.array([r.cost for r in res]),
+            iterations=np.array([r.iterations for r in res]),
             solve_times=np.array([r.solve_time for r in res], dtype=float),
             step_times=st if len(st) == k else np.full(k, np.nan),
-            statuses=[r.status for r in res], fallbacks=np.array([bool(r.fallback) for r in res]),
-            landmarks=L["landmarks"], landmark_cov=L["landmark_cov"], vehicle_cov=np.array(L["vehicle_cov"]),
-            n_gates=np.array(L["n_gates"]), waypoints=L["waypoints"],
-            repairs=0 if self.slam is None else self.slam.repairs, wall_time=wall,
+            statuses=[r.status for r in res],
+            fallbacks=np.array([bool(r.fallback) for r in res]),
+            landmarks=L["landmarks"],
+            landmark_cov=L["landmark_cov"],
+            vehicle_cov=np.array(L["vehicle_cov"]),
+            n_gates=np.array(L["n_gates"]),
+            waypoints=L["waypoints"],
+            repairs=0 if self.slam is None else self.slam.repairs,
+            wall_time=wall,
             extra=dict(slam_times=self.slam_times[:k]),
         )
 
 
-def run(track: Track | None = None, *, estimator: str = "slam", lidar_range: float = 200.0,
-        rate: float = TUNING["rate"], progress=None, **kw) -> RunResult:
+def run(
+    track: Track | None = None,
+    *,
+    estimator: str = "slam",
+    lidar_range: float = 200.0,
+    rate: float = TUNING["rate"],
+    progress=None,
+    **kw,
+) -> RunResult:
     """One closed loop of section 7.5.2 (see :class:`LaneChangeLoop`)."""
-    return LaneChangeLoop(track, estimator=estimator, lidar_range=lidar_range, rate=rate, **kw).run(progress)
+    return LaneChangeLoop(track, estimator=estimator, lidar_range=lidar_range, rate=rate, **kw).run(
+        progress
+    )

@@ -75,10 +75,14 @@ class VehicleParameters:
                 raise NonFiniteError(f"VehicleParameters.{name} is {value}; give a finite number")
         for name in ("M", "Iz", "lf", "lr", "Ts", "dt", "width", "length"):
             if getattr(self, name) <= 0:
-                raise ParameterError(f"VehicleParameters.{name} must be > 0, got {getattr(self, name)}")
+                raise ParameterError(
+                    f"VehicleParameters.{name} must be > 0, got {getattr(self, name)}"
+                )
         n = self.Ts / self.dt
         if abs(n - round(n)) > 1e-9:
-            raise ParameterError(f"Ts = {self.Ts} must be a multiple of the plant step dt = {self.dt}")
+            raise ParameterError(
+                f"Ts = {self.Ts} must be a multiple of the plant step dt = {self.dt}"
+            )
 
     @property
     def front_overhang(self) -> float:
@@ -120,7 +124,9 @@ def _slip(x, delta, prm):
 def _check(x, u) -> tuple[np.ndarray, float, float]:
     x = np.asarray(x, dtype=float)
     if x.shape != (N_STATES,):
-        raise DimensionError(f"the vehicle state has {N_STATES} entries [X Y ψ ψ̇ ẋ ẏ], got shape {x.shape}")
+        raise DimensionError(
+            f"the vehicle state has {N_STATES} entries [X Y ψ ψ̇ ẋ ẏ], got shape {x.shape}"
+        )
     if len(u) != 2:
         raise DimensionError(f"the vehicle input is [a, δ] (2 entries), got {len(u)}")
     a, delta = float(u[0]), float(u[1])
@@ -149,24 +155,27 @@ def _f(x, a, delta, prm):
     Fx = -0.5 * prm.da * prm.Cd * prm.Af * vx * vx - prm.Rx  # (7.10)
     c, s = math.cos(psi), math.sin(psi)
     cd, sd = math.cos(delta), math.sin(delta)
-    return np.array([
-        vx * c - vy * s,  # (7.1)
-        vx * s + vy * c,  # (7.2)
-        r,  # (7.3)
-        (cd * prm.lf * Fyf - prm.lr * Fyr) / prm.Iz,  # (7.4)
-        (Fx - sd * Fyf) / prm.M + vy * r + a,  # (7.5)
-        (cd * Fyf + Fyr) / prm.M - vx * r,  # (7.6)
-    ])
+    return np.array(
+        [
+            vx * c - vy * s,  # (7.1)
+            vx * s + vy * c,  # (7.2)
+            r,  # (7.3)
+            (cd * prm.lf * Fyf - prm.lr * Fyr) / prm.Iz,  # (7.4)
+            (Fx - sd * Fyf) / prm.M + vy * r + a,  # (7.5)
+            (cd * Fyf + Fyr) / prm.M - vx * r,  # (7.6)
+        ]
+    )
 
 
-def continuous_jacobians(x, u, prm: VehicleParameters | None = None) -> tuple[np.ndarray, np.ndarray]:
+def continuous_jacobians(
+    x, u, prm: VehicleParameters | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Analytic ``(∂f_c/∂x (6×6), ∂f_c/∂u (6×2))`` of (7.1)-(7.6), ``u = [a, δ]``."""
     prm = _DEFAULT if prm is None else prm
     x, a, delta = _check(x, u)
     psi, r, vx, vy = x[2], x[3], x[4], x[5]
     af, ar = _slip(x, delta, prm)
     Fyf = float(tyre_force(af, prm.Bf, prm.Cf, prm.Df, prm.Ef))
-    Fyr = float(tyre_force(ar, prm.Br, prm.Cr, prm.Dr, prm.Er))
     dFf = float(tyre_force_derivative(af, prm.Bf, prm.Cf, prm.Df, prm.Ef))
     dFr = float(tyre_force_derivative(ar, prm.Br, prm.Cr, prm.Dr, prm.Er))
     # slip-angle gradients w.r.t. (r, vx, vy)
@@ -232,7 +241,9 @@ class RK4Plant:
             k4 = _f(x + h * k3, a, d, prm)
             x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             if x[4] < MIN_SPEED or not np.all(np.isfinite(x)):
-                raise ParameterError(f"the plant left the model's range (ẋ >= {MIN_SPEED} m/s): x = {x.tolist()}")
+                raise ParameterError(
+                    f"the plant left the model's range (ẋ >= {MIN_SPEED} m/s): x = {x.tolist()}"
+                )
             if self.trace is not None:
                 self.trace.append(x.copy())
         return x
@@ -244,9 +255,17 @@ def footprint(x, prm: VehicleParameters | None = None) -> np.ndarray:
     X, Y, psi = float(x[0]), float(x[1]), float(x[2])
     c, s = math.cos(psi), math.sin(psi)
     w = 0.5 * prm.width
-    local = np.array([[prm.front_overhang, w], [prm.front_overhang, -w],
-                      [-prm.rear_overhang, -w], [-prm.rear_overhang, w]])
-    return np.column_stack([X + c * local[:, 0] - s * local[:, 1], Y + s * local[:, 0] + c * local[:, 1]])
+    local = np.array(
+        [
+            [prm.front_overhang, w],
+            [prm.front_overhang, -w],
+            [-prm.rear_overhang, -w],
+            [-prm.rear_overhang, w],
+        ]
+    )
+    return np.column_stack(
+        [X + c * local[:, 0] - s * local[:, 1], Y + s * local[:, 0] + c * local[:, 1]]
+    )
 
 
 _DEFAULT = VehicleParameters()

@@ -45,7 +45,8 @@ GATE_DY = (2.0, 4.0)
 
 @dataclass(frozen=True)
 class Track:
-    """A cone course: ``cones`` (n × 2, metres), the course's end ``length`` along ``X`` and a name."""
+    """A cone course: ``cones`` (n × 2, metres), the course's end ``length`` along ``X`` and a "
+    "name."""
 
     cones: np.ndarray
     name: str = "cones"
@@ -62,7 +63,9 @@ class Track:
         d = np.linalg.norm(c[:, None, :] - c[None, :, :], axis=2) + np.eye(len(c)) * 1e9
         i, j = np.unravel_index(np.argmin(d), d.shape)
         if d[i, j] < 1e-6:
-            raise ParameterError(f"cones {i} and {j} are at the same place {c[i].tolist()}: remove the duplicate")
+            raise ParameterError(
+                f"cones {i} and {j} are at the same place {c[i].tolist()}: remove the duplicate"
+            )
         c.setflags(write=False)
         object.__setattr__(self, "cones", c)
         if self.length is None:
@@ -92,7 +95,9 @@ def iso3888_2(vehicle_width: float = VEHICLE_WIDTH, mirrored: bool = False) -> T
     """
     w = float(vehicle_width)
     if not (math.isfinite(w) and 0.5 < w < 3.0):
-        raise ParameterError(f"vehicle_width must be a car's width in metres (0.5 .. 3), got {vehicle_width}")
+        raise ParameterError(
+            f"vehicle_width must be a car's width in metres (0.5 .. 3), got {vehicle_width}"
+        )
     w1, w3, w5 = 1.1 * w + 0.25, w + 1.0, 3.0
     y1, y3, y5 = 0.0, w1 / 2 + 1.0 + w3 / 2, (w5 - w1) / 2
     sections = [
@@ -128,12 +133,15 @@ def load_cones(path) -> Track:
             continue
         if len(body) != 2:
             raise FormatError(
-                f"{p}:{no}: expected two numbers 'X Y' (metres) per line, got {len(body)} fields: {line.strip()!r}"
+                f"{p}:{no}: expected two numbers 'X Y' (metres) per line, got {len(body)} fields: "
+                f"{line.strip()!r}"
             )
         try:
             xy = (float(body[0]), float(body[1]))
         except ValueError:
-            raise FormatError(f"{p}:{no}: not a number in {line.strip()!r}; write 'X Y' in metres") from None
+            raise FormatError(
+                f"{p}:{no}: not a number in {line.strip()!r}; write 'X Y' in metres"
+            ) from None
         if not all(map(math.isfinite, xy)):
             raise FormatError(f"{p}:{no}: NaN or inf in {line.strip()!r}")
         rows.append(xy)
@@ -182,7 +190,9 @@ def landmark_from_measurement(x, z) -> np.ndarray:
     return np.array([X + c * z[0] - s * z[1], Y + s * z[0] + c * z[1]])
 
 
-def detect_gates(landmarks, dx: float = GATE_DX, dy: tuple = GATE_DY) -> tuple[list[tuple[int, int]], np.ndarray]:
+def detect_gates(
+    landmarks, dx: float = GATE_DX, dy: tuple = GATE_DY
+) -> tuple[list[tuple[int, int]], np.ndarray]:
     """G7.9: pair landmarks into gates and return ``(pairs, waypoints)``.
 
     Two landmarks form a gate when ``|ΔX| < dx`` and ``dy[0] < |ΔY| < dy[1]``.  Candidate pairs
@@ -257,8 +267,15 @@ class PiecewiseAffinePath:
         return self.y(X) + eta * self.psi(X)
 
 
-def reference_window(path: PiecewiseAffinePath, x_hat, previous, rows: int, Ts: float, eta: float,
-                     alignment: str = "previous") -> np.ndarray:
+def reference_window(
+    path: PiecewiseAffinePath,
+    x_hat,
+    previous,
+    rows: int,
+    Ts: float,
+    eta: float,
+    alignment: str = "previous",
+) -> np.ndarray:
     """The reference rows ``r_k .. r_{k+rows-1}`` of (7.24) (G7.10), ``r = Y^des + η ψ^des``.
 
     "Based on the planned control sequence from the previous time-step, future vehicle locations

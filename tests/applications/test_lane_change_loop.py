@@ -6,7 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from applications.lane_change import cli, experiment as E, track as T
+from applications.lane_change import cli
+from applications.lane_change import experiment as E
+from applications.lane_change import track as T
 from applications.lane_change.controller import SpeedLoop, build_controller
 
 
@@ -23,7 +25,9 @@ def entry():
 
 
 def test_first_scan_map(entry):
-    assert len(entry.landmarks[0]) == 30 and entry.n_gates[0] == 15 and len(entry.waypoints[0]) == 15
+    assert (
+        len(entry.landmarks[0]) == 30 and entry.n_gates[0] == 15 and len(entry.waypoints[0]) == 15
+    )
     assert all(len(m) == 30 for m in entry.landmarks)  # seen again: no duplicates
     err = np.linalg.norm(entry.landmarks[-1] - T.iso3888_2().cones, axis=1)  # created in scan order
     assert err.max() < 0.05
@@ -95,6 +99,7 @@ def test_cli_bad_track(tmp_path, capsys):
 
 # -- the whole course (about 30 s each on a loaded 2-core machine) ---------------------------
 
+
 def _course_checks(res):
     c = res.checks()
     _bounds(res, res.rate)
@@ -107,8 +112,16 @@ def test_course_with_slam():
     res = E.run()
     c = _course_checks(res)
     assert c["rms_eY"] <= 0.15 and c["median_iterations"] < 10 and c["rate_active_fraction"] >= 0.10
-    assert c["landmarks_first_scan"] == 30 and c["gates_first_scan"] == 15 and c["waypoints_first_scan"] == 15
-    assert c["landmarks_final"] == 30 and c["landmark_error_max"] <= 0.05 and c["vehicle_error_max"] <= 0.05
+    assert (
+        c["landmarks_first_scan"] == 30
+        and c["gates_first_scan"] == 15
+        and c["waypoints_first_scan"] == 15
+    )
+    assert (
+        c["landmarks_final"] == 30
+        and c["landmark_error_max"] <= 0.05
+        and c["vehicle_error_max"] <= 0.05
+    )
 
 
 @pytest.mark.slow

@@ -29,7 +29,9 @@ def test_tyre_force_by_hand():
     assert math.isclose(hand, 4274.5, rel_tol=1e-4)  # ≈ 4.27 kN
     # cornering stiffness at α = 0 is 2 B C D (per axle); the peak force is 2 D (C > 1)
     for B, C, D, E in ((P.Bf, P.Cf, P.Df, P.Ef), (P.Br, P.Cr, P.Dr, P.Er)):
-        assert math.isclose(float(M.tyre_force_derivative(0.0, B, C, D, E)), 2 * B * C * D, rel_tol=1e-12)
+        assert math.isclose(
+            float(M.tyre_force_derivative(0.0, B, C, D, E)), 2 * B * C * D, rel_tol=1e-12
+        )
         a = np.linspace(0, 0.6, 60001)
         assert math.isclose(float(np.max(M.tyre_force(a, B, C, D, E))), 2 * D, rel_tol=1e-6)
     assert math.isclose(2 * P.Df, 9077.0) and math.isclose(2 * P.Dr, 6497.0)
@@ -38,8 +40,13 @@ def test_tyre_force_by_hand():
 def test_tyre_derivative_against_differences():
     for a in (-0.3, -0.05, 0.0, 0.02, 0.2):
         h = 1e-6
-        fd = (M.tyre_force(a + h, P.Br, P.Cr, P.Dr, P.Er) - M.tyre_force(a - h, P.Br, P.Cr, P.Dr, P.Er)) / (2 * h)
-        assert math.isclose(float(M.tyre_force_derivative(a, P.Br, P.Cr, P.Dr, P.Er)), fd, rel_tol=1e-6)
+        fd = (
+            M.tyre_force(a + h, P.Br, P.Cr, P.Dr, P.Er)
+            - M.tyre_force(a - h, P.Br, P.Cr, P.Dr, P.Er)
+        ) / (2 * h)
+        assert math.isclose(
+            float(M.tyre_force_derivative(a, P.Br, P.Cr, P.Dr, P.Er)), fd, rel_tol=1e-6
+        )
 
 
 def test_straight_line_deceleration_by_hand():
@@ -64,7 +71,8 @@ def _invert(B, C, D, E, F):
 
 def test_steady_state_turn():
     """A 40 m circle at 10 m/s: the axle forces from the moment and force balance by hand, the
-    slip angles by bisection on (7.7), then ẏ and δ from (7.8)-(7.9); (7.4) and (7.6) must vanish."""
+    slip angles by bisection on (7.7), then ẏ and δ from (7.8)-(7.9); (7.4) and (7.6) must
+    vanish."""
     vx, R = 10.0, 40.0
     r = vx / R
     L = P.lf + P.lr
@@ -84,13 +92,25 @@ def test_steady_state_turn():
 @pytest.mark.parametrize("seed", range(5))
 def test_jacobians_against_central_differences(seed):
     rng = np.random.default_rng(seed)
-    x = np.array([rng.uniform(-10, 60), rng.uniform(-2, 4), rng.uniform(-0.5, 0.5), rng.uniform(-0.6, 0.6),
-                  rng.uniform(5, 15), rng.uniform(-1, 1)])
+    x = np.array(
+        [
+            rng.uniform(-10, 60),
+            rng.uniform(-2, 4),
+            rng.uniform(-0.5, 0.5),
+            rng.uniform(-0.6, 0.6),
+            rng.uniform(5, 15),
+            rng.uniform(-1, 1),
+        ]
+    )
     u = np.array([rng.uniform(-1, 1), rng.uniform(-0.4, 0.4)])
     A, B = M.continuous_jacobians(x, u)
     h = 1e-6
-    An = np.column_stack([(M.continuous(x + h * e, u) - M.continuous(x - h * e, u)) / (2 * h) for e in np.eye(6)])
-    Bn = np.column_stack([(M.continuous(x, u + h * e) - M.continuous(x, u - h * e)) / (2 * h) for e in np.eye(2)])
+    An = np.column_stack(
+        [(M.continuous(x + h * e, u) - M.continuous(x - h * e, u)) / (2 * h) for e in np.eye(6)]
+    )
+    Bn = np.column_stack(
+        [(M.continuous(x, u + h * e) - M.continuous(x, u - h * e)) / (2 * h) for e in np.eye(2)]
+    )
     assert np.allclose(A, An, rtol=1e-5, atol=1e-5)
     assert np.allclose(B, Bn, rtol=1e-5, atol=1e-5)
     Ad, Bd = M.euler_jacobians(x, u)

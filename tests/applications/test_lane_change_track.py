@@ -24,7 +24,9 @@ def test_iso_cones_by_hand():
     sec1 = c[c[:, 0] <= 12]
     assert np.allclose(sorted(set(sec1[:, 1])), [-1.14745, 1.14745])
     sec3 = c[(c[:, 0] > 20) & (c[:, 0] < 40)]
-    assert np.allclose(sorted(set(sec3[:, 1])), [2.14745, 5.00645])  # right limit 1 m left of cone row 1
+    assert np.allclose(
+        sorted(set(sec3[:, 1])), [2.14745, 5.00645]
+    )  # right limit 1 m left of cone row 1
     sec5 = c[c[:, 0] >= 49]
     assert np.allclose(sorted(set(sec5[:, 1])), [-1.14745, 1.85255])  # right limit = section 1's
     pairs, wp = t.gates()
@@ -38,9 +40,15 @@ def test_mirrored_and_path_headings():
     p = t.path()
     # lane-change slopes (3.57695 / 13.5, -3.2244 / 12.5)
     assert math.isclose(p.psi(20.0), math.atan(3.57695 / 13.5), rel_tol=1e-12)
-    assert math.isclose(p.psi(20.0), 0.259, abs_tol=1e-3) and math.isclose(p.psi(40.0), -0.2527, abs_tol=1e-3)
+    assert math.isclose(p.psi(20.0), 0.259, abs_tol=1e-3) and math.isclose(
+        p.psi(40.0), -0.2527, abs_tol=1e-3
+    )
     assert p.psi(12.0) == p.psi(20.0) and p.psi(11.999) == 0.0  # right-continuous at a waypoint
-    assert math.isclose(p.y(18.75), 3.57695 / 2) and p.y(-20) == 0.0 and math.isclose(p.y(100), 0.35255)
+    assert (
+        math.isclose(p.y(18.75), 3.57695 / 2)
+        and p.y(-20) == 0.0
+        and math.isclose(p.y(100), 0.35255)
+    )
     assert p.psi(-20) == 0.0 and p.psi(100) == 0.0
     assert math.isclose(p.reference(18.75, 2.0), 3.57695 / 2 + 2 * math.atan(3.57695 / 13.5))
     assert math.isclose(m.path().psi(20.0), -p.psi(20.0))
@@ -54,11 +62,13 @@ def test_cone_file_roundtrip_and_errors(tmp_path):
     ok = tmp_path / "ok.csv"
     ok.write_text("# a gate\n0, -1.5\n\n0 1.5   # left\n")
     assert T.load_cones(ok).cones.tolist() == [[0.0, -1.5], [0.0, 1.5]]
-    cases = {"three.txt": ("0 1 2\n1 1\n", "three.txt:1: expected two numbers"),
-             "word.txt": ("0 1\nx 2\n", "word.txt:2: not a number"),
-             "nan.txt": ("0 1\nnan 2\n", "nan.txt:2: NaN"),
-             "one.txt": ("0 1\n", "1 cone"),
-             "dup.txt": ("0 1\n0 1\n", "same place")}
+    cases = {
+        "three.txt": ("0 1 2\n1 1\n", "three.txt:1: expected two numbers"),
+        "word.txt": ("0 1\nx 2\n", "word.txt:2: not a number"),
+        "nan.txt": ("0 1\nnan 2\n", "nan.txt:2: NaN"),
+        "one.txt": ("0 1\n", "1 cone"),
+        "dup.txt": ("0 1\n0 1\n", "same place"),
+    }
     for name, (text, msg) in cases.items():
         (tmp_path / name).write_text(text)
         with pytest.raises(FormatError, match=msg):
@@ -98,9 +108,13 @@ def test_reference_window_alignment():
     xh = np.array([2.0, 0, 0, 0, 10.0, 0])
     # first step: X_k + i ẋ Ts
     R = T.reference_window(p, xh, None, 4, 0.1, 1.0)
-    assert np.allclose(R[:, 0], [0.2 + math.atan(0.1), 0.3 + math.atan(0.1), 0.4 + math.atan(0.1),
-                                 0.5 + math.atan(0.1)])
-    prev = SimpleNamespace(x_pred=np.array([[1.0, 0, 0, 0, 10, 0], [2.0, 0, 0, 0, 10, 0], [3.5, 0, 0, 0, 9, 0]]))
+    assert np.allclose(
+        R[:, 0],
+        [0.2 + math.atan(0.1), 0.3 + math.atan(0.1), 0.4 + math.atan(0.1), 0.5 + math.atan(0.1)],
+    )
+    prev = SimpleNamespace(
+        x_pred=np.array([[1.0, 0, 0, 0, 10, 0], [2.0, 0, 0, 0, 10, 0], [3.5, 0, 0, 0, 9, 0]])
+    )
     Xp = [2.0, 2.0, 3.5, 3.5 + 0.9]  # "previous": rows of the plan as listed, then + ẋ Ts
     Xs = [2.0, 3.5, 3.5 + 0.9, 3.5 + 1.8]  # "shifted"
     for al, X in (("previous", Xp), ("shifted", Xs)):
