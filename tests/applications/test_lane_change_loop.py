@@ -136,3 +136,21 @@ def test_course_variants(kw):
 def test_literal_rate_bound_whole_course():
     res = E.run(estimator="exact", rate=0.00433)
     assert res.checks()["cone_hits"] > 0
+
+
+def test_cli_json_fields(tmp_path, capsys):
+    import argparse
+
+    p = argparse.ArgumentParser()
+    cli.add_arguments(p)
+    out = tmp_path / "run.json"
+    code = cli.run(p.parse_args(["--json", str(out), "--x-end", "-8", "--no-progress"]))
+    assert code == 0 and "wrote" in capsys.readouterr().out
+    d = json.loads(out.read_text())
+    k = len(d["delta"])
+    assert k == 3 and len(d["cones"]) == 30
+    assert len(d["landmarks"]) == k and len(d["landmarks"][0]) == 30
+    assert len(d["x_true"]) == k + 1 and len(d["x_hat"]) == k and len(d["plant_trace"]) == 10 * k + 1
+    for key in ("reference", "iterations", "solve_times", "statuses", "accel", "cost"):
+        assert len(d[key]) == k, key
+    assert d["checks"]["landmarks_first_scan"] == 30
