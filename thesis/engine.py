@@ -3,8 +3,8 @@ figures 6.2-6.4.
 
 :func:`thesis_rows` runs both closed loops of :mod:`applications.engine` with the stored tuning
 (two processes) for the first ``HARNESS_STEPS = 250`` of the thesis' 1876 steps (4 of 30 s:
-the transient, where nearly all of the error is; the full run, several minutes on 2 cores, would
-break the main job's 5-minute budget) and returns rows for the checks of issue 12 and the
+the transient, where nearly all of the error is; the full run takes about a minute of wall time
+on the 2 loaded cores with the sqp solver, several with SLSQP, and is taken from the stored run) and returns rows for the checks of issue 12 and the
 thesis' claims (RHSC/MPC ratios of tables 6.1/6.2) on it; the claims on the full run and
 ``fig_6_2.png`` .. ``fig_6_4.png`` come from the stored full run
 (``applications/engine/results/full_run.json``, written by ``python -m applications engine
