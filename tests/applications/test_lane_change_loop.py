@@ -150,7 +150,8 @@ def test_cli_json_fields(tmp_path, capsys):
     k = len(d["delta"])
     assert k == 3 and len(d["cones"]) == 30
     assert len(d["landmarks"]) == k and len(d["landmarks"][0]) == 30
-    assert len(d["x_true"]) == k + 1 and len(d["x_hat"]) == k and len(d["plant_trace"]) == 10 * k + 1
+    assert len(d["x_true"]) == k + 1 and len(d["x_hat"]) == k
+    assert len(d["plant_trace"]) == 10 * k + 1
     for key in ("reference", "iterations", "solve_times", "statuses", "accel", "cost"):
         assert len(d[key]) == k, key
     assert d["checks"]["landmarks_first_scan"] == 30
