@@ -131,6 +131,18 @@ def thesis_rows(figdir) -> list[Row]:
                 claim=True,
             )
         )
+    v = var.get("noise_seed0")
+    if v is not None:
+        rows.append(
+            Row(
+                "7.9-7.11 with measurement noise φ ~ N(0, Φ), ω ~ N(0, Ω) (G7.5, seed 0; cached)",
+                "no collision",
+                f"{v['cone_hits']} hits, RMS e_Y {v['rms_eY']:.3f} m, map error "
+                f"{v['landmark_error_max']:.3f} m",
+                v["cone_hits"] == 0 and v["X_final"] >= 65.0,
+                claim=True,
+            )
+        )
     v = var.get("rate00433")
     if v is not None:
         rows.append(

@@ -66,6 +66,14 @@ def add_arguments(parser) -> None:
         default="slsqp",
         help="NLP solver of rhsc_nonlinear (NLPSettings.solver; default SLSQP)",
     )
+    parser.add_argument(
+        "--noise-seed",
+        type=int,
+        default=None,
+        metavar="SEED",
+        help="measurement noise φ ~ N(0, Φ), ω ~ N(0, Ω) (G7.5) with this seed; "
+        "default noise-free as in section 7.5.2",
+    )
     parser.add_argument("--x-end", type=float, default=X_END, help="stop when X reaches this (m)")
     parser.add_argument("--no-progress", action="store_true", help="no progress display")
 
@@ -124,6 +132,7 @@ def run(args) -> int:
             alignment=args.alignment,
             X_end=args.x_end,
             solver=args.solver,
+            noise_seed=args.noise_seed,
             progress=None if args.no_progress else progress,
         )
     except (InvsetsError, OSError) as exc:

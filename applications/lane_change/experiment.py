@@ -203,6 +203,7 @@ class LaneChangeLoop:
         analytic: bool = True,
         alignment: str = "previous",
         solver: str | None = None,
+        noise_seed: int | None = None,
     ) -> None:
         if estimator not in ("slam", "exact"):
             raise ParameterError(f"estimator must be 'slam' or 'exact', got {estimator!r}")
@@ -213,6 +214,11 @@ class LaneChangeLoop:
         self.prm = VehicleParameters() if prm is None else prm
         self.x0 = X0.copy() if x0 is None else np.array(x0, dtype=float)
         self.X_end, self.max_steps = float(X_end), int(max_steps)
+        # None: noise-free as in section 7.5.2; a seed: φ ~ N(0, Φ) on y, ω ~ N(0, Ω) on every
+        # LIDAR return (the filter's own G7.5 covariances; the plant stays noise-free)
+        self.rng = None if noise_seed is None else np.random.default_rng(noise_seed)
+        if self.rng is not None and estimator != "slam":
+            raise ParameterError("noise_seed needs estimator='slam' (the exact loop has no filter)")
         self.speed = SpeedLoop()
         if solver is not None:  # "slsqp" (default of NLPSettings) or "sqp"
             settings = NLPSettings(max_iterations=100, tol=1e-8, solver=solver)
@@ -257,11 +263,13 @@ class LaneChangeLoop:
             raise _Finished
         if self.slam is not None:
             z, _ = lidar_scan(x, self.track.cones, self.lidar_range)
+            y = np.array(x, dtype=float)  # noise-free: y = x (θ, φ, ω = 0, section 7.5.2)
+            if self.rng is not None:
+                y = y + self.rng.multivariate_normal(np.zeros(6), NOISE["Phi"])
+                z = z + self.rng.multivariate_normal(np.zeros(2), NOISE["Omega"], size=len(z))
             t0 = time.perf_counter()
-            self.slam.step(self.u_last, x, z)
-            self.slam_times.append(
-                time.perf_counter() - t0
-            )  # noise-free: y = x (θ, φ, ω = 0, section 7.5.2)
+            self.slam.step(self.u_last, y, z)
+            self.slam_times.append(time.perf_counter() - t0)
             xh, lm = self.slam.vehicle, self.slam.landmarks
             self.log["landmark_cov"].append(self.slam.landmark_covariances())
             self.log["vehicle_cov"].append(self.slam.cov[:2, :2].copy())

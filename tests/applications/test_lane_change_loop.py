@@ -95,6 +95,9 @@ def test_cli_bad_track(tmp_path, capsys):
     assert cli.run(p.parse_args(["--track", str(f), "--no-progress"])) == 2
     assert "bad.txt:2: not a number" in capsys.readouterr().err
     assert cli.run(p.parse_args(["--lidar-range", "-1", "--no-progress"])) == 2
+    assert (
+        cli.run(p.parse_args(["--estimator", "exact", "--noise-seed", "1", "--no-progress"])) == 2
+    )
 
 
 # -- the whole course (about 30 s each on a loaded 2-core machine) ---------------------------
@@ -125,7 +128,9 @@ def test_course_with_slam():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("kw", [dict(track=T.iso3888_2(mirrored=True)), dict(lidar_range=30.0)])
+@pytest.mark.parametrize(
+    "kw", [dict(track=T.iso3888_2(mirrored=True)), dict(lidar_range=30.0), dict(noise_seed=0)]
+)
 def test_course_variants(kw):
     res = E.run(**kw)
     _course_checks(res)
