@@ -14,7 +14,8 @@ cvxpy's DPP path, see :class:`SolverSettings`) or, condensed to the inputs, with
 DAQP (``backend="daqp"``, :mod:`rhsc_linear.condensed`; ``controller.compile()`` is
 the lean microsecond evaluator), and falls back to the shifted previous plan
 completed by the terminal control law when the solver does not return an optimal
-solution.
+solution.  :mod:`rhsc_linear.explicit` precomputes the control law of any of them as a
+piecewise affine function of ``(x, r)`` (explicit RHSC, thesis section 8.3).
 """
 
 from rhsc_core import FallbackPolicy

@@ -289,6 +289,7 @@ class _Explorer:
         self.tol = tol
         self.n_qp = 0
         self.n_lp = 0
+        self.n_highs = 0
 
     # -- LPs -------------------------------------------------------------------------------------
     def _lp(self, M, bu, bl, sense, c):
@@ -299,7 +300,28 @@ class _Explorer:
         x, _f, flag, _ = daqp.solve(
             np.zeros((d1, d1)), c, M, bu, bl, sense, primal_tol=1e-10, iter_limit=5000
         )
-        return x, flag
+        if flag == 1:
+            return x, flag
+        # DAQP cycles on some degenerate LPs (flag -2): HiGHS decides those
+        return self._highs(M, bu, bl, sense, c)
+
+    def _highs(self, M, bu, bl, sense, c):
+        from scipy.optimize import linprog
+
+        self.n_highs += 1
+        eq = sense == 5
+        res = linprog(
+            c,
+            A_ub=M[~eq] if np.any(~eq) else None,
+            b_ub=bu[~eq] if np.any(~eq) else None,
+            A_eq=M[eq] if np.any(eq) else None,
+            b_eq=bu[eq] if np.any(eq) else None,
+            bounds=[(None, None)] * M.shape[1],
+            method="highs",
+        )
+        if res.status == 0:
+            return res.x, 1
+        return np.zeros(M.shape[1]), -1 if res.status == 2 else -3
 
     def margin(self, A, b):
         """``max t`` s.t. ``A θ + t <= b`` (unit rows), ``t <= scale``: ``(t, θ)``
@@ -332,8 +354,11 @@ class _Explorer:
                     A, b, np.full(len(b), -_INF), np.zeros(len(b), dtype=np.int32), c
                 )
                 out[k] = x[k] if flag == 1 else (np.inf if sgn > 0 else -np.inf)
-        reach = np.maximum(A * lo, A * hi).sum(axis=1)
-        cand = np.flatnonzero(~(reach < b - 1e-9 * p.scale))
+        if np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)):
+            reach = np.maximum(A * lo, A * hi).sum(axis=1)
+            cand = np.flatnonzero(~(reach < b - 1e-9 * p.scale))
+        else:  # a box LP failed: test every row
+            cand = np.arange(len(b))
         M = np.zeros((A.shape[0] + 1, d + 1))
         M[:-1, :d] = A
         M[:-1, d] = 1.0
