@@ -74,7 +74,12 @@ def add_arguments(parser) -> None:
         help="measurement noise φ ~ N(0, Φ), ω ~ N(0, Ω) (G7.5) with this seed; "
         "default noise-free as in section 7.5.2",
     )
-    parser.add_argument("--x-end", type=float, default=X_END, help="stop when X reaches this (m)")
+    parser.add_argument(
+        "--x-end",
+        type=float,
+        default=None,
+        help=f"stop when X reaches this (m; default {X_END:g}, 4 m past the last cone)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress display")
 
 
@@ -87,12 +92,12 @@ def format_checks(c: dict, rate: float) -> str:
         "X > 2 m: "
         f"{c['accel_zero_after_release']}",
         f"  cone hits (10 ms footprint) {c['cone_hits']}, min clearance {c['min_clearance']:.3f} m",
-        f"  RMS e_Y on 0 <= X <= 61 m {c['rms_eY']:.4f} m (max {c['max_abs_eY']:.3f}), RMS e_ψ "
+        f"  RMS e_Y over the course {c['rms_eY']:.4f} m (max {c['max_abs_eY']:.3f}), RMS e_ψ "
         f"{c['rms_epsi']:.4f} rad",
         f"  SQP iterations median {c['median_iterations']:.1f}, mean {c['mean_iterations']:.1f}, "
         f"max {c['max_iterations']}; statuses {c['statuses']}; fallbacks {c['n_fallbacks']}",
         f"  median solve {c['median_solve_ms']:.0f} ms, median step {c['median_step_ms']:.0f} ms "
-        f"(Ts = 100 ms); speed at X = 61 m {c['speed_at_61']:.2f} m/s",
+        f"(Ts = 100 ms); speed at the last cone {c['speed_at_end']:.2f} m/s",
     ]
     if "landmarks_first_scan" in c:
         lines.append(
@@ -151,7 +156,7 @@ def run(args) -> int:
         with open(args.json, "w") as fh:
             json.dump(res.to_json(), fh, default=_plain)
         print(f"wrote {args.json}")
-    return 0 if (c["X_final"] >= args.x_end and c["cone_hits"] == 0) else 1
+    return 0 if (c["reached_end"] and c["cone_hits"] == 0) else 1
 
 
 def _plain(o):

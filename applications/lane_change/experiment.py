@@ -13,6 +13,8 @@ Each controller sample ``k`` (``Ts = 0.1 s``), through the hooks of :func:`rhsc_
    ``[a_k, δ_k]`` held.
 
 The run starts at ``X₀ = -10 m`` at 10 m/s (G7.4) and stops when ``X`` reaches ``X_end = 65 m``
+(for another cone file: 10 m before its first cone, on its first waypoint's ``Y``, and 4 m after
+its last cone)
 (a hook raises, :func:`simulate` hands back the steps done; at most ``max_steps``).
 """
 
@@ -82,6 +84,8 @@ class RunResult:
     repairs: int = 0
     wall_time: float = 0.0
     extra: dict = field(default_factory=dict)
+    X_end: float = X_END
+    release_X: float = TUNING["release_X"]
 
     @property
     def steps(self) -> int:
@@ -96,13 +100,14 @@ class RunResult:
         """The closed-loop numbers of issue 13's "Done when"."""
         path = self.track.path()
         hits, clearance = cone_hits(self.trace, self.track.cones)
-        rms_y, rms_psi, max_y = rms_tracking(self.trace, path)
+        lo, hi = float(self.track.cones[:, 0].min()), float(self.track.length)
+        rms_y, rms_psi, max_y = rms_tracking(self.trace, path, lo, hi)
         d = np.abs(np.diff(np.concatenate([[0.0], self.delta])))
-        released = self.x[:-1, 0] > TUNING["release_X"]
+        released = self.x[:-1, 0] > self.release_X
         out = dict(
             steps=self.steps,
             X_final=float(self.x[-1, 0]),
-            reached_end=bool(self.x[-1, 0] >= X_END),
+            reached_end=bool(self.x[-1, 0] >= self.X_end),
             max_abs_delta=float(np.max(np.abs(self.delta))),
             max_rate=float(d.max()),
             rate_active_fraction=float(np.mean(self.rate_active())),
@@ -119,7 +124,7 @@ class RunResult:
             statuses={s: self.statuses.count(s) for s in sorted(set(self.statuses))},
             median_solve_ms=float(1e3 * np.median(self.solve_times)),
             median_step_ms=float(1e3 * np.nanmedian(self.step_times)),
-            speed_at_61=float(np.interp(61.0, self.trace[:, 0], self.trace[:, 4])),
+            speed_at_end=float(np.interp(hi, self.trace[:, 0], self.trace[:, 4])),
         )
         if self.estimator == "slam":
             cones = self.track.cones
@@ -196,7 +201,7 @@ class LaneChangeLoop:
         rate: float = TUNING["rate"],
         prm: VehicleParameters | None = None,
         x0=None,
-        X_end: float = X_END,
+        X_end: float | None = None,
         max_steps: int = MAX_STEPS,
         cross: str = "linearised",
         settings=None,
@@ -212,14 +217,22 @@ class LaneChangeLoop:
         self.track = iso3888_2() if track is None else track
         self.estimator, self.lidar_range, self.rate = estimator, float(lidar_range), float(rate)
         self.prm = VehicleParameters() if prm is None else prm
-        self.x0 = X0.copy() if x0 is None else np.array(x0, dtype=float)
-        self.X_end, self.max_steps = float(X_end), int(max_steps)
+        first_X = float(self.track.cones[:, 0].min())
+        if x0 is None:
+            wps = self.track.gates()[1]
+            x0 = X0.copy()
+            x0[0] = first_X - 10.0
+            x0[1] = float(wps[0, 1]) if len(wps) else 0.0
+        self.x0 = np.array(x0, dtype=float)
+        self.X_end = float(self.track.length + 4.0 if X_end is None else X_end)
+        self.max_steps = int(max_steps)
         # None: noise-free as in section 7.5.2; a seed: φ ~ N(0, Φ) on y, ω ~ N(0, Ω) on every
         # LIDAR return (the filter's own G7.5 covariances; the plant stays noise-free)
         self.rng = None if noise_seed is None else np.random.default_rng(noise_seed)
         if self.rng is not None and estimator != "slam":
             raise ParameterError("noise_seed needs estimator='slam' (the exact loop has no filter)")
-        self.speed = SpeedLoop()
+        # throttle release 2 m after the start of the first cone section (section 7.4.1)
+        self.speed = SpeedLoop(release_X=first_X + TUNING["release_X"])
         if solver is not None:  # "slsqp" (default of NLPSettings) or "sqp"
             settings = NLPSettings(max_iterations=100, tol=1e-8, solver=solver)
         self.ctrl = build_controller(
@@ -334,6 +347,8 @@ class LaneChangeLoop:
         st = np.diff(stamps)
         return RunResult(
             track=self.track,
+            X_end=self.X_end,
+            release_X=self.speed.release_X,
             estimator=self.estimator,
             lidar_range=self.lidar_range,
             rate=self.rate,

@@ -160,3 +160,18 @@ def test_cli_json_fields(tmp_path, capsys):
     for key in ("reference", "iterations", "solve_times", "statuses", "accel", "cost"):
         assert len(d[key]) == k, key
     assert d["checks"]["landmarks_first_scan"] == 30
+
+
+def test_user_cone_file(tmp_path):
+    """A two-gate course from a file, away from the origin: start 10 m before the first cone on
+    its waypoint, throttle release 2 m after it, stop 4 m after the last cone."""
+    f = tmp_path / "two_gates.txt"
+    f.write_text("# X Y\n50 -1.5\n50 1.5\n62 -0.5\n62 2.5\n")
+    res = E.run(T.load_cones(f), estimator="exact", solver="sqp")  # the faster solver
+    c = res.checks()
+    assert res.x[0, 0] == 40.0 and res.x[0, 1] == 0.0
+    assert c["reached_end"] and res.x[-1, 0] >= 66.0 and c["cone_hits"] == 0
+    before = res.x[:-1, 0] <= 52.0
+    assert np.all(res.accel[~before] == 0.0) and np.any(res.accel[before] != 0.0)
+    assert abs(res.x[-1, 1] - 1.0) < 0.3  # on the second gate's centre line
+    _bounds(res)
