@@ -143,6 +143,18 @@ def thesis_rows(figdir) -> list[Row]:
                 claim=True,
             )
         )
+    v = var.get("sqp")
+    if v is not None:
+        rows.append(
+            Row(
+                "7.5.2 same course with rhsc_nonlinear's SQP (DAQP) instead of SLSQP (cached)",
+                "real time (NPSOL, 0.1 s)",
+                f"{v['cone_hits']} hits, RMS e_Y {v['rms_eY']:.4f} m, iterations median "
+                f"{v['median_iterations']:.0f}, median solve {v['median_solve_ms']:.0f} ms",
+                v["cone_hits"] == 0 and abs(v["rms_eY"] - c["rms_eY"]) < 1e-3,
+                claim=True,
+            )
+        )
     v = var.get("rate00433")
     if v is not None:
         rows.append(
