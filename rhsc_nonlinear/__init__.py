@@ -10,6 +10,9 @@
 * :class:`DeltaInputMPC` -- the delta-input MPC baseline (2.33).
 * :func:`simulate` -- closed loop (algorithm 2/3), :class:`SimulationResult`.
 * :mod:`rhsc_nonlinear.examples` -- the oscillator of section 3.5.
+* :mod:`rhsc_nonlinear.nlp` -- the horizon NLP (sequential/simultaneous) for scipy's SLSQP
+  (the default), trust-constr, or :func:`rhsc_nonlinear.sqp.sqp`, this package's SQP with
+  DAQP subproblems (``NLPSettings(solver="sqp")``).
 
 Errors belong to the toolkit's hierarchy (:mod:`invsets.errors`); see
 :mod:`rhsc_nonlinear.errors`.

@@ -378,11 +378,12 @@ class _HorizonController(Controller):
         x_viol = self._Xrows.violation(x)
         x_viol = x_viol if x_viol > st.feasibility_tol else 0.0
 
-        def evaluate(Useq):
-            try:
-                Xs = mdl.rollout(x, Useq)
-            except NonFiniteError:
-                return None
+        def evaluate(Useq, Xs=None):
+            if Xs is None:
+                try:
+                    Xs = mdl.rollout(x, Useq)
+                except NonFiniteError:
+                    return None
             J = float(cost(Xs, Useq, False))
             v = max(self.nlp.violation(Xs, Useq, u_prev), x_viol)
             return Plan(Xs, np.asarray(Useq, dtype=float), np.zeros(0), J, float(v))
@@ -392,7 +393,10 @@ class _HorizonController(Controller):
         if x_viol > 0:
             status = ST.INFEASIBLE  # (3.22) constrains x_k ∈ 𝒳: no plan can satisfy it
         project = self._project if st.project_inputs else (lambda Useq, up: Useq)
-        sol = evaluate(project(out.U, u_prev))
+        Usol = project(out.U, u_prev)
+        # the solver's last rollout is that of its point when the projection left it unchanged
+        same = out.rollout is not None and np.array_equal(Usol, out.U)
+        sol = evaluate(Usol, out.rollout if same else None)
         candidate = evaluate(project(cand[1], u_prev)) if cand is not None else None
         if sol is None and candidate is None:  # the model blew up on both: report the guess
             guess = Plan(np.full((M + 1, mdl.n), np.nan), np.asarray(Ug), np.zeros(0), np.nan, np.inf)

@@ -1,4 +1,5 @@
-"""Horizon NLPs with linear stage constraints, solved by scipy (SLSQP or trust-constr).
+"""Horizon NLPs with linear stage constraints, solved by scipy (SLSQP or trust-constr) or by
+the package's own SQP (:func:`rhsc_nonlinear.sqp.sqp`, DAQP subproblems).
 
 The problems of this package -- RHSC (3.22)/(3.25), (3.42)/(3.45), (6.23) and
 the delta-input MPC (2.33) -- share one structure: a horizon of ``M`` inputs
@@ -112,7 +113,12 @@ def _scaled_rows(G, g, D):
 
 @dataclass(frozen=True)
 class NLPOutcome:
-    """What the solver returned: inputs (and its own states), status and effort."""
+    """What the solver returned: inputs (and its own states), status and effort.
+
+    ``X`` holds the solver's own states (simultaneous transcription; ``None`` otherwise);
+    ``rollout`` the states rolled out from ``x0`` under ``U`` when the solver evaluated exactly
+    that point last (sequential transcription), else ``None``.
+    """
 
     U: np.ndarray
     X: np.ndarray
@@ -122,6 +128,7 @@ class NLPOutcome:
     iterations: int
     evaluations: int
     solve_time: float
+    rollout: np.ndarray | None = None
 
 
 class HorizonNLP:
@@ -522,6 +529,7 @@ class HorizonNLP:
         z = D * np.asarray(res.x, dtype=float)
         U = z[:nu].reshape(M, m).copy()
         Xs = np.vstack([x0, z[nu:].reshape(M, n)]) if sim else None
+        roll = cache["X"].copy() if not sim and cache.get("vkey") == z.tobytes() else None
         return NLPOutcome(
             U=U,
             X=Xs,
@@ -531,6 +539,7 @@ class HorizonNLP:
             iterations=iterations,
             evaluations=int(getattr(res, "nfev", 0)),
             solve_time=elapsed,
+            rollout=roll,
         )
 
     def _minimize(

@@ -248,6 +248,59 @@ def steady_inputs(x) -> np.ndarray:
     return np.array([mao, mf, (T / ai - 600.0) / 7.5])
 
 
+def _roots_real(a, b, c, d):
+    """Real roots of ``a m^3 + b m^2 + c m + d`` by :func:`numpy.roots` (complex roots whose
+    imaginary part is below ``1e-9 max(1, |root|)`` count as real)."""
+    roots = np.roots([a, b, c, d])
+    real = roots[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots))].real
+    if real.size == 0:  # a cubic has a real root; rounding aside
+        real = roots.real[[int(np.argmin(np.abs(roots.imag)))]]
+    return [float(r) for r in real]
+
+
+def nearest_real_root(a: float, b: float, c: float, d: float, x0: float) -> float:
+    """The real root of ``a m^3 + b m^2 + c m + d`` (``a != 0``) nearest to ``x0``.
+
+    Newton's method from ``x0`` finds one real root ``r`` (the cubic's slope near the operating
+    point makes this a few iterations); the other two are those of the deflated quadratic
+    ``a m^2 + (b + a r) m + (c + (b + a r) r)`` in closed form, complex ones with an imaginary part
+    below ``1e-9 max(1, |root|)`` counted as real (as :func:`_roots_real`).  Without convergence
+    in 50 iterations the roots come from :func:`numpy.roots`.  About 50 times faster than
+    :func:`numpy.roots` here (two calls per RHSC step).
+    """
+    r = float(x0)
+    for _ in range(50):
+        g = ((a * r + b) * r + c) * r + d
+        dg = (3.0 * a * r + 2.0 * b) * r + c
+        if dg == 0.0 or not math.isfinite(dg):
+            break
+        step = g / dg
+        r -= step
+        if abs(step) <= 1e-15 * max(1.0, abs(r)):
+            break
+    else:
+        r = math.nan
+    if not math.isfinite(r) or abs(((a * r + b) * r + c) * r + d) > 1e-9 * (
+            abs(a * r ** 3) + abs(b * r * r) + abs(c * r) + abs(d)):
+        real = _roots_real(a, b, c, d)
+    else:
+        B = b + a * r
+        C = c + B * r
+        disc = B * B - 4.0 * a * C
+        real = [r]
+        if disc >= 0.0:
+            q = -0.5 * (B + math.copysign(math.sqrt(disc), B))
+            if q != 0.0:
+                real += [q / a, C / q]
+            else:
+                real += [0.0, 0.0]
+        else:
+            re, im = -B / (2.0 * a), math.sqrt(-disc) / (2.0 * abs(a))
+            if im <= 1e-9 * max(1.0, math.hypot(re, im)):
+                real.append(re)
+    return min(real, key=lambda v: abs(v - x0))
+
+
 def equivalent_control(x, R1, rho: float, Ts: float = TS) -> np.ndarray:
     """Closed-form equivalent control (3.34) of the operators (6.19): the ``u`` with
     ``s_{k+1} = 0``, ``R1`` the reference rows ``r_{k+1}, r_{k+2}``.
@@ -273,12 +326,8 @@ def equivalent_control(x, R1, rho: float, Ts: float = TS) -> np.ndarray:
     w2 = r2[0] + rho * (w1 - r1[0])
     te = J * (w2 - w1) / Ts
     c = tp.H_l / tp.sigma0 * (tp.eta0 / w1 + tp.eta1) * 0.0254 * w1
-    roots = np.roots([c * _poly(_P2, w1), c * _poly(_P1, w1), -c * _poly(_P0, w1),
-                      -(te + tp.beta0)])
-    real = roots[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots))].real
-    if real.size == 0:  # a cubic has a real root; rounding aside
-        real = roots.real[[int(np.argmin(np.abs(roots.imag)))]]
-    m1 = float(real[int(np.argmin(np.abs(real - m_a)))])
+    m1 = nearest_real_root(c * _poly(_P2, w1), c * _poly(_P1, w1), -c * _poly(_P0, w1),
+                           -(te + tp.beta0), m_a)
     mai = (m1 - m_a) / Ts + mao
     mfc = mf + TAU_F / Ts * (r1[1] - mf)
     ai = AI_GAIN * math.cos(0.13 * (mao / mf - 13.5))

@@ -132,3 +132,22 @@ def test_bad_input_errors():
         S.make_rhsc(1.2, [1, 1, 1])
     with pytest.raises(ParameterError, match="positive"):
         S.make_mpc([1, -1, 1], [1, 1, 1])
+
+
+def test_nearest_real_root_by_hand_and_against_numpy_roots():
+    """(m - 1)(m - 2)(m - 3) = m^3 - 6 m^2 + 11 m - 6: nearest roots by hand; m^3 + m has the
+    one real root 0; random cubics against numpy.roots (seed printed)."""
+    from applications.engine import model as M
+    assert M.nearest_real_root(1.0, -6.0, 11.0, -6.0, 2.4) == pytest.approx(2.0, abs=1e-14)
+    assert M.nearest_real_root(1.0, -6.0, 11.0, -6.0, -5.0) == pytest.approx(1.0, abs=1e-14)
+    assert M.nearest_real_root(1.0, -6.0, 11.0, -6.0, 2.9) == pytest.approx(3.0, abs=1e-14)
+    assert M.nearest_real_root(1.0, 0.0, 1.0, 0.0, 7.0) == pytest.approx(0.0, abs=1e-14)
+    print("numpy seed 11")
+    rng = np.random.default_rng(11)
+    for _ in range(2000):
+        a, b, c, d = rng.normal(size=4) * 10.0 ** rng.uniform(-3, 3, 4)
+        x0 = 3.0 * rng.normal()
+        roots = np.roots([a, b, c, d])
+        real = roots[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots))].real
+        ref = float(real[np.argmin(np.abs(real - x0))])
+        assert M.nearest_real_root(a, b, c, d, x0) == pytest.approx(ref, rel=1e-9, abs=1e-9)
