@@ -422,7 +422,8 @@ int {name}_evaluate(const double *x, const double *r, double *u)
         names = [f"x{i + 1}" for i in range(self.n)] + [f"c{i + 1}" for i in range(d - self.n)]
         ax.set_xlabel(names[dims[0]])
         ax.set_ylabel(names[dims[1]])
-        ax.set_title(f"{self.n_regions} regions; slice {dict(zip([names[i] for i in others], fixed.round(3)))}")
+        where = ", ".join(f"{names[i]} = {float(v):.3g}" for i, v in zip(others, fixed))
+        ax.set_title(f"{self.n_regions} regions; slice {where}")
         return ax
 
     def __repr__(self) -> str:

@@ -142,7 +142,9 @@ class MPQP:
         self.nz, self.nc, self.d = nz, nc, d
         lo = np.array([-T.support(-e) for e in np.eye(d)])
         hi = np.array([T.support(e) for e in np.eye(d)])
-        self.scale = float(max(np.max(hi - lo), 1e-12))
+        # the smallest extent of Θ: steps and interior thresholds are relative to it (a large
+        # extent in one coordinate must not make them coarse in the others)
+        self.scale = float(max(np.min(hi - lo), 1e-12))
         self._eps_prox = 1e-6 if self.singular else 0.0
 
     def solve_qp(self, theta):
@@ -297,13 +299,32 @@ class _Explorer:
 
         self.n_lp += 1
         d1 = M.shape[1]
-        x, _f, flag, _ = daqp.solve(
+        x, _f, flag, info = daqp.solve(
             np.zeros((d1, d1)), c, M, bu, bl, sense, primal_tol=1e-10, iter_limit=5000
         )
-        if flag == 1:
+        if flag == 1 and self._certified(M, bu, bl, sense, c, x, info["lam"]):
             return x, flag
-        # DAQP cycles on some degenerate LPs (flag -2): HiGHS decides those
+        # DAQP cycles on some degenerate LPs (flag -2) and, rarely, stops at a point it calls
+        # optimal that is not (its KKT certificate fails): HiGHS decides those
         return self._highs(M, bu, bl, sense, c)
+
+    @staticmethod
+    def _certified(M, bu, bl, sense, c, x, lam) -> bool:
+        """The KKT conditions of ``min cᵀx, bl <= Mx <= bu`` at DAQP's point and multipliers
+        (``c + Mᵀλ = 0``, ``λ >= 0`` on upper rows and complementary), up to the proximal
+        perturbation (``1e-6``) of DAQP's LP mode."""
+        lam = np.asarray(lam, dtype=float)
+        Mx = M @ x
+        scale = 1.0 + float(np.abs(bu[np.abs(bu) < 1e29]).max(initial=0.0))
+        if np.any(Mx > bu + 1e-8 * scale):
+            return False
+        if np.abs(c + M.T @ lam).max() > 1e-5 * (1.0 + np.abs(c).max()):
+            return False
+        ineq = sense != 5
+        li = lam[ineq]
+        if np.any(li < -1e-7):
+            return False
+        return bool(np.all(li * (bu[ineq] - Mx[ineq]) <= 1e-7 * scale))
 
     def _highs(self, M, bu, bl, sense, c):
         from scipy.optimize import linprog
@@ -414,17 +435,15 @@ class _Explorer:
         A, b, nrm = A[keep], b[keep], nrm[keep]
         kind = [k for k, q in zip(kind, keep) if q]
         A, b = A / nrm[:, None], b / nrm
-        # duplicates would hide each other's facet: keep the tightest of equal directions
-        key = np.round(A, 10)
-        order = np.lexsort(np.vstack([b, key.T[::-1]]))
-        uniq = []
-        last = None
-        for i in order:
-            k = tuple(key[i])
-            if k != last:
-                uniq.append(i)
-                last = k
-        uniq = np.array(sorted(uniq))
+        # (near-)duplicates would hide each other's facet (each is redundant given the other):
+        # of rows with the same direction (cosine above 1 - 1e-12) keep the tightest
+        order = np.argsort(b, kind="stable")
+        cos = A[order] @ A[order].T
+        kept = []
+        for a_idx in range(len(order)):
+            if not kept or cos[a_idx, kept].max() < 1.0 - 1e-12:
+                kept.append(a_idx)
+        uniq = np.sort(order[kept])
         A, b = A[uniq], b[uniq]
         kind = [kind[i] for i in uniq]
         t, c = self.margin(A, b)
@@ -511,9 +530,10 @@ def solve_mpqp(
     time_limit : float
         Stop (status ``"time_limit"``) after this many seconds.
     step : float
-        The step across a facet, relative to the size of Θ (default ``1e-5``).
+        The step across a facet, relative to the smallest extent of Θ (default ``1e-5``).
     tol : float
-        Relative interior radius below which a region counts as lower-dimensional.
+        Interior radius (relative to the smallest extent of Θ) below which a region or a facet
+        counts as lower-dimensional.
     seed : int
         Seed of the perturbations of degenerate steps.
 
