@@ -125,8 +125,10 @@ class ExplicitController:
             self._A, self._b, sizes = np.zeros((0, d)), np.zeros(0), []
         self._starts = np.cumsum([0] + sizes[:-1]).astype(np.intp)
         self._sizes = np.array(sizes, dtype=np.intp)
-        self._regA = [np.ascontiguousarray(r.A) for r in regs]
-        self._regb = [r.b for r in regs]
+        # per region [A_i; Ku_i] θ - [b_i; -ku_i]: the facet residuals and the input in one product
+        self._regM = [np.ascontiguousarray(np.vstack([r.A, K])) for r, K in zip(regs, self._Ku)]
+        self._regq = [np.concatenate([r.b, -k]) for r, k in zip(regs, self._ku)]
+        self._regk = [len(r.b) for r in regs]
         self._theta = np.zeros(d)
         self._th_x, self._th_c = self._theta[: self.n], self._theta[self.n :]
 
@@ -153,8 +155,13 @@ class ExplicitController:
     def locate(self, theta) -> int:
         """Index of the critical region of ``θ`` (``-1``: none within ``1e-8``)."""
         i = self._last
-        if i < len(self._regA) and (self._regA[i] @ theta - self._regb[i]).max() <= _LOCATE_TOL:
-            return i
+        if i < len(self._regM):
+            y = self._regM[i] @ theta - self._regq[i]
+            if y[: self._regk[i]].max() <= _LOCATE_TOL:
+                return i
+        return self._search(theta)
+
+    def _search(self, theta) -> int:
         if not self._sizes.size:
             return -1
         worst = np.maximum.reduceat(self._A @ theta - self._b, self._starts)
@@ -171,7 +178,13 @@ class ExplicitController:
         controller's ``step(x, r).u`` is returned.
         """
         th = self.parameter(x, r)
-        i = self.locate(th)
+        i = self._last
+        if i < len(self._regM):  # the previous region first: residuals and input in one product
+            y = self._regM[i] @ th - self._regq[i]
+            k = self._regk[i]
+            if y[:k].max() <= _LOCATE_TOL:
+                return y[k:]
+        i = self._search(th)
         if i < 0:
             return self.controller.step(x, r).u
         return self._Ku[i] @ th + self._ku[i]

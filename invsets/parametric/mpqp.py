@@ -473,13 +473,43 @@ class _Explorer:
         strong = np.flatnonzero(lam > lam_tol)
         weak = np.setdiff1d(np.flatnonzero(np.abs(slack) <= 1e-8 * max(1.0, p.scale)), strong)
         strong = self._independent(strong)
+        tried = {tuple(strong)}
         yield tuple(strong)
         acc = list(strong)
         for j in weak:
             trial = self._independent(np.array(acc + [j]))
             if len(trial) > len(acc):
                 acc = list(trial)
+                tried.add(tuple(sorted(acc)))
                 yield tuple(sorted(acc))
+        # primal degeneracy (more active rows than LICQ allows, on an open set of θ): the
+        # multipliers DAQP returns are one vertex of a set of them, and the bases above may
+        # give lower-dimensional regions.  Try the other bases of the active rows whose KKT
+        # multipliers at θ are non-negative (a cheap linear solve each, at most 3000)
+        from itertools import combinations
+
+        rows = np.concatenate([np.sort(strong), weak]) if weak.size else np.sort(strong)
+        allrows = np.union1d(rows, np.flatnonzero(np.abs(slack) <= 1e-8 * max(1.0, p.scale)))
+        if allrows.size > len(strong):
+            r = len(self._independent(allrows))
+            count = 0
+            for k in range(r, 0, -1):
+                for sub in combinations(allrows.tolist(), k):
+                    count += 1
+                    if count > 3000:
+                        return
+                    if sub in tried or len(self._independent(np.array(sub))) < k:
+                        continue
+                    law = self.kkt(sub)
+                    if law is None:
+                        continue
+                    Kz, kz, Kl, kl = law
+                    if (Kl @ theta + kl).min(initial=0.0) < -1e-9 * max(1.0, p.scale):
+                        continue
+                    if np.abs(Kz @ theta + kz - z).max() > 1e-7 * max(1.0, np.abs(z).max()):
+                        continue
+                    tried.add(sub)
+                    yield sub
 
     def _independent(self, rows):
         rows = np.asarray(rows, dtype=int)
