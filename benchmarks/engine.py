@@ -13,7 +13,10 @@ In one process, one after the other, for each controller (stored tuning) over ``
   ``project_inputs=True``.
 
 "solve" is the solver call (``StepResult.solve_time``), "step" the whole ``controller.step``
-(warm start, equivalent control, solve, verification, fallback logic).  A fixed reference
+(warm start, equivalent control, solve, verification, fallback logic), both wall time; "step
+CPU" is the thread's CPU time of the step (``time.thread_time``), which the other sessions'
+load does not inflate (the code is single-threaded), so it is what the step costs on a quiet
+machine up to cache effects.  A fixed reference
 computation (the engine model's ``f`` and Jacobians and one dense solve, the kind of work a step
 does) is timed before, between and after the runs, to show how steady the load was across the
 runs whose ratios are compared.  What the new path would take on the quiet machine is estimated
@@ -80,11 +83,13 @@ class _Timed:
         self.n, self.m, self.p = controller.n, controller.m, controller.p
         self.output = controller.output
         self.times: list[float] = []
+        self.cpu: list[float] = []
 
     def step(self, x, r=None, *, u_prev=None, previous=None):
-        t0 = time.perf_counter()
+        c0, t0 = time.thread_time(), time.perf_counter()
         res = self.controller.step(x, r, u_prev=u_prev, previous=previous)
         self.times.append(time.perf_counter() - t0)
+        self.cpu.append(time.thread_time() - c0)
         return res
 
 
@@ -100,7 +105,7 @@ def measure(steps: int):
             timed = _Timed(S.build(name, params[name], settings))
             run = S.run(timed, steps, name=name)
             runs[label] = run
-            rows.append((name, label, run, np.array(timed.times)))
+            rows.append((name, label, run, np.array(timed.times), np.array(timed.cpu)))
             refs.append(reference_computation())
             loads.append(os.getloadavg())
             print(f"{name} {label}: median solve {1e3 * np.median(run.solve_times):.2f} ms, "
@@ -143,36 +148,39 @@ def main(argv=None) -> int:
         f"| wall time | {wall:.0f} s |",
         "",
         "| controller | solver path | steps | solve median | solve p95 | step median | step p95 "
-        "| iterations median | iterations mean | iterations max | solved (not fallback) "
-        "| statuses | step median < 16 ms |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| step CPU median | step CPU p95 | iterations median | iterations mean | iterations max "
+        "| solved (not fallback) | statuses | step median < 16 ms | step CPU median < 16 ms |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     by = {}
-    for name, label, run, st in rows:
+    for name, label, run, st, cpu in rows:
         sv = 1e3 * np.asarray(run.solve_times)
         stp = 1e3 * st
+        cp = 1e3 * cpu
         it = run.iterations
         counts = {s: run.statuses.count(s) for s in sorted(set(run.statuses))}
-        by[(name, label)] = (run, sv, stp)
+        by[(name, label)] = (run, sv, stp, cp)
         lines.append(
             f"| {name} | {label} | {run.steps} | {np.median(sv):.2f} | "
             f"{np.percentile(sv, 95):.2f} | {np.median(stp):.2f} | {np.percentile(stp, 95):.2f} | "
+            f"{np.median(cp):.2f} | {np.percentile(cp, 95):.2f} | "
             f"{np.median(it):.0f} | {it.mean():.2f} | {it.max():.0f} | "
             f"{100 * float(np.mean(run.solved)):.2f} % | "
             + ", ".join(f"{k} {v}" for k, v in counts.items())
-            + f" | {'yes' if np.median(stp) < 16 else 'no'} |"
+            + f" | {'yes' if np.median(stp) < 16 else 'no'} | {'yes' if np.median(cp) < 16 else 'no'} |"
         )
     lines += ["", "Ratios (previous / new, same process and load):", ""]
-    lines += ["| controller | solve median | step median | mean iterations | max \\|u_new - u_prev\\| "
-              "/ range | max \\|y_new - y_prev\\| (omega_e, mdot_f, T_exh) |",
-              "|---|---|---|---|---|---|"]
+    lines += ["| controller | solve median | step median | step CPU median | mean iterations "
+              "| max \\|u_new - u_prev\\| / range | max \\|y_new - y_prev\\| (omega_e, mdot_f, T_exh) |",
+              "|---|---|---|---|---|---|---|"]
     span = np.array(M.U_UP) - np.array(M.U_LOW)
     for name in ("RHSC", "MPC"):
-        (ro, so, to), (rn, sn, tn) = by[(name, PATHS[0][0])], by[(name, PATHS[1][0])]
+        (ro, so, to, co), (rn, sn, tn, cn) = by[(name, PATHS[0][0])], by[(name, PATHS[1][0])]
         du = float(np.max(np.abs(rn.u - ro.u) / span))
         dy = np.max(np.abs(rn.y - ro.y), axis=0)
         lines.append(
             f"| {name} | {np.median(so) / np.median(sn):.1f} | {np.median(to) / np.median(tn):.1f} "
+            f"| {np.median(co) / np.median(cn):.1f} "
             f"| {ro.iterations.mean() / rn.iterations.mean():.2f} | {du:.1e} | "
             + ", ".join(f"{v:.2e}" for v in dy) + " |"
         )
@@ -182,7 +190,7 @@ def main(argv=None) -> int:
               "| new solve median, quiet (est.) | new step median, quiet (est.) |",
               "|---|---|---|---|---|"]
     for name in ("RHSC", "MPC"):
-        (ro, so, to), (rn, sn, tn) = by[(name, PATHS[0][0])], by[(name, PATHS[1][0])]
+        (ro, so, to, co), (rn, sn, tn, cn) = by[(name, PATHS[0][0])], by[(name, PATHS[1][0])]
         k = QUIET_SLSQP_SOLVE_MS[name] / float(np.median(so))
         lines.append(f"| {name} | {QUIET_SLSQP_SOLVE_MS[name]:.2f} | {k:.2f} | "
                      f"{k * np.median(sn):.2f} | {k * np.median(tn):.2f} |")
