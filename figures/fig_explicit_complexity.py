@@ -1,7 +1,8 @@
 """Complexity of explicit RHSC (4.23) against explicit tracking MPC (2.27) (thesis section 8.3).
 
-Panels: (a) critical regions against the horizon N, (b) mpQP solve time, (c) evaluation time of
-the explicit law against the online lean DAQP evaluator, all read from the table of
+Panels: (a) critical regions against the horizon N, (b) mpQP solve time (a cross: the run was
+stopped by its time limit, the count is a lower bound), (c) evaluation time of the explicit law
+against the online lean DAQP evaluator (complete partitions only), all read from the table of
 ``benchmarks/results/explicit.md`` (run ``benchmarks/explicit.py`` first); (d) a slice of the
 partition of explicit (4.23), SISO example, N = 5, through ``c = T r = 0.5`` (computed live,
 about a second), coloured by the input.
@@ -57,9 +58,12 @@ def make(outdir=_style.HERE) -> Path:
         lab = f"{ex} {prob} {'RHSC' if prob == '(4.23)' else 'MPC'}"
         a.semilogy(N, [r["regions"] for r in sel], ls, color=col, label=lab)
         b.semilogy(N, [r["time"] for r in sel], ls, color=col, label=lab)
-        c.plot(N, [r["evaluate"] for r in sel], ls, color=col, label=lab + " explicit")
-        c.plot(N, [r["daqp"] for r in sel], ":", color=col, marker=ls[0], alpha=0.6,
-               label=lab + " online DAQP")
+        full = [r for r in sel if r["status"] == "complete"]  # else uncovered θ go online
+        if full:
+            c.plot([r["N"] for r in full], [r["evaluate"] for r in full], ls, color=col,
+                   label=lab + " explicit")
+            c.plot([r["N"] for r in full], [r["daqp"] for r in full], ":", color=col,
+                   marker=ls[0], alpha=0.6, label=lab + " online DAQP")
         for r in sel:  # a run stopped by a limit: open marker
             if r["status"] != "complete":
                 a.plot(r["N"], r["regions"], "x", color="black", ms=9)
@@ -67,7 +71,7 @@ def make(outdir=_style.HERE) -> Path:
     a.set(xlabel="horizon N", ylabel="critical regions", title="(a) regions (x: stopped by a limit)")
     b.set(xlabel="horizon N", ylabel="mpQP time [s]", title="(b) offline: mpQP solve time")
     c.set(xlabel="horizon N", ylabel="median time per call [µs]",
-          title="(c) online: explicit evaluate vs DAQP")
+          title="(c) online: explicit evaluate vs DAQP (complete partitions)")
     c.set_yscale("log")
     for ax in (a, b):
         ax.legend(fontsize=7)
