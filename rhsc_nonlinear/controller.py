@@ -117,7 +117,9 @@ class NLPSettings:
         ``|u_i - u_{i-1}| <= du_max`` (``u_{-1} = u(k-1)``), ``u_i <- clip(u_i, max(lo,
         u_{i-1} - du), min(hi, u_{i-1} + du))``, and its states, cost and check recomputed, so
         the applied inputs satisfy (6.15)-(6.16) to rounding instead of to the solver's
-        tolerance.  Needs 𝒰 to be a box (``ConfigurationError`` otherwise).  Default ``False``.
+        tolerance (a fallback plan the projection moves is reported
+        ``candidate_certified=False``).  Needs 𝒰 to be a box (``ConfigurationError``
+        otherwise).  Default ``False``.
     """
 
     solver: str = "slsqp"
@@ -397,7 +399,12 @@ class _HorizonController(Controller):
         # the solver's last rollout is that of its point when the projection left it unchanged
         same = out.rollout is not None and np.array_equal(Usol, out.U)
         sol = evaluate(Usol, out.rollout if same else None)
-        candidate = evaluate(project(cand[1], u_prev)) if cand is not None else None
+        candidate = None
+        if cand is not None:
+            Ucand = project(cand[1], u_prev)
+            if cand_cert and not np.array_equal(Ucand, cand[1]):
+                cand_cert = False  # the projection moved the plan of (3.33): no longer certified
+            candidate = evaluate(Ucand)
         if sol is None and candidate is None:  # the model blew up on both: report the guess
             guess = Plan(np.full((M + 1, mdl.n), np.nan), np.asarray(Ug), np.zeros(0), np.nan, np.inf)
             candidate = guess

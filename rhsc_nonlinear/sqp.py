@@ -232,8 +232,14 @@ def sqp(
         )
         mu = np.maximum(lam_v, 0.5 * (mu + lam_v))
         vsum = float(viol.sum())
-        dphi = float(g @ d) - float(mu @ viol)
         predicted = float(g @ d + 0.5 * d @ (H @ d))
+        if vsum > 0.0 and predicted > 0.0:
+            # a step that restores feasibility at a (second-order) cost increase: the penalty must
+            # outweigh it, or the merit function rejects the step that removes the violation
+            # (Nocedal & Wright (18.36) with rho = 1/2); with multipliers near zero (costs near
+            # zero) Powell's rule alone leaves it too small and the iterates stall
+            mu = np.maximum(mu, 2.0 * predicted / vsum)
+        dphi = float(g @ d) - float(mu @ viol)
         if vsum < tol and (abs(predicted) < tol or float(np.linalg.norm(d)) < tol):
             status = 0
             break
