@@ -267,7 +267,10 @@ def main(argv=None) -> int:
                         "optimal": n_opt,
                         "median": float(np.median(wall)),
                         "p95": float(np.percentile(wall, 95)),
-                        "clarabel": float(np.nanmedian(solver)),
+                        "clarabel": (
+                            float(np.nanmedian(solver)) if np.any(np.isfinite(solver))
+                            else float("nan")
+                        ),
                         "raw": float(np.median(raw)) if raw is not None else float("nan"),
                         "iters": float(np.median(iters)),
                         "build": t_build,

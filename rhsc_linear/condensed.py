@@ -448,11 +448,17 @@ class CompiledStep:
         n = controller.n
         self._p = np.zeros(cqp.n_param)
         self._px, self._pc = self._p[:n], self._p[n:]
+        self._scalar = _scalar_map(self._Tc, self._bounds)
         self.n_fallbacks = 0
 
     def parameter(self, x, r) -> np.ndarray:
         """The QP's parameter (a view of an internal buffer, overwritten by the next call)."""
         self._px[:] = x
+        if self._scalar is not None:  # one reference: Python floats beat three ufunc calls
+            t, lo, hi = self._scalar
+            v = t * float(r[0])
+            self._p[-1] = lo if v < lo else hi if v > hi else v
+            return self._p
         pc = self._pc
         np.dot(self._Tc, r, out=pc)
         if self._bounds is not None:  # np.clip's Python wrapper costs more than two ufuncs
@@ -466,3 +472,10 @@ class CompiledStep:
             return self._Zu @ v + e
         self.n_fallbacks += 1
         return self.controller.step(x, r).u
+
+
+def _scalar_map(Tc, bounds):
+    """``(t, lo, hi)`` when ``c = clip(t r, lo, hi)`` is one number of one reference, else None."""
+    if Tc.shape != (1, 1) or bounds is None:
+        return None
+    return float(Tc[0, 0]), float(bounds[0][0]), float(bounds[1][0])

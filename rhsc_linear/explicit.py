@@ -131,6 +131,9 @@ class ExplicitController:
         self._regk = [len(r.b) for r in regs]
         self._theta = np.zeros(d)
         self._th_x, self._th_c = self._theta[: self.n], self._theta[self.n :]
+        from .condensed import _scalar_map
+
+        self._scalar = _scalar_map(self._Tc, self._bounds)
 
     @property
     def n_regions(self) -> int:
@@ -146,6 +149,11 @@ class ExplicitController:
     def parameter(self, x, r) -> np.ndarray:
         """``θ = [x; clip(Tc r)]`` (an internal buffer, overwritten by the next call)."""
         self._th_x[:] = x
+        if self._scalar is not None:  # one reference: Python floats beat three ufunc calls
+            t, lo, hi = self._scalar
+            v = t * float(r[0])
+            self._theta[-1] = lo if v < lo else hi if v > hi else v
+            return self._theta
         pc = self._th_c
         np.dot(self._Tc, r, out=pc)
         if self._bounds is not None:
