@@ -58,11 +58,11 @@ def _load():
 
 def _consistent_rows() -> list[Row]:
     """The consistent operator ``(z - ρ)²`` (nominal), beside the thesis' row (a study)."""
-    f = RESULTS / "variants" / "consistent_nominal.json"
-    if not f.exists():
-        return []
-    d = json.loads(f.read_text())
-    by = {r["rho"]: r for r in d["runs"] if r["scenario"] == "nominal" and not r.get("variant")}
+    by = {}
+    for f in sorted((RESULTS / "variants").glob("consistent_nominal*.json")):
+        d = json.loads(f.read_text())
+        if d.get("operator") == "consistent":
+            by.update({r["rho"]: r for r in d["runs"] if r["scenario"] == "nominal" and not r.get("variant")})
     if not by:
         return []
     rhos = [rho for rho in RHOS if rho in by]
