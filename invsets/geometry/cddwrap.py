@@ -100,14 +100,19 @@ def vertices_complete(
     if n == 1:
         ends = [int(np.argmin(V[:, 0])), int(np.argmax(V[:, 0]))]
         return bool(np.all(np.any(onV[ends], axis=1)))
-    from scipy.spatial import ConvexHull, QhullError
+    from scipy.spatial import QhullError
 
     try:
-        simplices = ConvexHull(V).simplices
+        hull = _convex_hull(V)
     except (QhullError, ValueError):
         return False
+    simplices, normals = hull.simplices, hull.equations[:, :n]
     for k in range(0, simplices.shape[0], 256):  # chunks keep the (chunk, n, m) mask small
         on = np.all(onV[simplices[k:k + 256]], axis=1)  # rows through all points of a facet simplex
+        # ... and parallel to it: points clustered within eps at a degenerate vertex lie "on" many
+        # rows whatever the direction of the facet they span (8 points of a 425-vertex polytope
+        # passed the point test alone)
+        on &= normals[k:k + 256] @ A.T >= 1.0 - 1e-6
         if not np.all(np.any(on, axis=1)):
             return False
     return True
@@ -202,16 +207,30 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         # seconds in 6-D (3592 vertices: 356 000 simplices, 3.9 s).
         Vq = _qhull_h_to_v(A, b, Ae, be)
         if Vq is not None:
-            if (_same_points(V, Vq) and _rows_hold(V, A, b, True, 1e-8)) or vertices_complete(V, A, b, Ae, be):
-                return V, R, L
-            # cddlib's float run lost vertices (it does between nearly parallel rows); Qhull's
-            # list is taken when it passes the full check itself: milliseconds where the exact
-            # run takes seconds or minutes (a 4-D zonotope with 1120 facets: 0.09 s against >35 s)
+            if _same_points(V, Vq) and _rows_hold(V, A, b, True, 1e-8):
+                # the same points from two codes: the more accurate list (cddlib's float vertices
+                # of nearly degenerate vertices can be 1e-9 off, Qhull's polished ones 1e-14)
+                return (Vq if _vertex_residual(Vq, A, b) < _vertex_residual(V, A, b) else V), R, L
+            # cddlib's float run lost vertices (it does between nearly parallel rows) or listed
+            # spurious boundary points next to a nearly degenerate vertex (both pass a check that
+            # conv(V) = P); Qhull's list is taken when it passes the full check itself:
+            # milliseconds where the exact run takes seconds or minutes (a 4-D zonotope with 1120
+            # facets: 0.09 s against >35 s)
+            if vertices_complete(V, A, b, Ae, be):
+                return extreme_points(V), R, L  # cddlib's (more accurate) points, spurious ones out
             if vertices_complete(Vq, A, b, Ae, be):
                 return Vq, R, L
         elif vertices_complete(V, A, b, Ae, be):
             return V, R, L
     if verify and (bounded and V.shape[0] or not bounded and not _recession_directions_valid(A, Ae, R, L)):
+        if not bounded:
+            # cddlib's float run can report spurious rays (and lose the vertices) on a bounded set
+            # with highly degenerate vertices; Qhull's halfspace intersection exists only for a
+            # bounded set, and passing the full check it settles the question
+            Vq = _qhull_h_to_v(A, b, Ae, be)
+            if Vq is not None and vertices_complete(Vq, A, b, Ae, be):
+                z = np.zeros((0, n))
+                return Vq, z, z
         Vx, Rx, Lx = exact_h_to_v(A, b, Ae, be)
         z = np.zeros((0, n))
         V = np.array(Vx, dtype=float).reshape(-1, n)
@@ -220,6 +239,18 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         if V.shape[0] == 0 and (R.shape[0] or L.shape[0]) and not np.any(b) and not np.any(be):
             V = np.zeros((1, n))  # the apex of a cone, as above
     return V, R, L
+
+
+def _vertex_residual(V, A, b) -> float:
+    """How far the points ``V`` are from being vertices of ``{A x <= b}`` (``d`` columns): the
+    largest, over the points, ``d``-th smallest distance to a row's hyperplane."""
+    d = V.shape[1]
+    na = np.linalg.norm(A, axis=1)
+    live = na > 0
+    if V.shape[0] == 0 or np.count_nonzero(live) < d:
+        return np.inf
+    R = np.abs(V @ A[live].T - b[live]) / na[live]
+    return float(np.partition(R, d - 1, axis=1)[:, d - 1].max())
 
 
 def _same_points(V, W, rel: float = 1e-7) -> bool:
@@ -290,10 +321,24 @@ def _recession_directions_valid(A, Ae, R, L, eps: float = 1e-10) -> bool:
 
 def v_to_h(V, R=None, L=None):
     """Irredundant H-representation ``(A, b, Ae, be)`` of ``conv(V) + cone(R) + span(L)``."""
+    return v_to_h_proved(V, R, L)[0]
+
+
+def v_to_h_proved(V, R=None, L=None):
+    """:func:`v_to_h` and whether its rows are proved to be exactly the facets (:func:`qhull_facets`):
+    ``((A, b, Ae, be), proved)``.  Rows from cddlib are not proved irredundant (its float run
+    can keep or lose rows); the caller's redundancy removal settles them."""
     n = V.shape[1]
     R = np.zeros((0, n)) if R is None else R
     L = np.zeros((0, n)) if L is None else L
     V_all = V
+    if R.shape[0] == 0 and L.shape[0] == 0 and V.shape[0] > n and 2 <= n <= QHULL_MAX_DIM:
+        # hyperplanes through the given points, checked against all of them (qhull_facets): more
+        # accurate than cddlib's float double description, which can return near-copies of a
+        # facet that cut the hull by 1e-10 and leave clusters of spurious vertices behind
+        H = qhull_facets(V)  # complete (irredundant when proved), or None
+        if H is not None:
+            return H[:4], H[4]
     if R.shape[0] == 0 and L.shape[0] == 0 and V.shape[0] > 4 * (n + 1) and n <= QHULL_MAX_DIM:
         # cddlib's double description slows down quickly with the number of points (a Minkowski
         # sum lists every pairwise vertex sum: 7000 points in 4-D, 1.5 s); Qhull drops the
@@ -317,7 +362,7 @@ def v_to_h(V, R=None, L=None):
         if R.shape[0] == 0 and L.shape[0] == 0:
             # "numerical inconsistency" in cddlib's float run (seen on 4 points of a thin
             # quadrilateral): Qhull computes the facets of a bounded point set just as well
-            return _qhull_hrep(V)
+            return _qhull_hrep(V), False
         raise SolverError(f"cddlib failed to compute facets ({exc})") from exc
     H = np.asarray(ineq.array, dtype=float).reshape(-1, n + 1)
     lin = np.zeros(H.shape[0], dtype=bool)
@@ -333,8 +378,8 @@ def v_to_h(V, R=None, L=None):
                                 and _rows_hold(V_all, Ae, be, False, 0.5e-9)))):
         # cddlib's floating-point conversion lost facets (or misplaced some), or a point that
         # Qhull dropped lies outside them: use Qhull on all the points
-        return _qhull_hrep(V_all)
-    return A, b, Ae, be
+        return _qhull_hrep(V_all), False
+    return (A, b, Ae, be), False
 
 
 def _affine_frame(V):
@@ -354,10 +399,122 @@ def _affine_frame(V):
     return x0, Vt[:k].T, Vt[k:]
 
 
-def _qhull_hrep(V):
-    """H-representation ``(A, b, Ae, be)`` of ``conv(V)`` from Qhull (within the affine hull)."""
+def _convex_hull(Y, joggle: bool = False):
+    """scipy's ``ConvexHull`` of the rows of ``Y`` (a copy), with Qhull's joggle (``QJ``) when asked.
+
+    Qhull's default merging fails with a topology error ("wide merge ... due to dupridge") on
+    point sets with many nearly coincident points, e.g. the pairwise vertex sums of a Minkowski
+    sum with a small summand in 5-D; joggling the input by about 1e-11 (relative) makes every
+    facet simplicial and the run succeeds.  The caller must then recompute each facet's
+    hyperplane from the original points (:func:`qhull_facets` does).  The copy matters: with
+    options given, scipy (1.17) lets Qhull rescale the last coordinate of the array it is handed
+    in place ('Qbb') and returns equations of the rescaled points.
+    """
     from scipy.spatial import ConvexHull
 
+    Y = np.array(Y, dtype=float, copy=True)
+    return ConvexHull(Y, qhull_options="QJ") if joggle else ConvexHull(Y)
+
+
+def qhull_facets(V):
+    """Facets of the bounded ``conv(V)`` from Qhull's triangulated hull, proved complete and irredundant.
+
+    Returns ``(A, b, Ae, be, proved)`` (unit inequality rows within the affine hull, orthonormal
+    equalities; ``proved``: every row shown to be a facet, see :func:`_refit_thin_facets`) or
+    ``None`` when Qhull fails with and without joggle or the boundary is not closed.
+    Each facet's hyperplane is recomputed from the *original* points of one boundary simplex
+    (not taken from Qhull's merged or joggled equations), and then checked against the points:
+    every point satisfies every row (to 1e-9 relative), so ``conv(V) ⊆ P``; every row passes
+    through the ``k`` points of a simplex of positive (k-1)-volume (``k`` = dimension of the
+    hull), so it is a facet, not a redundant row (rows of thin simplices: see
+    :func:`_refit_thin_facets`); and every simplex has a neighbour across each
+    of its ridges, so the triangulated boundary is closed and the simplices of positive volume
+    cover it: no facet is missing (``P ⊆ conv(V)``).  This avoids cddlib's double description
+    for large point sets (1627 points in 5-D: 25 s, and its float run then lost facets).
+    """
+    from scipy.spatial import QhullError
+
+    x0, Z, N = _affine_frame(V)
+    k = Z.shape[1]
+    if k < 2 or k > QHULL_MAX_DIM:
+        return None
+    if k == V.shape[1]:
+        Z = np.eye(k)  # full-dimensional: no rotation, whose rounding would blur axis normals
+    Y = (V - x0) @ Z
+    scale = 1.0 + float(np.abs(Y).max())
+    centre = Y.mean(axis=0)
+    for joggle in (False, True):
+        try:
+            hull = _convex_hull(Y, joggle)
+        except (QhullError, ValueError):
+            continue
+        if np.any(hull.neighbors < 0):
+            continue
+        P = Y[hull.simplices]  # (simplices, k, k)
+        # the hyperplane through a simplex: the right singular vector of its edge matrix that
+        # belongs to the zero singular value; a simplex of (k-1)-volume ~0 proves nothing
+        _, sv, Vt = np.linalg.svd(P[:, 1:, :] - P[:, :1, :], full_matrices=True)
+        solid = sv[:, -1] > 1e-10 * scale
+        if not np.any(solid):
+            continue
+        G = Vt[solid, -1, :]
+        G[np.abs(G) <= 1e-14] = 0.0  # rounding noise of the SVD (e.g. -1e-16 for an axis normal)
+        G /= np.linalg.norm(G, axis=1)[:, None]
+        S = P[solid]
+        g = np.einsum("fj,fj->f", G, S[:, 0, :])
+        flip = G @ centre > g  # orient every normal away from the interior
+        G[flip], g[flip] = -G[flip], -g[flip]
+        _, first = np.unique(np.round(np.hstack([G, g[:, None]]), 10), axis=0, return_index=True)
+        first = np.sort(first)
+        G, g, S = G[first], g[first], S[first]
+        G, g, proved = _refit_thin_facets(Y, G, g, S, k, scale)
+        A = G @ Z.T
+        # rows scaled to a largest entry of 1 (cddlib's habit): a facet x + y <= 2 is stored as
+        # such, so that slices and preimages of simple sets come out exact
+        A = A / np.abs(A).max(axis=1)[:, None]
+        b = (V @ A.T).max(axis=0)  # the supporting value at the original points, exact where it can be
+        return A, b, N, N @ x0, proved
+    return None
+
+
+def _refit_thin_facets(Y, G, g, S, k, scale):
+    """Rows that some point violates by more than 1e-9 relative come from thin simplices (their
+    points ``S[i]``), whose hyperplane is ill-determined by those ``k`` points alone (an error of
+    about ``1e-16 / width``).  Each is refitted by least squares to the points within ``w`` of it,
+    for ``w`` = 1e-6, 1e-7, 1e-8 (relative), and moved out to the farthest point; the refit is
+    accepted when the plane still holds the simplex's own points and passes through ``k``
+    affinely independent points (then it is that facet).  A row for which no ``w`` works (its
+    simplex spans nearly coincident points, or bridges two nearly coplanar facets) is kept,
+    moved out to the farthest point: a valid supporting hyperplane, within its violation of the
+    facet, perhaps redundant.  Returns ``(G, g, proved)``: ``proved`` when every row is a facet
+    (else the caller's redundancy removal decides); every point satisfies every row to 1e-9."""
+    tol = 1e-9 * scale
+    bad = np.flatnonzero((Y @ G.T - g).max(axis=0) > tol)
+    G, g = G.copy(), g.copy()
+    proved = True
+    for i in bad:
+        a0 = G[i].copy()
+        for w in (1e-6, 1e-7, 1e-8):
+            near = Y[np.abs(Y @ a0 - g[i]) <= w * scale]
+            if near.shape[0] < k:
+                continue
+            _, _, Vt = np.linalg.svd(near - near.mean(axis=0), full_matrices=True)
+            a = Vt[-1] if Vt[-1] @ a0 >= 0 else -Vt[-1]
+            gi = float((Y @ a).max())
+            if float(np.abs(S[i] @ a - gi).max()) > tol:
+                continue  # landed on another facet
+            on = Y[np.abs(Y @ a - gi) <= tol]
+            if on.shape[0] >= k and np.linalg.svd(on[1:] - on[0], compute_uv=False)[k - 2] > 1e-10 * scale:
+                G[i], g[i] = a, gi
+                break
+        else:
+            g[i] = float((Y @ a0).max())
+            proved = False
+    return G, g, proved
+
+
+def _qhull_hrep(V):
+    """H-representation ``(A, b, Ae, be)`` of ``conv(V)`` from Qhull (within the affine hull)."""
     x0, Z, N = _affine_frame(V)
     k = Z.shape[1]
     Y = (V - x0) @ Z
@@ -367,10 +524,22 @@ def _qhull_hrep(V):
         G, g = np.array([[1.0], [-1.0]]), np.array([Y.max(), -Y.min()])
     else:
         try:
-            eq = np.unique(ConvexHull(Y).equations, axis=0)  # rows n @ y + c <= 0, |n| = 1
-        except Exception as exc:  # QhullError
-            msg = f"cddlib and Qhull both failed to compute the facets ({exc})"
-            raise SolverError(msg) from exc
+            eq = np.unique(_convex_hull(Y).equations, axis=0)  # rows n @ y + c <= 0, |n| = 1
+        except Exception as exc:  # QhullError, ValueError
+            raise SolverError(
+                f"could not compute the facets of the convex hull of {V.shape[0]} points in "
+                f"{V.shape[1]}-D: cddlib's floating-point double description lost facets and Qhull "
+                "failed (also with wide merges allowed); the points are nearly degenerate at "
+                "double precision.  Rescale the set, merge nearly coincident points, or give the "
+                "set by inequalities") from exc
+        # a non-simplicial facet comes as several simplices on one hyperplane (up to rounding)
+        key = np.round(eq, 10)
+        _, first = np.unique(key, axis=0, return_index=True)
+        eq = eq[np.sort(first)]
+        if eq.size and float((Y @ eq[:, :k].T + eq[:, k]).max()) > 1e-9 * (1.0 + float(np.abs(Y).max())):
+            raise SolverError(
+                f"Qhull's facets of the convex hull of {V.shape[0]} points in {V.shape[1]}-D leave "
+                "points outside; the points are nearly degenerate at double precision")
         G, g = eq[:, :k], -eq[:, k]
     A = G @ Z.T
     return A, g + A @ x0, N, N @ x0
@@ -394,12 +563,13 @@ def extreme_points(V):
     if k == 1:
         return V[[int(np.argmin(Y[:, 0])), int(np.argmax(Y[:, 0]))]]
     if k <= QHULL_MAX_DIM:
-        from scipy.spatial import ConvexHull
-
         try:
-            return V[np.sort(ConvexHull(Y).vertices)]
-        except Exception:  # QhullError: fall back to cddlib
+            return V[np.sort(_convex_hull(Y).vertices)]
+        except Exception:  # noqa: BLE001 - QhullError, ValueError: the facets decide, else cddlib
             pass
+        H = qhull_facets(V)
+        if H is not None:
+            return V[_on_vertices(V, H[0], H[1], k)]
     arr = np.hstack([np.ones((V.shape[0], 1)), V])
     mat = cdd.matrix_from_array(arr, rep_type=cdd.RepType.GENERATOR)
     try:
@@ -408,6 +578,24 @@ def extreme_points(V):
         raise SolverError(f"cddlib failed to remove redundant points ({exc})") from exc
     out = np.asarray(mat.array, dtype=float).reshape(-1, V.shape[1] + 1)
     return out[:, 1:] / out[:, :1]
+
+
+def _on_vertices(V, A, b, k):
+    """Indices of the points of ``V`` (inside ``{A x <= b}``, rows of unit norm, spanning a
+    ``k``-dimensional hull) that are vertices: the rows active at the point (to 1e-9 relative)
+    have rank ``k``.  Repeated points are kept once."""
+    scale = 1.0 + float(np.abs(V).max())
+    act = np.abs(V @ A.T - b) <= 1e-9 * scale
+    keep = []
+    for i in np.flatnonzero(act.sum(axis=1) >= k):
+        s = np.linalg.svd(A[act[i]], compute_uv=False)
+        if s.size >= k and s[k - 1] > 1e-6:
+            keep.append(i)
+    keep = np.array(keep, dtype=int)
+    if keep.size > 1:
+        _, first = np.unique(np.round(V[keep] / scale, 12), axis=0, return_index=True)
+        keep = keep[np.sort(first)]
+    return keep
 
 
 def implicit_equalities(A, b):

@@ -54,11 +54,13 @@ def from_dict(data: dict) -> Polytope:
     rep = data["representation"]
     if isinstance(rep, str) and rep in _FIELDS:
         _require(data, _FIELDS[rep], f"representation {rep!r}")
+    n = data["n"]
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise FormatError(f"malformed {FORMAT} document: 'n' must be a positive integer, got {n!r}")
     try:
-        n = int(data["n"])
         if rep == "H":
             A, Ae = _rows(data["A"], n, "A"), _rows(data["Ae"], n, "Ae")
-            return Polytope(A, np.array(data["b"], dtype=float), Ae, np.array(data["be"], dtype=float))
+            return Polytope(A, _numbers(data["b"], "b"), Ae, _numbers(data["be"], "be"))
         if rep == "V":
             return Polytope.from_vertices(_rows(data["vertices"], n, "vertices"), n=n)
     except (KeyError, TypeError, ValueError) as exc:
@@ -86,9 +88,25 @@ def _require(data: dict, fields: dict, who: str) -> None:
         )
 
 
+def _numbers(value, name: str) -> np.ndarray:
+    """A (nested) list of JSON numbers as a float array: strings, booleans, null and non-finite
+    values are refused (numpy would turn "1" and true into 1.0 without a word)."""
+    def walk(v, where):
+        if isinstance(v, list):
+            for i, x in enumerate(v):
+                walk(x, f"{where}[{i}]")
+        elif isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"{where} must be a number, got {v!r}")
+        elif not np.isfinite(v):
+            raise ValueError(f"{where} must be finite, got {v!r}")
+
+    walk(value, name)
+    return np.array(value, dtype=float)
+
+
 def _rows(value, n: int, name: str) -> np.ndarray:
     """A list of rows of length ``n`` (``[]`` for none); anything else is a malformed document."""
-    M = np.array(value, dtype=float)
+    M = _numbers(value, name)
     if M.size == 0 and n >= 1:
         return M.reshape(0, n)
     if M.ndim != 2 or M.shape[1] != n:
@@ -103,8 +121,20 @@ def save(P: Polytope, path) -> None:
 
 def load(path) -> Polytope:
     """Read a :class:`Polytope` written by :func:`save`."""
+    def unique_keys(pairs):
+        keys = [k for k, _ in pairs]
+        dup = sorted({k for k in keys if keys.count(k) > 1})
+        if dup:
+            raise FormatError(f"{path}: duplicate key(s) {', '.join(map(repr, dup))}; "
+                              "a document holds each key once")
+        return dict(pairs)
+
+    def no_constant(name):
+        raise FormatError(f"{path}: {name} is not a JSON number (the format holds finite numbers)")
+
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
+        data = json.loads(Path(path).read_text(encoding="utf-8"), object_pairs_hook=unique_keys,
+                          parse_constant=no_constant)
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise FormatError(f"{path}: not valid UTF-8 JSON ({exc})") from exc
     return from_dict(data)

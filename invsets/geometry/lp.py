@@ -446,6 +446,11 @@ def _solve_highs(c, A_ub, b_ub, A_eq, b_eq):
     if A_eq.shape[0]:
         kw.update(A_eq=A_eq, b_eq=b_eq)
     res = _scipy_linprog(c, bounds=(None, None), method="highs", **kw)
+    if res.status == 2:
+        # HiGHS's presolve calls some unbounded LPs "infeasible" (scipy 1.17, HiGHS 1.x: a strip
+        # |a x| <= b in R^3 with an unbounded objective along it); an infeasibility verdict is
+        # re-checked without presolve, which then tells the two apart
+        res = _scipy_linprog(c, bounds=(None, None), method="highs", options={"presolve": False}, **kw)
     if res.status == 0:
         return LPResult("optimal", np.asarray(res.x, dtype=float), float(res.fun), "highs")
     if res.status == 2:

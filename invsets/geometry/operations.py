@@ -147,7 +147,7 @@ def slice_set(P: Polytope, dims, values) -> Polytope:
 
     >>> from invsets import Polytope
     >>> T = Polytope.from_vertices([[0, 0], [2, 0], [0, 2]])
-    >>> sorted(T.slice([1], [1.0]).vertices.ravel().tolist())
+    >>> sorted(round(v, 12) for v in T.slice([1], [1.0]).vertices.ravel().tolist())
     [0.0, 1.0]
     """
     dims = _dims(P, dims, "slice")

@@ -32,7 +32,7 @@ from ..errors import ArgumentTypeError, DimensionError, NonFiniteError, Unbounde
 from ..tolerance import Tolerance, as_tolerance
 from . import cddwrap
 from .lp import solve_lp
-from .redundancy import MinimalHRep, minimal_hrep
+from .redundancy import MinimalHRep, canonical_of_facets, minimal_hrep
 
 __all__ = ["Polytope"]
 
@@ -288,7 +288,9 @@ class Polytope:
             return self._H
         if self._Vin.shape[0] == 0:
             return tuple(_ro(x) for x in (np.zeros((1, self._n)), -np.ones(1), np.zeros((0, self._n)), np.zeros(0)))
-        return tuple(_ro(x) for x in cddwrap.v_to_h(self._Vin))
+        H, proved = cddwrap.v_to_h_proved(self._Vin)
+        self.__dict__["_facets_proved"] = proved
+        return tuple(_ro(x) for x in H)
 
     @property
     def A(self) -> np.ndarray:
@@ -313,6 +315,8 @@ class Polytope:
     @cached_property
     def _canonical(self) -> MinimalHRep:
         A, b, Ae, be = self._hrep
+        if self.__dict__.get("_facets_proved"):
+            return canonical_of_facets(A, b, Ae, be)
         return minimal_hrep(A, b, Ae, be, as_tolerance(None))
 
     def minimal(self, tol: Tolerance | float | None = None) -> Polytope:

@@ -560,6 +560,38 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     return MinimalHRep(Ak, bk, E, e, False, x0 + Z @ y0, radius)
 
 
+def canonical_of_facets(A, b, Ae, be) -> MinimalHRep:
+    """The canonical form of a bounded, non-empty set whose inequality rows are known to be exactly
+    its facets, orthogonal to the orthonormal equality rows ``Ae`` (as
+    :func:`invsets.geometry.cddwrap.qhull_facets` proves them): rows scaled to unit norm, the
+    Chebyshev centre by one LP, no redundancy LP."""
+    n = A.shape[1]
+    nr = np.linalg.norm(A, axis=1)
+    A, b = A / nr[:, None], b / nr
+    tol = Tolerance()
+    # rows equal up to rounding (normals and offsets within 1e-9, in the spirit of minimal_hrep's
+    # duplicate merge, but by distance, so that no rounding boundary splits a pair) count once,
+    # with the largest offset (every point stays inside); distinct facets are all kept, also
+    # those thinner than the tolerance that minimal_hrep's LPs would drop as redundant within it
+    from scipy.spatial import cKDTree
+
+    scale = 1.0 + float(np.abs(b).max(initial=0.0))
+    order = np.argsort(-b, kind="stable")
+    A, b = A[order], b[order]
+    drop = np.zeros(A.shape[0], dtype=bool)
+    for i, j in sorted(cKDTree(np.hstack([A, b[:, None] / scale])).query_pairs(1e-9)):
+        if not drop[i]:
+            drop[j] = True  # j > i: the smaller offset
+    A, b = A[~drop], b[~drop]
+    E, e, x0, Z, _ = affine_hull(Ae, be, n, tol)
+    Ar, br = A @ Z, b - A @ x0
+    y0, radius = _chebyshev(Ar, br)
+    if y0 is None:
+        raise SolverError("the Chebyshev centre LP of a set given by its facets failed; "
+                          "the facet data may be badly scaled")
+    return MinimalHRep(A, b, E, e, False, x0 + Z @ y0, radius)
+
+
 def naive_redundant_rows(A, b, tol: Tolerance, backend="highs"):
     """Baseline: one LP per row on the full system (used by the benchmarks and tests).
 

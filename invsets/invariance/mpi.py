@@ -321,6 +321,11 @@ def max_positive_invariant(
             raise AssumptionError("contraction= is implemented for linear dynamics (c = 0); shift coordinates first")
     ev = np.linalg.eigvals(A)
     unit, unstable = _marginal_and_unstable(ev)
+    if not X.is_empty and X._canonical.A.shape[0] == 0 and X._canonical.Ae.shape[0] == 0:
+        # X = R^n: every trajectory stays in it, so O_inf = O_0 = O_1 = R^n (index 0)
+        inf = InvariantSetInfo(True, "finitely determined", 1, 0.0, unit, 0, (), tol, contraction,
+                               unstable_eigenvalues=unstable)
+        return (Polytope.full(n), inf) if info else Polytope.full(n)
     if exact:
         Aq = Q.to_fraction_matrix(np.asarray(A_in, dtype=object) if not isinstance(A_in, np.ndarray) else A_in)
         cq = Q.to_fraction_vector(np.zeros(n) if c_in is None else np.asarray(c_in, dtype=object).ravel())
@@ -661,7 +666,8 @@ def _check_not_spuriously_empty(A, c, F, f, G, g, k):
         raise SolverError(
             f"max_positive_invariant: the LPs reported an empty set at step {k}, but the equilibrium "
             f"{np.round(xe, 6).tolist()} satisfies every constraint; this is a numerical failure, not an "
-            "empty set. Rescale the problem or try exact=True with contraction="
+            "empty set.  Rescale the problem, or use exact=True (with contraction=λ<1 when A has "
+            "eigenvalues of modulus 1)"
         )
 
 

@@ -51,6 +51,13 @@ def _check(design: SlidingDesign, X: Polytope, U: Polytope, need_origin: bool = 
                     "thinner than about 1e-8 counts as flat, guide section 7); rescale the variables so that "
                     f"{name} has a size well above 1e-8, or give it full dimension"
                 )
+            if not S.is_bounded:
+                raise AssumptionError(
+                    f"{name} is unbounded; the sliding domains of chapter 4 take X and U as polytopes "
+                    "(bounded sets containing the origin, section 4.2.1), and an unbounded "
+                    f"{name} gives sets that are unbounded or not finitely determined.  Intersect "
+                    f"{name} with a box of the physical range, e.g. {name} & Polytope.box(-l, l)"
+                )
             if not S.contains(np.zeros(S.n), tol=0.0) or any(
                 S.minimal().b <= 0
             ):
