@@ -105,7 +105,10 @@ def vertices_complete(
     try:
         hull = _convex_hull(V)
     except (QhullError, ValueError):
-        return False
+        try:  # clustered vertices stop Qhull's merging; its joggle only errs on the safe side here
+            hull = _convex_hull(V, joggle=True)
+        except (QhullError, ValueError):
+            return False
     simplices, normals = hull.simplices, hull.equations[:, :n]
     for k in range(0, simplices.shape[0], 256):  # chunks keep the (chunk, n, m) mask small
         on = np.all(onV[simplices[k:k + 256]], axis=1)  # rows through all points of a facet simplex

@@ -5,8 +5,9 @@ Chebyshev centre all reduce to LPs with a handful of variables.  Their cost is
 dominated by per-call overhead, so the back end matters:
 
 * ``"daqp"`` (default): DAQP, a dual active-set solver for small dense problems (MIT licence,
-  a dependency), about 20-40 us per LP up to ~100 rows from Python, 3-15x faster than cddlib
-  and highspy on the LPs of this package (``benchmarks/results/invsets.md``).  Only an optimum
+  a dependency): 30-90 us per LP of 12-100 rows in 2-8 variables from Python, certificate
+  included, against 140-1700 us for the cddlib/highspy path (1.2x at 2 variables, 4x at 6,
+  15x at 8; one process, load average ~5, 2026-12-17).  Only an optimum
   certified from both sides (:func:`_certified`, with DAQP's multipliers as the dual
   certificate) is accepted; anything else -- an infeasibility or unboundedness verdict, cycling,
   the iteration limit, a certificate that fails -- goes on to cddlib, as below.
@@ -98,9 +99,9 @@ def _use_highspy(n: int, m: int) -> bool:
     return n >= 5 and m >= _HIGHSPY_MIN_ROWS.get(n, 40)
 
 
-# DAQP is tried first for LPs up to this many rows (measured in benchmarks/results/invsets.md and
-# geometry.md: 20-40 us per LP up to ~100 rows, against 0.1-0.4 ms for cddlib and highspy);
-# above it the active set grows with the rows and HiGHS's simplex wins.
+# DAQP is tried first for LPs up to this many rows (a 200-row LP in 6 variables: 0.1 ms, against
+# 1.3 ms for the highspy path); the cap keeps its dense active-set work off the large LPs of
+# projections, where HiGHS's simplex is the safer choice.
 _DAQP_MAX_ROWS = 1000
 # DAQP's settings for LPs.  primal_tol: a row violated by less counts as satisfied, so it must
 # sit below the 1e-9 certificate (_certified); iter_limit: a degenerate LP that cycles stops
