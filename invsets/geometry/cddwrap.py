@@ -420,10 +420,11 @@ def _convex_hull(Y, joggle: bool = False):
 
 
 def qhull_facets(V):
-    """Facets of the bounded ``conv(V)`` from Qhull's triangulated hull, proved complete and irredundant.
+    """Facets of the bounded ``conv(V)`` from Qhull's triangulated hull: complete, irredundant when proved.
 
-    Returns ``(A, b, Ae, be, proved)`` (unit inequality rows within the affine hull, orthonormal
-    equalities; ``proved``: every row shown to be a facet, see :func:`_refit_thin_facets`) or
+    Returns ``(A, b, Ae, be, proved)`` (inequality rows within the affine hull, each scaled to a
+    largest entry of 1; orthonormal equalities; ``proved``: every row shown to be a facet, see
+    :func:`_refit_thin_facets`) or
     ``None`` when Qhull fails with and without joggle or the boundary is not closed.
     Each facet's hyperplane is recomputed from the *original* points of one boundary simplex
     (not taken from Qhull's merged or joggled equations), and then checked against the points:
@@ -584,9 +585,11 @@ def extreme_points(V):
 
 
 def _on_vertices(V, A, b, k):
-    """Indices of the points of ``V`` (inside ``{A x <= b}``, rows of unit norm, spanning a
-    ``k``-dimensional hull) that are vertices: the rows active at the point (to 1e-9 relative)
+    """Indices of the points of ``V`` (inside ``{A x <= b}``, spanning a ``k``-dimensional hull)
+    that are vertices: the rows active at the point (to 1e-9 relative, rows scaled to unit norm)
     have rank ``k``.  Repeated points are kept once."""
+    nr = np.linalg.norm(A, axis=1)
+    A, b = A / nr[:, None], b / nr
     scale = 1.0 + float(np.abs(V).max())
     act = np.abs(V @ A.T - b) <= 1e-9 * scale
     keep = []
