@@ -57,6 +57,7 @@ import sys
 import time
 from pathlib import Path
 
+import daqp
 import numpy as np
 
 import invsets
@@ -163,9 +164,15 @@ def bench_redundancy():
                         f"(toolkit only {sorted(set(tk_rows) - set(keep))}, baseline only "
                         f"{sorted(set(keep) - set(tk_rows))})"
                     )
+                # DAQP's own redundancy removal (C, one call): the speed bar of issue 14; its
+                # rows are compared with the toolkit's, not required to agree
+                Ac, bc = np.ascontiguousarray(A), np.ascontiguousarray(b)
+                t_dq, _, red_mask, _, _ = timed(lambda: daqp.minrep(Ac, bc), TOOLKIT_REPS)
+                dq_rows = np.flatnonzero(np.asarray(red_mask) == 0)
                 row = dict(family=fam, n=n, m=m, seed=seed, m_rows=A.shape[0], irr=keep.size,
                            t_tk=t_tk, r_tk=r_tk, t_bl=t_bl, r_bl=r_bl, ratio=t_bl / t_tk,
-                           lp_tk=lp_tk, hi_tk=hi_tk, lp_bl=lp_bl)
+                           lp_tk=lp_tk, hi_tk=hi_tk, lp_bl=lp_bl, t_dq=t_dq,
+                           dq_same=bool(np.array_equal(dq_rows, keep)))
                 rows.append(row)
                 print(f"redundancy {fam:13s} n={n} m={m:3d} seed={seed:6d} rows={A.shape[0]:3d} "
                       f"irr={keep.size:3d} toolkit={t_tk * 1e3:8.2f} ms ({lp_tk:4d} LPs) "
@@ -297,13 +304,14 @@ def write_report(path, red, proj, info, total_s):
         w(f"### Family `{fam}`")
         w("")
         w("| n | m | seed | rows | irredundant | toolkit ms | naive ms | ratio naive/toolkit "
-          "| toolkit LPs (HiGHS) | naive LPs |")
-        w("|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+          "| toolkit LPs (HiGHS) | naive LPs | daqp.minrep ms | toolkit/minrep | minrep same rows |")
+        w("|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|")
         for r in red:
             if r["family"] != fam:
                 continue
             w(f"| {r['n']} | {r['m']} | {r['seed']} | {r['m_rows']} | {r['irr']} | {_ms(r['t_tk'])} | "
-              f"{_ms(r['t_bl'])} | {r['ratio']:.1f} | {r['lp_tk']} ({r['hi_tk']}) | {r['lp_bl']} |")
+              f"{_ms(r['t_bl'])} | {r['ratio']:.1f} | {r['lp_tk']} ({r['hi_tk']}) | {r['lp_bl']} | "
+              f"{_ms(r['t_dq'])} | {r['t_tk'] / r['t_dq']:.1f} | {'yes' if r['dq_same'] else 'no'} |")
     w("")
     w("### Summary for m = 400")
     w("")
