@@ -289,6 +289,7 @@ def write_report(path, red, proj, info, total_s):
       f"(`minimal_hrep` with `DEFAULT_TOL`), {TOOLKIT_REPS} repetitions;")
     w("- baseline: `naive_redundant_rows(A, b, DEFAULT_TOL, backend=\"highs\")`: one scipy HiGHS LP "
       f"per row on the whole current system, {BASELINE_REPS} repetitions;")
+    w("- `daqp.minrep` (DAQP's redundancy removal in C, one call on the same rows, 5 repetitions): the speed bar of issue 14 (`minimal()` within 2x of it); `minrep same rows` says whether it keeps exactly the rows of the baseline (not required);")
     w("- both must keep exactly the same rows (checked row by row, the script aborts otherwise): "
       "the `irredundant` column is the common count;")
     w("- LPs: LPs solved in one run, counted with `invsets.geometry.lp.count_lps` (toolkit: total, "
