@@ -419,13 +419,14 @@ def _convex_hull(Y, joggle: bool = False):
     return ConvexHull(Y, qhull_options="QJ") if joggle else ConvexHull(Y)
 
 
-def qhull_facets(V):
+def qhull_facets(V, joggles=(False, True)):
     """Facets of the bounded ``conv(V)`` from Qhull's triangulated hull: complete, irredundant when proved.
 
     Returns ``(A, b, Ae, be, proved)`` (inequality rows within the affine hull, each scaled to a
     largest entry of 1; orthonormal equalities; ``proved``: every row shown to be a facet, see
     :func:`_refit_thin_facets`) or
-    ``None`` when Qhull fails with and without joggle or the boundary is not closed.
+    ``None`` when Qhull fails with and without joggle or the boundary is not closed.  ``joggles``
+    lists the runs to try (a caller whose own default run failed asks for the joggled one only).
     Each facet's hyperplane is recomputed from the *original* points of one boundary simplex
     (not taken from Qhull's merged or joggled equations), and then checked against the points:
     every point satisfies every row (to 1e-9 relative), so ``conv(V) ⊆ P``; every row passes
@@ -447,7 +448,7 @@ def qhull_facets(V):
     Y = (V - x0) @ Z
     scale = 1.0 + float(np.abs(Y).max())
     centre = Y.mean(axis=0)
-    for joggle in (False, True):
+    for joggle in joggles:
         try:
             hull = _convex_hull(Y, joggle)
         except (QhullError, ValueError):
@@ -464,19 +465,25 @@ def qhull_facets(V):
         G = Vt[solid, -1, :]
         G[np.abs(G) <= 1e-14] = 0.0  # rounding noise of the SVD (e.g. -1e-16 for an axis normal)
         G /= np.linalg.norm(G, axis=1)[:, None]
-        S = P[solid]
+        S, I = P[solid], hull.simplices[solid]
         g = np.einsum("fj,fj->f", G, S[:, 0, :])
         flip = G @ centre > g  # orient every normal away from the interior
         G[flip], g[flip] = -G[flip], -g[flip]
         _, first = np.unique(np.round(np.hstack([G, g[:, None]]), 10), axis=0, return_index=True)
         first = np.sort(first)
-        G, g, S = G[first], g[first], S[first]
-        G, g, proved = _refit_thin_facets(Y, G, g, S, k, scale)
-        A = G @ Z.T
+        G, g, S, I = G[first], g[first], S[first], I[first]
+        G1, g1, proved = _refit_thin_facets(Y, G, g, S, k, scale)
+        refit = np.any(G1 != G, axis=1) | (g1 != g)
+        A = G1 @ Z.T
         # rows scaled to a largest entry of 1 (cddlib's habit): a facet x + y <= 2 is stored as
         # such, so that slices and preimages of simple sets come out exact
-        A = A / np.abs(A).max(axis=1)[:, None]
-        b = (V @ A.T).max(axis=0)  # the supporting value at the original points, exact where it can be
+        sc = np.abs(A).max(axis=1)
+        A = A / sc[:, None]
+        # offsets from the row's own simplex in the original points (exact where the data allow;
+        # not the farthest of all points, which would move nearly parallel facets apart and shift
+        # their common vertices by far more); refitted rows keep their moved-out offset
+        b = np.einsum("fkj,fj->fk", V[I], A).max(axis=1)
+        b[refit] = (g1[refit] + (G1[refit] @ Z.T) @ x0) / sc[refit]
         return A, b, N, N @ x0, proved
     return None
 
@@ -571,7 +578,7 @@ def extreme_points(V):
             return V[np.sort(_convex_hull(Y).vertices)]
         except Exception:  # noqa: BLE001 - QhullError, ValueError: the facets decide, else cddlib
             pass
-        H = qhull_facets(V)
+        H = qhull_facets(V, joggles=(True,))  # the default run just failed
         if H is not None:
             return V[_on_vertices(V, H[0], H[1], k)]
     arr = np.hstack([np.ones((V.shape[0], 1)), V])
