@@ -62,8 +62,8 @@ from .. import _validate as check
 from ..errors import ArgumentTypeError, AssumptionError, DimensionError, NonFiniteError
 from ..geometry.lp import count_lps, max_linear, warm_highspy_preferred
 from ..geometry.polytope import Polytope
-from ..geometry.support_oracle import SupportOracle
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
+from ..geometry.support_oracle import SupportOracle
 from ..tolerance import as_tolerance
 from . import rational as Q
 
@@ -321,7 +321,7 @@ def max_positive_invariant(
             raise AssumptionError("contraction= is implemented for linear dynamics (c = 0); shift coordinates first")
     ev = np.linalg.eigvals(A)
     unit, unstable = _marginal_and_unstable(ev)
-    if not X.is_empty and X._canonical.A.shape[0] == 0 and X._canonical.Ae.shape[0] == 0:
+    if not X.is_empty and X.n_facets == 0 and X.n_equalities == 0:
         # X = R^n: every trajectory stays in it, so O_inf = O_0 = O_1 = R^n (index 0)
         inf = InvariantSetInfo(True, "finitely determined", 1, 0.0, unit, 0, (), tol, contraction,
                                unstable_eigenvalues=unstable)
