@@ -36,8 +36,8 @@ def _order_polygon(V: np.ndarray, normal: np.ndarray | None = None) -> np.ndarra
     return V[np.argsort(ang)]
 
 
-def plot(P: Polytope, ax=None, clip: Polytope | None = None, **style):
-    """Draw ``P`` on the matplotlib axes ``ax`` (created when ``None``) and return ``ax``.
+def plot(P: Polytope, ax=None, clip: Polytope | None = None, *, return_artist: bool = False, **style):
+    """Draw ``P`` on the matplotlib axes ``ax`` (created when ``None``) and return ``ax`` or the artist.
 
     Parameters
     ----------
@@ -47,9 +47,19 @@ def plot(P: Polytope, ax=None, clip: Polytope | None = None, **style):
         For 3-D sets an ``Axes3D`` (``projection="3d"``).
     clip : Polytope, optional
         Bounded set to intersect unbounded sets with before drawing.
+    return_artist : bool, optional
+        Return the matplotlib artist that was added instead of ``ax``, e.g. as a legend
+        handle that has exactly the drawn colours (default ``False``: return ``ax``).
     **style
         ``facecolor`` (or ``color``), ``edgecolor``, ``alpha``, ``linewidth``,
         ``label``, ``zorder``; other keywords go to the matplotlib artist.
+
+    Returns
+    -------
+    matplotlib Axes or Artist
+        ``ax`` (the one created when ``ax`` was ``None``); with ``return_artist=True`` the
+        artist added: a ``Polygon`` (filled 2-D set), a ``Poly3DCollection`` (3-D set), a
+        ``Line2D`` (segment, point or set in ``R^1``), or ``None`` for the empty set.
 
     Examples
     --------
@@ -59,6 +69,9 @@ def plot(P: Polytope, ax=None, clip: Polytope | None = None, **style):
     >>> ax = Polytope.box([-1, -1], [1, 1]).plot(facecolor="tab:blue", alpha=0.5)
     >>> len(ax.patches)
     1
+    >>> h = Polytope.box([0, 0], [2, 1]).plot(ax, return_artist=True)   # e.g. a legend handle
+    >>> type(h).__name__, h.axes is ax
+    ('Polygon', True)
     """
     import matplotlib.pyplot as plt
 
@@ -69,7 +82,7 @@ def plot(P: Polytope, ax=None, clip: Polytope | None = None, **style):
     if P.is_empty:
         if ax is None:
             ax = plt.figure().add_subplot(projection="3d" if P.n == 3 else None)
-        return ax
+        return None if return_artist else ax
     if not P.is_bounded:
         raise UnboundedSetError("plot: the set is unbounded; pass clip=Polytope.box(lo, hi) to draw a window of it")
     st = dict(_DEFAULT)
@@ -85,17 +98,17 @@ def plot(P: Polytope, ax=None, clip: Polytope | None = None, **style):
     line_kw = {k: st[k] for k in ("linewidth", "label", "zorder", "alpha") if k in st}
     dim = P.dim
     if P.n == 1:
-        ax.plot([V.min(), V.max()], [0, 0], color=st["facecolor"], solid_capstyle="butt",
-                **{**line_kw, "linewidth": max(3.0, st.get("linewidth", 1))})
-        return ax
+        (line,) = ax.plot([V.min(), V.max()], [0, 0], color=st["facecolor"], solid_capstyle="butt",
+                          **{**line_kw, "linewidth": max(3.0, st.get("linewidth", 1))})
+        return line if return_artist else ax
     if dim == 0:
-        ax.plot(*V.T, marker="o", linestyle="none", color=st["facecolor"],
-                **{k: v for k, v in line_kw.items() if k != "linewidth"})
-        return ax
+        (line,) = ax.plot(*V.T, marker="o", linestyle="none", color=st["facecolor"],
+                          **{k: v for k, v in line_kw.items() if k != "linewidth"})
+        return line if return_artist else ax
     if dim == 1:
         i, j = np.argmin(V @ (V[1] - V[0])), np.argmax(V @ (V[1] - V[0]))
-        ax.plot(*np.vstack([V[i], V[j]]).T, color=st["facecolor"], **line_kw)
-        return ax
+        (line,) = ax.plot(*np.vstack([V[i], V[j]]).T, color=st["facecolor"], **line_kw)
+        return line if return_artist else ax
     if P.n == 2:
         from matplotlib.patches import Polygon
 
@@ -105,7 +118,7 @@ def plot(P: Polytope, ax=None, clip: Polytope | None = None, **style):
         ax.add_patch(patch)
         ax.update_datalim(V)
         ax.autoscale_view()
-        return ax
+        return patch if return_artist else ax
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     can = P.minimal()
@@ -133,4 +146,4 @@ def plot(P: Polytope, ax=None, clip: Polytope | None = None, **style):
         else:
             setter(lo[axis], hi[axis])
     ax._invsets_limits = True
-    return ax
+    return coll if return_artist else ax
