@@ -16,10 +16,13 @@ def plot_tracking(
     axes=None,
     output: int = 0,
     input: int = 0,
+    *,
+    return_artists: bool = False,
 ):
     """Draw ``y(k)`` (blue, solid) with ``r`` (black, dotted) and ``u(k)`` (red, solid) with its bounds.
 
-    The styles are those of the caption of thesis figure 3.6.
+    The styles are those of the caption of thesis figure 3.6; each axes gets a legend, the
+    input bounds (one entry, "u bounds") included.
 
     Parameters
     ----------
@@ -32,10 +35,27 @@ def plot_tracking(
         Output axes and input axes; a new two-row figure when omitted.
     output, input : int
         Which output and input to draw.
+    return_artists : bool, optional
+        Return the artists drawn instead of the axes (default ``False``).
 
     Returns
     -------
-    (Axes, Axes)
+    (Axes, Axes) or dict
+        The output and input axes; with ``return_artists=True`` a dict of the ``Line2D``
+        artists: ``"y"``, ``"r"``, ``"u"`` and ``"u_bounds"`` (a list, empty without
+        ``u_bounds``).
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from rhsc_nonlinear import plot_tracking, simulate
+    >>> from rhsc_nonlinear.examples import oscillator_rhsc
+    >>> from invsets.examples import oscillator
+    >>> sim = simulate(oscillator_rhsc(), oscillator().f, [0.0, 0.0], steps=3)
+    >>> art = plot_tracking(sim, Ts=0.1, u_bounds=(0, 5), return_artists=True)
+    >>> sorted(art), [b.get_ydata()[0] for b in art["u_bounds"]]
+    (['r', 'u', 'u_bounds', 'y'], [0, 5])
     """
     import matplotlib.pyplot as plt
 
@@ -46,24 +66,29 @@ def plot_tracking(
     t = k * Ts
     y = np.append(sim.y[:, output], sim.y_final[output])
     r = np.append(sim.r[:, output], sim.r[-1, output])
-    ay.plot(t, y, color="tab:blue", linestyle="-", linewidth=1.5, label="y(k)")
-    ay.plot(t, r, color="black", linestyle=":", linewidth=1.5, label="r")
+    (y_line,) = ay.plot(t, y, color="tab:blue", linestyle="-", linewidth=1.5, label="y(k)")
+    (r_line,) = ay.plot(t, r, color="black", linestyle=":", linewidth=1.5, label="r")
     ay.set_ylabel("y")
     ay.legend(loc="lower right")
     ay.grid(True, alpha=0.3)
     u = np.append(
         sim.u[:, input], sim.u[-1, input]
     )  # hold the last input to the end of the interval
-    au.step(t, u, where="post", color="tab:red", linestyle="-", linewidth=1.5, label="u(k)")
+    (u_line,) = au.step(t, u, where="post", color="tab:red", linestyle="-", linewidth=1.5,
+                        label="u(k)")
+    bounds = []
     if u_bounds is not None:
-        for b in u_bounds:
-            au.axhline(b, color="black", linestyle="-.", linewidth=1.2)
+        for i, b in enumerate(u_bounds):
+            bounds.append(au.axhline(b, color="black", linestyle="-.", linewidth=1.2,
+                                     label="u bounds" if i == 0 else "_nolegend_"))
         span = u_bounds[1] - u_bounds[0]
         au.set_ylim(u_bounds[0] - 0.08 * span, u_bounds[1] + 0.08 * span)
     au.set_ylabel("u")
     au.set_xlabel("time [s]" if Ts != 1.0 else "k")
     au.legend(loc="center right")
     au.grid(True, alpha=0.3)
+    if return_artists:
+        return {"y": y_line, "r": r_line, "u": u_line, "u_bounds": bounds}
     return ay, au
 
 
