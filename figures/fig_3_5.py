@@ -28,21 +28,23 @@ def make(outdir=_style.HERE) -> Path:
     ueq = np.vectorize(lambda a, b: osc.u_eq([a, b]))(X1, X2)
     feas = (ueq >= 0) & (ueq <= 5)
     inX = (np.abs(X1) <= 1) & (np.abs(X2) <= 1)
-    ax.contourf(X1, X2, feas.astype(float), levels=[0.5, 1.5], colors=[_style.RED], alpha=0.55)
-    sets["X"].plot(ax, facecolor=_style.LIGHT_GRAY, alpha=0.9, edgecolor="black", linewidth=0.8)
-    ax.contourf(X1, X2, (feas & inX).astype(float), levels=[0.5, 1.5], colors=[_style.MAGENTA])
-    sets["Xeq_inner"].plot(ax, facecolor="none", edgecolor="black", linewidth=0.8, linestyle="--")
-    sets["S"].plot(ax, facecolor=_style.CYAN, edgecolor="black", linewidth=0.8)
-    sets["Sbar"].plot(ax, color="black", linewidth=2.0)
+    # the legend shows the drawn artists themselves, so each swatch has the colour and alpha
+    # of its region (a hand-made swatch of the pale u_eq region was saturated red)
+    ueq_ok = ax.contourf(X1, X2, feas.astype(float), levels=[0.5, 1.5], colors=[_style.RED], alpha=0.55)
+    hX = sets["X"].plot(ax, facecolor=_style.LIGHT_GRAY, alpha=0.9, edgecolor="black", linewidth=0.8,
+                        return_artist=True)
+    xeq = ax.contourf(X1, X2, (feas & inX).astype(float), levels=[0.5, 1.5], colors=[_style.MAGENTA])
+    h_inner = sets["Xeq_inner"].plot(ax, facecolor="none", edgecolor="black", linewidth=0.8, linestyle="--",
+                                     return_artist=True)
+    hS = sets["S"].plot(ax, facecolor=_style.CYAN, edgecolor="black", linewidth=0.8, return_artist=True)
+    hSbar = sets["Sbar"].plot(ax, color="black", linewidth=2.0, return_artist=True)
     ax.plot(*osc.equilibrium, "o", color="black", markersize=5)
     ax.set_xlim(lo, hi)
     ax.set_ylim(lo, hi)
     ax.set_aspect("equal")
     ax.set_xlabel("$x_1$ (position)")
     ax.set_ylabel("$x_2$ (velocity)")
-    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in
-               (_style.LIGHT_GRAY, _style.RED, _style.MAGENTA, _style.CYAN)]
-    handles += [plt.Line2D([], [], color="black", linestyle="--"), plt.Line2D([], [], color="black", lw=2)]
+    handles = [hX, ueq_ok.legend_elements()[0][0], xeq.legend_elements()[0][0], hS, h_inner, hSbar]
     ax.legend(handles, [r"$\mathcal{X}$", r"$u^{eq}\in\mathcal{U}$", r"$\mathcal{X}^{eq}$", r"$\mathcal{S}$",
                         r"inner polytope of $\mathcal{X}^{eq}$", r"$\bar{\mathcal{S}}$"],
               loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
