@@ -25,6 +25,7 @@ from ..geometry.lp import count_lps
 from ..geometry.polytope import Polytope
 from ..geometry.predicates import inclusion_margin
 from ..geometry.projection import PROJECTION_METHODS, project
+from ..progress import reporter
 from .mpi import FiniteDeterminationWarning
 
 __all__ = [
@@ -108,16 +109,25 @@ def one_step_controllable_set(A, B, target: Polytope, X: Polytope, U: Polytope) 
     return pre_set(A, B, target, X=X, U=U)
 
 
-def n_step_controllable_set(A, B, target: Polytope, X: Polytope, U: Polytope, N: int) -> Polytope:
+def n_step_controllable_set(A, B, target: Polytope, X: Polytope, U: Polytope, N: int, *,
+                            progress=None) -> Polytope:
     """``K_N(target)``: states of ``X`` steerable into ``target`` in ``N`` admissible steps.
 
     ``K_0 = target ∩ X``, ``K_j = Pre(K_{j-1}) ∩ X``; ``N`` is an integer ``>= 0``
-    (else :class:`~invsets.errors.ParameterError`).
+    (else :class:`~invsets.errors.ParameterError`).  ``progress`` (``None``: silent,
+    ``True``: a bar on stderr, or a callable receiving an
+    :class:`invsets.progress.ProgressInfo` with ``total = N`` and ``rows`` the
+    inequalities of ``K_j``) reports each step; see :mod:`invsets.progress`.
     """
-    N = check.nonneg_int(N, "N", func="n_step_controllable_set")
+    fn = "n_step_controllable_set"
+    N = check.nonneg_int(N, "N", func=fn)
     K = (target & X).minimal()
-    for _ in range(N):
-        K = pre_set(A, B, K, X=X, U=U)
+    with reporter(progress, fn, N) as prog:
+        for j in range(1, N + 1):
+            K = pre_set(A, B, K, X=X, U=U)
+            prog.step(j, K.n_facets)
+        if prog.active:
+            prog.finish("empty" if K.is_empty else "done", N, K.n_facets)
     return K
 
 
@@ -145,7 +155,7 @@ class ControlInvariantInfo:
 
 
 def max_control_invariant(A, B, X: Polytope, U: Polytope, *, tol: float = 1e-6, max_iter: int = 200,
-                          info: bool = False, warn: bool = True):
+                          info: bool = False, warn: bool = True, progress=None):
     """Maximal control invariant set ``C_inf`` of ``x+ = A x + B u``, ``x in X``, ``u in U``.
 
     Iterates ``C_{k+1} = C_k ∩ Pre(C_k)`` from ``C_0 = X`` and stops when
@@ -153,7 +163,10 @@ def max_control_invariant(A, B, X: Polytope, U: Polytope, *, tol: float = 1e-6, 
     ``tol``; exactly when the margin is ``>= 0``).  At most ``max_iter`` steps.
     ``tol`` is a finite number ``>= 0`` (``0``: stop only on an inclusion without
     tolerance) and ``max_iter`` an integer ``>= 1``; other values raise
-    :class:`~invsets.errors.ParameterError`.
+    :class:`~invsets.errors.ParameterError`.  ``progress`` (``None``: silent,
+    ``True``: a bar on stderr, or a callable receiving an
+    :class:`invsets.progress.ProgressInfo` after each step, ``rows`` the
+    inequalities of ``C_k``) does not change the result; see :mod:`invsets.progress`.
 
     >>> import numpy as np
     >>> from invsets import Polytope, max_control_invariant
@@ -170,7 +183,7 @@ def max_control_invariant(A, B, X: Polytope, U: Polytope, *, tol: float = 1e-6, 
     C = X.minimal()
     history = []
     reason, margin, k = "max_iter", -np.inf, 0
-    with count_lps() as counter:
+    with count_lps() as counter, reporter(progress, fn, None) as prog:
         for k in range(1, max_iter + 1):
             P = pre_set(A, B, C, U=U)
             margin = inclusion_margin(C, P)
@@ -182,10 +195,12 @@ def max_control_invariant(A, B, X: Polytope, U: Polytope, *, tol: float = 1e-6, 
                 break
             C = (C & P).minimal()
             history.append(C.n_facets)
+            prog.step(k, C.n_facets)
             if C.is_empty:
                 reason = "empty"
                 break
         n_lps = counter.total
+        prog.finish(reason, k, C.n_facets)
     res = ControlInvariantInfo(reason != "max_iter", reason, k, float(margin), n_lps, tuple(history))
     if warn and reason == "max_iter":
         warnings.warn(

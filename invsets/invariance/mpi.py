@@ -64,6 +64,7 @@ from ..geometry.lp import count_lps, max_linear, warm_highspy_preferred
 from ..geometry.polytope import Polytope
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
 from ..geometry.support_oracle import SupportOracle
+from ..progress import reporter
 from ..tolerance import as_tolerance
 from . import rational as Q
 
@@ -249,6 +250,7 @@ def max_positive_invariant(
     info: bool = False,
     warn: bool = True,
     constraints_exact=None,
+    progress=None,
 ):
     """Maximal positive invariant set of ``x+ = A x + c`` subject to ``x in X``.
 
@@ -284,6 +286,12 @@ def max_positive_invariant(
     constraints_exact : (F, f), optional
         With ``exact``: the rows of ``X`` as rationals (lists of ``Fraction``),
         when ``X``'s float rows are roundings of exact data.
+    progress : None, bool or callable
+        ``None``/``False`` (default): silent; ``True``: a progress line on stderr
+        (tqdm if installed); a callable: called with an
+        :class:`invsets.progress.ProgressInfo` after every step (``rows`` = rows
+        of the iterate, ``pending`` = candidate rows still undecided) and once at
+        the end (``done=True``).  The result does not depend on it.
 
     With ``exact=True``, ``A`` (and ``c``) may hold :class:`fractions.Fraction`
     entries: floats are read at their exact binary value, which turns an
@@ -313,6 +321,7 @@ def max_positive_invariant(
     A, c = _validate(A, X, c)
     n = A.shape[0]
     fn = "max_positive_invariant"
+    prog = reporter(progress, fn, None)
     tol = check.nonneg_float(tol, "tol", func=fn, hint=" (0: keep every row that cuts at all; default 1e-6)")
     max_iter = check.positive_int(max_iter, "max_iter", func=fn)
     if contraction is not None:
@@ -348,9 +357,19 @@ def max_positive_invariant(
                 f"{n_one_exact} exactly equal to 1 as rationals: its entries are roundings. "
                 "Give A with exact fractions.Fraction entries (e.g. SlidingDesign.exact())"
             )
-        O, inf = _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact, unstable)
+        try:
+            O, inf = _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact, unstable, prog)
+        except BaseException:
+            prog.abort()
+            raise
     else:
-        O, inf = _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev, unstable)
+        try:
+            O, inf = _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev, unstable, prog)
+        except BaseException:
+            prog.abort()
+            raise
+    if prog.active:
+        prog.finish(inf.reason, inf.iterations, O.n_facets + 2 * O.n_equalities)
     if warn and inf.reason in ("tolerance", "max_iter"):
         warnings.warn(_warning_text(inf, tol, exact, _face_distance(O)), FiniteDeterminationWarning, stacklevel=2)
     return (O, inf) if info else O
@@ -472,7 +491,7 @@ def _ray_points(G, g, x0, D):
     return x0 + (D[:, ok] * t[ok]).T
 
 
-def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=()):
+def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), prog=None):
     """Floating-point Gilbert-Tan iteration with pruning and witnesses (see :func:`max_positive_invariant`)."""
     n = A.shape[0]
 
@@ -610,6 +629,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=()):
                 last_reduced = G.shape[0]
                 oracle = SupportOracle(G, g)
             history.append(G.shape[0])
+            if prog is not None:
+                prog.step(k, G.shape[0], alive.size)
             if alive.size == 0:
                 # an exact stop is claimed only where the theory allows one: with an eigenvalue of
                 # modulus >= 1 and no contraction the set is in general not finitely determined, and a
@@ -690,7 +711,7 @@ def _exact_nullspace_one(Aq):
     return Q.nullspace([[Aq[i][j] - (1 if i == j else 0) for j in range(n)] for i in range(n)])
 
 
-def _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact=None, unstable=()):
+def _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact=None, unstable=(), prog=None):
     n = len(Aq)
 
     def empty(k, n_lps=0, history=()):
@@ -750,6 +771,8 @@ def _mpi_exact(Aq, X, cq, max_iter, contraction, unit, constraints_exact=None, u
         if added:
             G, g = _exact_reduce(G, g)
         history.append(len(G))
+        if prog is not None:
+            prog.step(k, len(G))
         if not added:
             reason = "finitely determined"
             break

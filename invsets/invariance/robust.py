@@ -41,6 +41,7 @@ from ..errors import (
 from ..geometry.lp import count_lps, max_linear
 from ..geometry.polytope import Polytope
 from ..geometry.projection import PROJECTION_METHODS
+from ..progress import reporter
 from .controllable import pre_set
 from .mpi import FiniteDeterminationWarning, _constraint_rows, _fmt_eigs, _marginal_and_unstable
 
@@ -173,7 +174,8 @@ def _eigen_split(A):
 
 
 def max_robust_positive_invariant(A, X: Polytope, W: Polytope, c=None, *, tol: float = 1e-6,
-                                  max_iter: int = 500, info: bool = False, warn: bool = True):
+                                  max_iter: int = 500, info: bool = False, warn: bool = True,
+                                  progress=None):
     """Maximal robust positive invariant set of ``x+ = A x + c + w``, ``w in W``, subject to ``x in X``.
 
     The set (Kolmanovsky & Gilbert 1998) is
@@ -247,6 +249,11 @@ def max_robust_positive_invariant(A, X: Polytope, W: Polytope, c=None, *, tol: f
         tolerance, the iteration bound was reached, or ``A`` has an eigenvalue of
         modulus ``>= 1`` (then ``O_inf(W)`` is in general not finitely
         determined, and a disturbance acting along such a direction makes it empty).
+    progress : None, bool or callable
+        ``None``/``False`` (default): silent; ``True``: a progress line on stderr;
+        a callable: called with an :class:`invsets.progress.ProgressInfo` after
+        every step (``rows`` of the iterate, ``pending`` candidate rows) and at the
+        end; see :mod:`invsets.progress`.  The result does not depend on it.
 
     Returns
     -------
@@ -293,7 +300,10 @@ def max_robust_positive_invariant(A, X: Polytope, W: Polytope, c=None, *, tol: f
     tol = positive_float(tol, "tol", func=fn, hint=" (default 1e-6)")
     max_iter = positive_int(max_iter, "max_iter", func=fn)
     ev, unit, unstable = _eigen_split(A)
-    O, inf = _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable)
+    with reporter(progress, fn, None) as prog:
+        O, inf = _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable, prog)
+        if prog.active:
+            prog.finish(inf.reason, inf.iterations, O.n_facets + 2 * O.n_equalities)
     if warn:
         text = _warning_text(inf, tol)
         if text:
@@ -324,7 +334,7 @@ def _warning_text(inf, tol):
     return " ".join(parts)
 
 
-def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable):
+def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable, prog=None):
     """The pruned iteration of :func:`max_robust_positive_invariant` in floating point.
 
     Each candidate row ``r = F_j A^k`` (kept unit-normalised together with its offset ``o``)
@@ -405,6 +415,8 @@ def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable):
                 g = np.concatenate([red.b, red.be, -red.be])
                 last_reduced = G.shape[0]
             history.append(G.shape[0])
+            if prog is not None:
+                prog.step(k, G.shape[0], R.shape[0])
             if R.shape[0] == 0:
                 reason = "tolerance"
                 if pruned <= _EXACT_CUT:
@@ -463,7 +475,7 @@ class MinimalRPIInfo:
 
 
 def min_robust_invariant_outer(A, W: Polytope, epsilon: float = 1e-4, *, max_terms: int = 200,
-                               info: bool = False):
+                               info: bool = False, progress=None):
     """Outer ε-approximation of the minimal robust positive invariant set of ``x+ = A x + w``, ``w in W``.
 
     The mRPI set ``F_inf = ⊕_{i>=0} A^i W`` (the limit of the reachable sets from
@@ -514,6 +526,11 @@ def min_robust_invariant_outer(A, W: Polytope, epsilon: float = 1e-4, *, max_ter
         Bound on ``s``, an integer ``>= 1``.
     info : bool
         Also return a :class:`MinimalRPIInfo` (``s``, ``α``, the achieved bound).
+    progress : None, bool or callable
+        ``None``/``False`` (default): silent; ``True``: a progress line on stderr;
+        a callable: called with an :class:`invsets.progress.ProgressInfo` after
+        each term ``s`` of the test of step 2 (``rows = s``) and at the end; see
+        :mod:`invsets.progress`.
 
     Returns
     -------
@@ -559,14 +576,17 @@ def min_robust_invariant_outer(A, W: Polytope, epsilon: float = 1e-4, *, max_ter
     Ms = np.eye(n)  # A^s
     terms = []  # the vertices of A^i W, i < s
     alpha = s = None
+    prog = reporter(progress, fn, None)
     for s in range(1, max_terms + 1):
         terms.append(V @ Ms.T)
         hE += _support_rows(E @ Ms, V)
         Ms = A @ Ms
         alpha = max(float(np.max(_support_rows(Fw @ Ms, V) / gw)), 0.0)
+        prog.step(s, s)
         if alpha < 1.0 and alpha * float(np.max(hE)) <= epsilon * (1.0 - alpha):
             break
     else:
+        prog.abort()
         raise NotConvergedError(
             f"{fn}: no s <= max_terms={max_terms} with A^s W ⊆ α W and α/(1-α) M(s) <= epsilon={epsilon:g} "
             f"(last α = {alpha:.3g}, spectral radius {rho:.6g}); raise max_terms or epsilon")
@@ -575,6 +595,7 @@ def min_robust_invariant_outer(A, W: Polytope, epsilon: float = 1e-4, *, max_ter
         S = Polytope.from_vertices((S[:, None, :] + T[None, :, :]).reshape(-1, n)).vertices
     P = Polytope.from_vertices(S / (1.0 - alpha))
     bound = alpha / (1.0 - alpha) * float(np.max(hE))
+    prog.finish("error bound met", s, s)
     return (P, MinimalRPIInfo(s, alpha, bound, epsilon)) if info else P
 
 
