@@ -1,0 +1,41 @@
+"""Lazy imports of the optional packages that :mod:`invsets.interop` talks to.
+
+``invsets`` itself never needs python-control, CasADi or acados: each of them is imported inside
+the function that uses it, and a missing package raises :class:`OptionalDependencyError` with
+the ``pip`` command that installs it.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from ..errors import InvsetsError
+
+__all__ = ["OptionalDependencyError", "require"]
+
+# module name -> (distribution name for pip, extra of invsets that names it)
+_EXTRAS = {
+    "control": ("control", "control"),
+    "casadi": ("casadi", "casadi"),
+    "cvxpy": ("cvxpy", None),  # a required dependency of invsets; listed for the message
+}
+
+
+class OptionalDependencyError(InvsetsError, ImportError):
+    """An optional package that a function of :mod:`invsets.interop` needs is not installed.
+
+    It is an :class:`ImportError` too, so ``except ImportError`` keeps working.
+    """
+
+
+def require(module: str, func: str):
+    """Import ``module`` or raise :class:`OptionalDependencyError` naming ``func`` and the fix."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        dist, extra = _EXTRAS.get(module, (module, None))
+        how = f"pip install invsets[{extra}]" if extra else f"pip install {dist}"
+        raise OptionalDependencyError(
+            f"{func} needs the optional package {dist!r}, which is not installed ({exc}); "
+            f"install it with `{how}`"
+        ) from None
