@@ -1,9 +1,10 @@
 """Command line of the toolkit.
 
-``python -m invsets compute SYSTEM.toml [--out DIR]``
+``python -m invsets compute SYSTEM.toml [--out DIR] [--quiet]``
     Computes 𝒯, 𝒮 = proj_x 𝒯, 𝒮̄ and 𝒳ˢˢ for your own linear system described
     in a TOML or JSON file (see ``docs/cli.md``), saves them with
-    ``Polytope.save`` and draws a figure.
+    ``Polytope.save`` and draws a figure.  A progress line per set goes to
+    standard error unless ``--quiet`` (alias ``--no-progress``).
 ``python -m invsets demo``
     Builds a few polytopes, prints their counts and writes ``figures/demo.png``.
 
@@ -90,7 +91,7 @@ def _thesis_moved() -> int:
 def _compute(args) -> int:
     from invsets.cli import compute_from_file
 
-    return compute_from_file(args.system, args.out)
+    return compute_from_file(args.system, args.out, progress=not args.quiet)
 
 
 def main(argv=None) -> int:
@@ -101,6 +102,8 @@ def main(argv=None) -> int:
     p = sub.add_parser("compute", help="sets for your own system given in a TOML/JSON file")
     p.add_argument("system", help="path to a .toml or .json system description")
     p.add_argument("--out", default="invsets_out", help="output directory (default: invsets_out)")
+    p.add_argument("-q", "--quiet", "--no-progress", dest="quiet", action="store_true",
+                   help="no progress lines on standard error (the printout and files are the same)")
     p.set_defaults(func=_compute)
     p = sub.add_parser("demo", help="build a few polytopes, print counts, write a figure")
     p.add_argument("--out", default="figures/demo.png")

@@ -7,6 +7,8 @@ The system file is TOML (``.toml``) or JSON (``.json``) with these keys::
     C = [[1.0, 0.0]]                   # m x n (square system)
     alphas = [[-0.6, 1.0]]             # one Schur polynomial per output, ascending powers, last 1
     # or instead of alphas:  poles = [[0.6]]
+    # MIMO: one list per output, of its own length (d_i coefficients, d_i - 1 poles), e.g.
+    #   alphas = [[-0.3, 1.0], [1.0]]  or  poles = [[0.3], []]   (docs/examples/mimo.toml)
     [X]                                # state constraints: a box ...
     lo = [-1.0, -1.0]
     hi = [1.0, 1.0]
@@ -99,11 +101,24 @@ def _options(raw, path) -> dict:
 
 
 def _alist(value, where):
-    """``alphas`` or ``poles``: a list of lists of numbers (a flat list for one output)."""
+    """``alphas`` or ``poles``: a list of lists of numbers, one list per output, each of its own
+    length (ragged for MIMO systems whose outputs have different relative degrees, e.g.
+    ``[[-0.3, 1.0], [1.0]]``; an empty list of poles for relative degree one); a flat list of
+    numbers stands for one output.  Returns a list of lists of floats."""
     if not isinstance(value, list) or not value:
         raise FormatError(f"{where} must be a list of lists of numbers (one list per output), got {value!r}")
-    _numbers(value, where)
-    return value
+    if not any(isinstance(v, list) for v in value):  # flat: one output
+        value = [value]
+    out = []
+    for i, v in enumerate(value):
+        if not isinstance(v, list):
+            raise FormatError(f"{where} must be a list of lists of numbers (one list per output); "
+                              f"entry {i} is {v!r}, not a list")
+        row = _numbers(v, f"{where}[{i}]")
+        if row.ndim != 1:
+            raise FormatError(f"{where}[{i}] must be a flat list of numbers, got {v!r}")
+        out.append(row.tolist())
+    return out
 
 
 def load_system(path):
@@ -160,9 +175,90 @@ def load_system(path):
     return design, X, U, options
 
 
-def compute_from_file(system, out) -> int:
-    """Compute and save the sets for the system file ``system`` into ``out``; returns an exit code."""
+#: Colours and legend labels of ``sets.png`` (mathtext: the default fonts lack script capitals).
+_STYLE = (
+    ("X", "#e0e0e0", r"$\mathcal{X}$: state constraints"),
+    ("S", "#35c7dc", r"$\mathcal{S} = \mathrm{proj}_x\,\mathcal{T}$ (4.11)"),
+    ("Sbar", "#1f4fbf", r"$\bar{\mathcal{S}}$ (4.16)"),
+    ("Xss", "#d62728", r"$\mathcal{X}^{ss}$: steady states (4.17)"),
+)
+
+
+def _figure(path, X, S, Sb, Xss) -> None:
+    """``sets.png``: 𝒳 ⊃ 𝒮 ⊃ 𝒮̄ ⊃ 𝒳ˢˢ in the state space (n = 2 or 3), with axis labels and a legend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    n = X.n
+    three = n == 3
+    fig = plt.figure(figsize=(6.4, 5.6) if three else (6.0, 5.0))
+    ax = fig.add_subplot(projection="3d" if three else None)
+    sets = {"X": X, "S": S, "Sbar": Sb, "Xss": Xss}
+    alpha = {"X": 0.1, "S": 0.25, "Sbar": 0.6, "Xss": 0.9} if three else dict.fromkeys(sets, 1.0)
+    handles = []
+    for name, colour, label in _STYLE:
+        P = sets[name]
+        if P.is_empty:
+            continue
+        if name == "Xss" and P.dim < 2:  # a point or a segment: drawn as a thick red line/marker
+            P.plot(ax, facecolor=colour, edgecolor=colour, linewidth=2.5, zorder=5)
+            handles.append(Line2D([], [], color=colour, linewidth=2.5, marker="o" if P.dim == 0 else None,
+                                  label=label))
+        else:
+            P.plot(ax, facecolor=colour, alpha=alpha[name], edgecolor="black", linewidth=0.6)
+            handles.append(Patch(facecolor=colour, edgecolor="black", linewidth=0.6, alpha=alpha[name],
+                                 label=label))
+    ax.set_xlabel("$x_1$")
+    ax.set_ylabel("$x_2$")
+    if three:
+        from matplotlib.ticker import MaxNLocator
+
+        ax.set_zlabel("$x_3$")
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_locator(MaxNLocator(5))
+    else:
+        ax.set_aspect("equal", adjustable="box")
+        ax.grid(True, linewidth=0.3, alpha=0.5)
+    ax.set_title(r"Sliding domains: $\mathcal{X} \supset \mathcal{S} \supset \bar{\mathcal{S}}"
+                 r" \supset \mathcal{X}^{ss}$")
+    # below the axes, so that it never covers a corner of a set
+    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _blocked_output(out: Path) -> str | None:
+    """Why ``out`` cannot become the output directory (a file on the path, no write permission),
+    or None; checked without creating anything."""
+    import os
+
+    p = out
+    while not p.exists():
+        if p.parent == p:
+            return None
+        p = p.parent
+    if not p.is_dir():
+        return f"{p} is a file" if p == out else f"{p} is a file, not a directory"
+    if p != out and not os.access(p, os.W_OK | os.X_OK):
+        return f"no permission to create directories in {p}"
+    return None
+
+
+def compute_from_file(system, out, progress: bool = False) -> int:
+    """Compute and save the sets for the system file ``system`` into ``out``; returns an exit code.
+
+    ``progress=True`` shows a progress line per set on standard error
+    (:class:`invsets.progress.ProgressBar`; ``python -m invsets compute`` does unless
+    ``--quiet``).  The printout and the files do not depend on it.
+    """
     import warnings
+
+    from .progress import ProgressBar
 
     from .invariance.certificate import certify_invariance
     from .invariance.mpi import FiniteDeterminationWarning
@@ -181,29 +277,39 @@ def compute_from_file(system, out) -> int:
     except (ValueError, TypeError) as exc:  # a value that slipped past the checks above
         print(f"error: {system}: {exc}", file=sys.stderr)
         return 2
+    out = Path(out)
+    blocked = _blocked_output(out)
+    if blocked:  # before the computation: no work (and no progress lines) for a run that cannot save
+        print(f"error: cannot create the output directory {out}: {blocked}", file=sys.stderr)
+        return 2
     tol = opts.get("tol", 1e-6)
     max_iter = opts.get("max_iter", 500)
     lam = opts.get("contraction")
     lines = [f"system: {system}", repr(design), f"G = {design.G.tolist()}", f"H = {design.H.tolist()}"]
+
+    def bar(label):
+        return ProgressBar(label) if progress else None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", FiniteDeterminationWarning)
         try:
-            T, tinf = invariant_sliding_domain(design, X, U, tol=tol, max_iter=max_iter, info=True)
-            Sb, sinf = reduced_invariant_sliding_domain(design, X, U, tol=tol, max_iter=max_iter, info=True)
+            T, tinf = invariant_sliding_domain(design, X, U, tol=tol, max_iter=max_iter, info=True,
+                                               progress=bar("T (4.11)"))
+            Sb, sinf = reduced_invariant_sliding_domain(design, X, U, tol=tol, max_iter=max_iter, info=True,
+                                                        progress=bar("Sbar (4.16)"))
             S = sliding_domain_projection(T, design)
             Xss = steady_state_sets(design, X, U).X
             if lam is not None:
                 ex = design.exact()
                 Tc = invariant_sliding_domain(design, X, U, contraction=lam, exact=True, max_iter=max_iter,
-                                              warn=False)
+                                              warn=False, progress=bar(f"T, λ={lam} (exact)"))
                 Sc = reduced_invariant_sliding_domain(design, X, U, contraction=lam, exact=True,
-                                                      max_iter=max_iter, warn=False)
+                                                      max_iter=max_iter, warn=False,
+                                                      progress=bar(f"Sbar, λ={lam} (exact)"))
                 cT = certify_invariance(Tc, np.array(ex.A_eq, dtype=object))
                 cS = certify_invariance(Sc, np.array(ex.Abar_eq, dtype=object))
         except InvsetsError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-    out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -235,19 +341,7 @@ def compute_from_file(system, out) -> int:
     (out / "summary.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
     written.append("summary.txt")
     if design.n in (2, 3):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig = plt.figure(figsize=(5.5, 5))
-        ax = fig.add_subplot(projection="3d" if design.n == 3 else None)
-        X.plot(ax, facecolor="#e0e0e0", alpha=0.3 if design.n == 3 else 1.0)
-        S.plot(ax, facecolor="#35c7dc", alpha=0.5 if design.n == 3 else 1.0, label="S")
-        Sb.plot(ax, facecolor="#1f4fbf", alpha=0.8, label="Sbar")
-        ax.set_title("S = proj_x T (cyan) and Sbar (blue)")
-        fig.savefig(out / "sets.png", dpi=120)
-        plt.close(fig)
+        _figure(out / "sets.png", X, S, Sb, Xss)
         written.append("sets.png")
     print("\n".join(lines))
     print(f"wrote {', '.join(sorted(written))} to {out}/")

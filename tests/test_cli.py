@@ -156,3 +156,96 @@ def test_file_type_output_directory_and_the_list_of_written_files(tmp_path, caps
     assert main(["compute", str(upper), "--out", str(out)]) == 0
     wrote = [line for line in capsys.readouterr().out.splitlines() if line.startswith("wrote ")][0]
     assert "T_contractive" not in wrote and "T.json" in wrote and "summary.txt" in wrote
+
+
+MIMO = ROOT / "docs/examples/mimo.toml"
+
+
+def _counts(out):
+    """(inequalities of T, of Sbar) from the printout."""
+    rows = {line.split(":")[0]: line for line in out.splitlines() if " inequalities=" in line}
+    return tuple(int(rows[k].split("inequalities=")[1].split()[0]) for k in ("T", "Sbar"))
+
+
+def test_mimo_example_file_gives_the_thesis_counts(tmp_path, capsys):
+    # thesis 4.4.2: G = [[-0.3, 1, 0], [0, 0, 1]], H = diag(0.7, 1), 𝒯 16 constraints, 𝒮̄ 8
+    assert main(["compute", str(MIMO), "--out", str(tmp_path), "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert _counts(out) == (16, 8)
+    assert "relative_degrees=(2, 1)" in out and "G = [[-0.3, 1.0, 0.0], [0.0, 0.0, 1.0]]" in out
+    assert "H = [[0.7, 0.0], [0.0, 1.0]]" in out
+    assert err == ""  # --quiet: no progress lines
+    assert Polytope.load(tmp_path / "T.json").n == 5 and (tmp_path / "sets.png").exists()
+
+
+def test_ragged_poles_give_the_same_design_as_ragged_alphas(tmp_path):
+    # the issue's two spellings of the MIMO design: alphas [[-0.3, 1], [1]] (eq. 4.37) and its poles
+    from invsets.cli import load_system
+
+    text = MIMO.read_text()
+    assert "alphas = [[-0.3, 1.0], [1.0]]" in text
+    f = tmp_path / "poles.toml"
+    f.write_text(text.replace("alphas = [[-0.3, 1.0], [1.0]]", "poles = [[0.3], []]"))
+    d_alphas, d_poles = load_system(MIMO)[0], load_system(f)[0]
+    assert d_poles.alphas == d_alphas.alphas == ((-0.3, 1.0), (1.0,))
+    g = tmp_path / "sys.json"  # JSON too, and a flat list of poles for one output
+    g.write_text('{"A": [[0.7, 0.5], [-0.8, 1.6]], "B": [[0.0], [0.7]], "C": [[1.0, 0.0]], "poles": [0.6],'
+                 ' "X": {"lo": [-1, -1], "hi": [1, 1]}, "U": {"lo": [-1], "hi": [1]}}')
+    assert load_system(g)[0].alphas == ((-0.6, 1.0),)
+
+
+@pytest.mark.parametrize(
+    "alphas, expected",
+    [
+        ('[[-0.3, 1.0], 1.0]', "entry 1 is 1.0, not a list"),
+        ('[[-0.3, 1.0], [[1.0]]]', "alphas[1] must be a flat list of numbers"),
+        ('[[-0.3, 1.0], ["a"]]', "alphas[1] must hold numbers only"),
+    ],
+)
+def test_ragged_lists_are_checked_per_output(tmp_path, capsys, alphas, expected):
+    f = tmp_path / "sys.toml"
+    f.write_text(MIMO.read_text().replace("[[-0.3, 1.0], [1.0]]", alphas))
+    assert main(["compute", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and expected in err and "inhomogeneous" not in err
+
+
+def test_progress_on_stderr_by_default_and_quiet_flags(tmp_path, capsys):
+    siso = tmp_path / "siso.toml"
+    siso.write_text(SYSTEM)
+    siso = str(siso)
+    assert main(["compute", siso, "--out", str(tmp_path / "a")]) == 0
+    out_a, err = capsys.readouterr()
+    assert "T (4.11)" in err and "Sbar (4.16)" in err  # one line per set
+    assert "T (4.11)" not in out_a
+    for flag in ("--no-progress",):  # --quiet: test_mimo_example_file_gives_the_thesis_counts
+        assert main(["compute", siso, "--out", str(tmp_path / flag), flag]) == 0
+        out_q, err = capsys.readouterr()
+        assert err == ""
+        strip = [line for line in out_q.splitlines() if not line.startswith("wrote ")]
+        assert strip == [line for line in out_a.splitlines() if not line.startswith("wrote ")]
+
+
+def test_sets_png_has_axis_labels_and_a_legend(tmp_path, monkeypatch):
+    # the figure object is inspected as it is saved (the PNG itself was looked at)
+    from matplotlib.figure import Figure
+
+    from invsets.cli import compute_from_file
+
+    saved = []
+    real = Figure.savefig
+
+    def spy(self, *a, **k):
+        saved.append(self)
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(Figure, "savefig", spy)
+    f = tmp_path / "siso.toml"
+    f.write_text(SYSTEM)
+    assert compute_from_file(f, tmp_path / "o") == 0
+    (fig,) = saved
+    ax = fig.axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("$x_1$", "$x_2$")
+    (legend,) = fig.legends
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert len(labels) == 4 and labels[0].startswith(r"$\mathcal{X}$") and "(4.16)" in labels[2]
