@@ -125,7 +125,7 @@ def fig_7_6(d, outdir) -> Path:
     ax[2].axhline(10, color=_style.DARK_GRAY, ls="--", lw=0.8)
     ax[2].set_ylabel(f"SQP iterations\n(median {np.median(it):g})")
     ax[2].set_xlabel("time [s]")
-    ax[0].set_title("Figure 7.6: steering, residual cost and SLSQP iterations (noise-free)")
+    ax[0].set_title("Figure 7.6: steering, residual cost and SQP iterations (noise-free)")
     fig.tight_layout()
     return _style.save(fig, outdir, "fig_7_6.png")
 

@@ -96,7 +96,7 @@ def thesis_rows(figdir) -> list[Row]:
             claim=True,
         ),
         Row(
-            "7.6 SQP iterations per step (cached; SLSQP, not NPSOL)",
+            "7.6 SQP iterations per step (cached; rhsc_nonlinear SQP/DAQP, not NPSOL)",
             "fewer than ten",
             f"median {c['median_iterations']:.1f}, mean {c['mean_iterations']:.1f}, max "
             f"{c['max_iterations']}",
@@ -143,14 +143,23 @@ def thesis_rows(figdir) -> list[Row]:
                 claim=True,
             )
         )
-    v = var.get("sqp")
+    rows.append(
+        Row(
+            "7.5.2 median sample: RHSC step + SLAM + path + 10 ms plant (cached; SQP/DAQP)",
+            "real time (NPSOL, Ts = 0.1 s)",
+            f"step {c['median_step_ms']:.0f} ms, solve {c['median_solve_ms']:.0f} ms",
+            c["median_step_ms"] < 100.0,
+            claim=True,
+        )
+    )
+    v = var.get("slsqp")
     if v is not None:
         rows.append(
             Row(
-                "7.5.2 same course with rhsc_nonlinear's SQP (DAQP) instead of SLSQP (cached)",
-                "real time (NPSOL, 0.1 s)",
+                "7.5.2 same course with scipy's SLSQP instead of the SQP/DAQP default (cached)",
+                "same course",
                 f"{v['cone_hits']} hits, RMS e_Y {v['rms_eY']:.4f} m, iterations median "
-                f"{v['median_iterations']:.0f}, median solve {v['median_solve_ms']:.0f} ms",
+                f"{v['median_iterations']:.0f}, median step {v['median_step_ms']:.0f} ms",
                 v["cone_hits"] == 0 and abs(v["rms_eY"] - c["rms_eY"]) < 1e-3,
                 claim=True,
             )

@@ -63,8 +63,9 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--solver",
         choices=["slsqp", "sqp"],
-        default="slsqp",
-        help="NLP solver of rhsc_nonlinear (NLPSettings.solver; default SLSQP)",
+        default="sqp",
+        help="NLP solver of rhsc_nonlinear (NLPSettings.solver): sqp, its SQP with DAQP "
+        "subproblems (default, real time), or slsqp (scipy's SLSQP, the reference)",
     )
     parser.add_argument(
         "--noise-seed",

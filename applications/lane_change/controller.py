@@ -24,7 +24,7 @@ from rhsc_nonlinear import RHSC, DifferenceOperator, NLPSettings, NonlinearModel
 
 from .model import MIN_SPEED, VehicleParameters, euler_jacobians, euler_step
 
-__all__ = ["TUNING", "SpeedLoop", "build_controller", "state_box"]
+__all__ = ["TUNING", "DEFAULT_SETTINGS", "SLSQP_SETTINGS", "SpeedLoop", "build_controller", "state_box"]
 
 #: table 7.2 and section 7.5.1 (thesis values) -- ``rate`` is per sample (G7.1)
 TUNING = dict(
@@ -88,6 +88,13 @@ class SpeedLoop:
             self.integral += self.v_des - float(x[4])
 
 
+#: the steering RHSC's NLP settings: rhsc_nonlinear's SQP with DAQP subproblems (the 100 ms
+#: sample with SLAM in the loop; ``benchmarks/results/lane_change.md``); SLSQP, the reference
+#: solver of rhsc_nonlinear, is ``SLSQP_SETTINGS`` (``--solver slsqp``), same course to 1e-4 rad
+DEFAULT_SETTINGS = NLPSettings(max_iterations=100, tol=1e-8, solver="sqp")
+SLSQP_SETTINGS = NLPSettings(max_iterations=100, tol=1e-8, solver="slsqp")
+
+
 def state_box(kind: str = "box") -> Polytope:
     """𝒳 (G7.13): ``"box"`` -- wide bounds (the course is well inside them) with ``ẋ >= 1 m/s``;
     ``"speed"`` -- the half-space ``ẋ >= 1 m/s`` alone (one row per predicted state)."""
@@ -140,7 +147,7 @@ def build_controller(
 
     kw = dict(f_jac=f_jac, h_jac=lambda x: C) if analytic else {}
     model = NonlinearModel(f, h, n=6, m=1, p=1, **kw)
-    settings = NLPSettings(max_iterations=100, tol=1e-8) if settings is None else settings
+    settings = DEFAULT_SETTINGS if settings is None else settings
     return RHSC(
         model,
         [DifferenceOperator.first_order(rho)],

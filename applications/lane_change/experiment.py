@@ -233,7 +233,7 @@ class LaneChangeLoop:
             raise ParameterError("noise_seed needs estimator='slam' (the exact loop has no filter)")
         # throttle release 2 m after the start of the first cone section (section 7.4.1)
         self.speed = SpeedLoop(release_X=first_X + TUNING["release_X"])
-        if solver is not None:  # "slsqp" (default of NLPSettings) or "sqp"
+        if solver is not None:  # "sqp" (the default, controller.DEFAULT_SETTINGS) or "slsqp"
             settings = NLPSettings(max_iterations=100, tol=1e-8, solver=solver)
         self.ctrl = build_controller(
             self.speed, self.prm, rate=self.rate, settings=settings, analytic=analytic
