@@ -23,7 +23,7 @@ from functools import cached_property
 import numpy as np
 
 from .. import _validate as check
-from ..errors import AssumptionError, DimensionError, NonFiniteError
+from ..errors import ArgumentTypeError, AssumptionError, DimensionError, NonFiniteError
 from .polynomials import is_schur, polynomial_from_roots, polynomial_roots
 
 __all__ = ["SlidingDesign", "relative_degrees", "transmission_zeros"]
@@ -31,6 +31,11 @@ __all__ = ["SlidingDesign", "relative_degrees", "transmission_zeros"]
 
 def _mat(name, M, shape=None):
     return check.as_matrix(name, M, shape)
+
+
+def _is_system(obj) -> bool:
+    """A python-control system (StateSpace, or a TransferFunction to refuse) in place of ``A``."""
+    return not isinstance(obj, (np.ndarray, list, tuple)) and hasattr(obj, "dt")
 
 
 def relative_degrees(A, B, C, atol: float = 1e-10) -> tuple[int, ...]:
@@ -140,7 +145,10 @@ class SlidingDesign:
     Parameters
     ----------
     A, B, C : array_like
-        System matrices, shapes ``(n, n)``, ``(n, m)``, ``(m, n)``.
+        System matrices, shapes ``(n, n)``, ``(n, m)``, ``(m, n)``.  A discrete-time
+        python-control ``StateSpace`` (``dt > 0``, or ``dt=True`` read as 1; ``D = 0``) may
+        take the place of all three: ``SlidingDesign(sys, alphas)`` (see
+        :mod:`invsets.interop.control`); its ``dt`` is kept as :attr:`dt`.
     alphas : sequence of sequences of float
         One list per output with the coefficients of (4.6) in ascending powers
         of ``z``; the list for output ``i`` has ``d_i`` entries and ends with 1.
@@ -154,7 +162,20 @@ class SlidingDesign:
     AssumptionError
         If the system is not square, assumption 4.1 fails (relative degree not
         defined, non-minimum-phase), a polynomial has the wrong degree, does
-        not end with 1, or is not Schur.
+        not end with 1, or is not Schur; for a StateSpace also: continuous time
+        (``dt = 0``: discretise with ``sys.sample(Ts)`` or ``control.c2d``),
+        ``dt = None``, or ``D != 0``.
+
+    Attributes
+    ----------
+    dt : float or None
+        Sampling period of the StateSpace the design was built from (``None`` for
+        matrices); :func:`invsets.interop.sliding_closed_loop` uses it.
+
+    Notes
+    -----
+    Gains ``K``, ``L``, ``K̄`` follow the thesis' sign convention ``u = K x``;
+    python-control writes ``u = -K x`` (:func:`invsets.interop.gain_to_control`).
 
     Examples
     --------
@@ -170,7 +191,16 @@ class SlidingDesign:
     def __repr__(self):
         return f"SlidingDesign(n={self.n}, m={self.m}, relative_degrees={self.relative_degrees}, alphas={self.alphas})"
 
-    def __init__(self, A, B, C, alphas):
+    def __init__(self, A, B=None, C=None, alphas=None):
+        dt = None
+        if _is_system(A):  # a discrete-time StateSpace in place of (A, B, C): invsets.interop
+            from ..interop.control import bind_statespace_args, discrete_system
+
+            (alphas,) = bind_statespace_args("SlidingDesign", [B, C, alphas], ["alphas"], 2)
+            s = discrete_system(A, func="SlidingDesign")
+            A, B, C, dt = s.A, s.B, s.C, s.dt
+        elif B is None or C is None or alphas is None:
+            raise ArgumentTypeError("SlidingDesign needs A, B, C and alphas (or a StateSpace and alphas)")
         A = _mat("A", A)
         n = A.shape[0]
         if A.shape != (n, n):
@@ -226,22 +256,32 @@ class SlidingDesign:
         object.__setattr__(self, "alphas", tuple(tuple(a) for a in alist))
         object.__setattr__(self, "relative_degrees", degs)
         object.__setattr__(self, "zeros", zeros)
+        object.__setattr__(self, "dt", dt)
         if _singular(self.G @ self.B, 1e-9):
             raise AssumptionError("G B is singular: the equivalent control (4.8) does not exist")
 
     @classmethod
-    def from_poles(cls, A, B, C, poles) -> SlidingDesign:
+    def from_poles(cls, A, B=None, C=None, poles=None) -> SlidingDesign:
         """Design from the desired error-dynamics poles: one list of ``d_i - 1`` poles per output.
 
-        For a SISO system a flat list is accepted.
+        For a SISO system a flat list is accepted.  A discrete-time StateSpace may replace
+        ``A, B, C`` (``SlidingDesign.from_poles(sys, [0.6])``).
 
         >>> from invsets import SlidingDesign
         >>> SlidingDesign.from_poles([[0.7, 0.5], [-0.8, 1.6]], [[0], [0.7]], [[1, 0]], [0.6]).alphas
         ((-0.6, 1.0),)
         """
+        if _is_system(A):
+            from ..interop.control import bind_statespace_args
+
+            (poles,) = bind_statespace_args("SlidingDesign.from_poles", [B, C, poles], ["poles"], 2)
+            B = C = None
+        elif B is None or C is None or poles is None:
+            raise ArgumentTypeError("SlidingDesign.from_poles needs A, B, C and poles (or a StateSpace and poles)")
         if len(poles) and not isinstance(poles[0], (list, tuple, np.ndarray)):
             poles = [poles]
-        return cls(A, B, C, [polynomial_from_roots(p) for p in poles])
+        alphas = [polynomial_from_roots(p) for p in poles]
+        return cls(A, alphas=alphas) if B is None else cls(A, B, C, alphas)
 
     # -- derived matrices (cached; the object is immutable) -----------------------------------
     @property
