@@ -38,6 +38,10 @@ __all__ = [
 
 
 def _system(A, B, target: Polytope, U):
+    if not isinstance(A, np.ndarray) and hasattr(A, "dt"):  # a StateSpace gives A and B (interop)
+        from ..interop.control import input_matrices
+
+        A, B = input_matrices(A, B, "the controllable-set functions")
     A = np.atleast_2d(np.asarray(A, dtype=float))
     if A.ndim != 2 or A.shape[0] != A.shape[1]:
         raise DimensionError(f"A must be square, got shape {A.shape}")

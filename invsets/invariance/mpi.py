@@ -154,6 +154,10 @@ class InvariantSetInfo:
 
 
 def _validate(A, X, c):
+    if not isinstance(A, np.ndarray) and hasattr(A, "dt"):  # a StateSpace: its A (invsets.interop)
+        from ..interop.control import state_matrix
+
+        A = state_matrix(A, "max_positive_invariant")
     try:
         A = np.atleast_2d(np.asarray(A, dtype=float))
     except (TypeError, ValueError):
