@@ -36,7 +36,8 @@ def _deprecated(old: str, new: str):
 class StepResult:
     """One controller step: the input to apply, the plan it comes from, and how it was obtained.
 
-    The common fields (every controller fills them):
+    Every controller fills the fields from ``u`` to ``constraint_violation``; those from
+    ``y_pred`` on it fills where they exist (``None`` otherwise).
 
     Attributes
     ----------
@@ -72,11 +73,6 @@ class StepResult:
         Consecutive steps, this one included, that applied the fallback plan (0 if it did not).
     constraint_violation : float
         Largest violation of the applied plan (unit-normalised rows; 0 when it satisfies all).
-
-    Fields a controller fills where they exist (``None`` otherwise):
-
-    Attributes
-    ----------
     y_pred : ndarray (M + 1, p) or None
         Predicted outputs.
     s_pred : ndarray (N, p) or None

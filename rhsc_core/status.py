@@ -7,23 +7,23 @@ control, the candidate of the feasibility proofs: theorems 3.1, 4.1, 4.2);
 :attr:`~rhsc_core.StepResult.admissible` whether the applied plan satisfies every constraint;
 :attr:`~rhsc_core.StepResult.solver_status` keeps the solver's own word.
 
-=================== ==========================================================================
-status              meaning
-=================== ==========================================================================
-``"optimal"``       the solver converged and its point passed the feasibility check
-``"suboptimal"``    the solver finished but its point is not a verified optimum: reduced
-                    accuracy (Clarabel ``AlmostSolved``), a constraint violated beyond the
-                    check tolerance, or (nonlinear) a local optimum costlier than the certified
-                    fallback plan
-``"infeasible"``    infeasibility was proved: Clarabel's certificate ``PrimalInfeasible``, or a
-                    measured state outside 𝒳 for the nonlinear problems, which constrain it
-``"solver_failure"`` the solver stopped for numerical reasons without a proof of anything
-                    (SLSQP's "Inequality constraints incompatible" or "Positive directional
-                    derivative", Clarabel's ``NumericalError``/``InsufficientProgress``, an
-                    exception in the solver, an almost-infeasibility certificate)
+===================== ========================================================================
+status                meaning
+===================== ========================================================================
+``"optimal"``         the solver converged and its point passed the feasibility check
+``"suboptimal"``      the solver finished but its point is not a verified optimum: reduced
+                      accuracy (Clarabel ``AlmostSolved``), a constraint violated beyond the
+                      check tolerance, or (nonlinear) a local optimum costlier than the certified
+                      fallback plan
+``"infeasible"``      infeasibility was proved: Clarabel's certificate ``PrimalInfeasible``, or a
+                      measured state outside 𝒳 for the nonlinear problems, which constrain it
+``"solver_failure"``  the solver stopped for numerical reasons without a proof of anything
+                      (SLSQP's "Inequality constraints incompatible" or "Positive directional
+                      derivative", Clarabel's ``NumericalError``/``InsufficientProgress``, an
+                      exception in the solver, an almost-infeasibility certificate)
 ``"iteration_limit"`` the solver's iteration limit was reached
-``"time_limit"``    the solver's time limit was reached
-=================== ==========================================================================
+``"time_limit"``      the solver's time limit was reached
+===================== ========================================================================
 
 A step is *optimal* (``StepResult.optimal``) when ``status == "optimal"`` and no fallback was
 applied; every other step counts as non-optimal in :class:`~rhsc_core.ClosedLoopResult`.
