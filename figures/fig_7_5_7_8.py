@@ -116,7 +116,7 @@ def fig_7_6(d, outdir) -> Path:
         label=f"rate bound active ({active.sum()} of {len(t)} steps)",
     )
     ax[0].set_ylabel(r"$\delta$ [rad]")
-    ax[0].legend(fontsize=8, loc="upper right")
+    ax[0].legend(fontsize=8, loc="lower left")
     cost = np.asarray(d["cost"])
     ax[1].semilogy(t, np.maximum(cost, 1e-16), color=_style.BLUE, lw=1.2)
     ax[1].set_ylabel("residual cost")
