@@ -46,8 +46,10 @@ class ProgressInfo:
         The number of steps when it is known in advance (``N`` of the N-step set); ``None`` for
         the iterations that stop on a test (they stop long before their bound ``max_iter``).
     rows : int
-        Inequalities of the current iterate (before the final irredundant form), or the number
-        of terms of a partial Minkowski sum for :func:`invsets.min_robust_invariant_outer`.
+        Inequalities of the current iterate (before the final irredundant form); what else it
+        counts where there is no iterate is named by ``rows_name`` (the terms of the partial
+        Minkowski sum of :func:`invsets.min_robust_invariant_outer`, the failed points of
+        :func:`invsets.sweep.sweep`).
     pending : int or None
         Candidate rows still undecided (the pruned MPI iterations stop when none is left),
         ``None`` where the algorithm has no such count.
@@ -58,6 +60,8 @@ class ProgressInfo:
     reason : str or None
         The stopping reason in the final report (as in the function's info record:
         ``"finitely determined"``, ``"tolerance"``, ``"empty"``, ``"max_iter"``, ...).
+    rows_name : str
+        What ``rows`` counts: ``"rows"`` (default), ``"terms"``, ``"failed"``.
     """
 
     task: str
@@ -68,6 +72,7 @@ class ProgressInfo:
     elapsed: float
     done: bool = False
     reason: str | None = None
+    rows_name: str = "rows"
 
 
 def _have_tqdm() -> bool:
@@ -113,9 +118,9 @@ class ProgressBar:
 
     def _text(self, info: ProgressInfo) -> str:
         bound = "" if info.total is None else f"/{info.total}"
-        pend = "" if info.pending is None else f", {info.pending} candidates"
+        pend = "" if info.pending is None else f", {info.pending} pending"
         tail = f" -- {info.reason}" if info.done and info.reason else ""
-        return (f"{self.label or info.task}: step {info.iteration}{bound}, {info.rows} rows{pend}, "
+        return (f"{self.label or info.task}: step {info.iteration}{bound}, {info.rows} {info.rows_name}{pend}, "
                 f"{info.elapsed:.1f} s{tail}")
 
     def __call__(self, info: ProgressInfo) -> None:
@@ -138,9 +143,9 @@ class ProgressBar:
         from tqdm.auto import tqdm
 
         if self._bar is None:
-            self._bar = tqdm(total=info.total, desc=self.label or info.task, unit=" steps", file=self._stream(),
+            self._bar = tqdm(total=info.total, desc=self.label or info.task, unit=" points" if info.task == "sweep" else " steps", file=self._stream(),
                              leave=True, dynamic_ncols=True)
-        post = f"rows={info.rows}" + ("" if info.pending is None else f", pending={info.pending}")
+        post = f"{info.rows_name}={info.rows}" + ("" if info.pending is None else f", pending={info.pending}")
         if info.done and info.reason:
             post += f", {info.reason}"
         self._bar.set_postfix_str(post, refresh=False)
@@ -156,24 +161,24 @@ class ProgressBar:
 class _Reporter:
     """Internal: turns ``progress=`` into calls of one callable for one function call."""
 
-    __slots__ = ("fn", "task", "total", "t0", "last")
+    __slots__ = ("fn", "task", "total", "t0", "last", "rows_name")
     active = True
 
-    def __init__(self, fn, task, total):
-        self.fn, self.task, self.total = fn, task, total
+    def __init__(self, fn, task, total, rows_name="rows"):
+        self.fn, self.task, self.total, self.rows_name = fn, task, total, rows_name
         self.t0 = time.perf_counter()
         self.last = (0, 0, None)
 
     def step(self, iteration: int, rows: int, pending: int | None = None) -> None:
         self.last = (int(iteration), int(rows), None if pending is None else int(pending))
         self.fn(ProgressInfo(self.task, self.last[0], self.total, self.last[1], self.last[2],
-                             time.perf_counter() - self.t0))
+                             time.perf_counter() - self.t0, rows_name=self.rows_name))
 
     def finish(self, reason: str, iteration: int | None = None, rows: int | None = None) -> None:
         it, r, pend = self.last
         self.fn(ProgressInfo(self.task, it if iteration is None else int(iteration), self.total,
                              r if rows is None else int(rows), pend, time.perf_counter() - self.t0,
-                             True, reason))
+                             True, reason, self.rows_name))
 
     def abort(self) -> None:
         """Close a bar left open by an exception inside the iteration."""
@@ -214,7 +219,7 @@ class _Silent:
 _SILENT = _Silent()
 
 
-def reporter(progress, task: str, total: int | None):
+def reporter(progress, task: str, total: int | None, rows_name: str = "rows"):
     """The reporter for ``progress=`` of the function ``task`` (internal; see the module docstring).
 
     It has ``step(iteration, rows, pending=None)``, ``finish(reason, iteration, rows)``,
@@ -229,9 +234,9 @@ def reporter(progress, task: str, total: int | None):
     if progress is None or progress is False:
         return _SILENT
     if progress is True:
-        return _Reporter(ProgressBar(), task, total)
+        return _Reporter(ProgressBar(), task, total, rows_name)
     if callable(progress):
-        return _Reporter(progress, task, total)
+        return _Reporter(progress, task, total, rows_name)
     raise ArgumentTypeError(
         f"{task}: progress must be None/False (silent), True (a bar on stderr) or a callable "
         f"fn(info: invsets.progress.ProgressInfo); got {type(progress).__name__}"

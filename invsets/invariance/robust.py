@@ -576,7 +576,7 @@ def min_robust_invariant_outer(A, W: Polytope, epsilon: float = 1e-4, *, max_ter
     Ms = np.eye(n)  # A^s
     terms = []  # the vertices of A^i W, i < s
     alpha = s = None
-    prog = reporter(progress, fn, None)
+    prog = reporter(progress, fn, None, "terms")
     for s in range(1, max_terms + 1):
         terms.append(V @ Ms.T)
         hE += _support_rows(E @ Ms, V)
