@@ -26,7 +26,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from invsets import Polytope, max_positive_invariant
-from invsets.errors import AssumptionError, DimensionError, EmptySetError
+from invsets.errors import ArgumentTypeError, AssumptionError, DimensionError, EmptySetError
 from rhsc_core import terminal as TC
 from rhsc_core import validate as V
 from rhsc_core.errors import ConfigurationError
@@ -46,6 +46,22 @@ from .tracking import (
 __all__ = ["TrackingMPC", "dlqr", "steady_state_parametrisation"]
 
 
+def _system_args(func, A, bound, names, n_replaced, n_matrices):
+    """``(A, B[, C], *rest, dt)``: the matrices and the other arguments of ``func``, from
+    matrices (``dt = None``) or from a discrete-time StateSpace in ``A``
+    (:func:`invsets.interop.bind_statespace_args`; ``D = 0`` required when ``C`` is used)."""
+    if isinstance(A, np.ndarray) or not hasattr(A, "dt"):
+        missing = [nm for nm, v in zip(["B", "C"][:n_replaced] + list(names), bound) if v is None]
+        if missing:
+            raise ArgumentTypeError(f"{func}: missing argument(s) {', '.join(missing)}")
+        return (A, *bound, None)
+    from invsets.interop.control import bind_statespace_args, discrete_system
+
+    rest = bind_statespace_args(func, bound, names, n_replaced)
+    s = discrete_system(A, func=func, zero_D=n_matrices == 3)
+    return (s.A, s.B, s.C)[:n_matrices] + tuple(rest) + (s.dt,)
+
+
 def _pd(name, M, k):
     M = V.matrix(name, M, (k, k))
     if not np.allclose(M, M.T, rtol=1e-10, atol=1e-12):
@@ -58,13 +74,15 @@ def _pd(name, M, k):
     return 0.5 * (M + M.T)
 
 
-def dlqr(A, B, Q, R):
+def dlqr(A, B=None, Q=None, R=None):
     """Discrete-time LQR in the thesis' sign convention ``u = K x`` (2.22).
 
     Returns ``(K, P)`` with ``P`` the stabilising solution of the Riccati
     equation (2.22) (``scipy.linalg.solve_discrete_are``) and
     ``K = -(R + Bᵀ P B)^-1 Bᵀ P A``.  python-control's ``dlqr`` returns
-    ``-K`` (its convention is ``u = -K x``).
+    ``-K`` (its convention is ``u = -K x``; :func:`invsets.interop.gain_from_control`
+    converts).  As in python-control, a discrete-time ``StateSpace`` may replace
+    ``A, B``: ``dlqr(sys, Q, R)``.
 
     Raises
     ------
@@ -77,6 +95,7 @@ def dlqr(A, B, Q, R):
     >>> float(K[0, 0].round(6)), float(P[0, 0].round(6))      # P = (1 + sqrt 5)/2
     (-0.618034, 1.618034)
     """
+    A, B, Q, R, _ = _system_args("dlqr", A, [B, Q, R], ["Q", "R"], 1, 2)
     A, B, _ = V.system(A, B)
     n, m = B.shape
     Q, R = _pd("Q", Q, n), _pd("R", R, m)
@@ -133,7 +152,10 @@ class TrackingMPC(RecedingHorizonController):
     ----------
     A, B, C : array_like
         ``x+ = A x + B u``, ``y = C x`` (``D = 0``), shapes ``(n, n)``,
-        ``(n, m)``, ``(p, n)``; ``(A, B)`` stabilisable.
+        ``(n, m)``, ``(p, n)``; ``(A, B)`` stabilisable.  A discrete-time
+        python-control ``StateSpace`` (``dt > 0`` or ``True``, ``D = 0``) may replace all
+        three, the other arguments following by position or keyword:
+        ``TrackingMPC(sys, X, U, N, Q, R, T)`` (:mod:`invsets.interop.control`).
     X, U : invsets.Polytope
         State and input constraints (2.16), (2.17).
     N : int
@@ -164,7 +186,8 @@ class TrackingMPC(RecedingHorizonController):
 
     Attributes
     ----------
-    K, P : LQR gain (``u = K x``) and Riccati solution of (2.22)
+    K, P : LQR gain (``u = K x``, minus python-control's ``dlqr`` gain) and Riccati solution of (2.22)
+    dt : sampling period of the StateSpace given (``None`` for matrices)
     N_theta, M_theta, G_theta : the parametrisation (2.19)-(2.21)
     L : ``-K N_θ + M_θ``
     A_aug : the augmented closed loop (2.23)
@@ -191,14 +214,14 @@ class TrackingMPC(RecedingHorizonController):
     def __init__(
         self,
         A,
-        B,
-        C,
-        X,
-        U,
-        N,
-        Q,
-        R,
-        T,
+        B=None,
+        C=None,
+        X=None,
+        U=None,
+        N=None,
+        Q=None,
+        R=None,
+        T=None,
         *,
         terminal_set: Polytope | None = None,
         contraction: float | None = None,
@@ -212,6 +235,9 @@ class TrackingMPC(RecedingHorizonController):
             )
         self.terminal_set_info = None
         self.terminal_set_check = None
+        A, B, C, X, U, N, Q, R, T, self.dt = _system_args(
+            "TrackingMPC", A, [B, C, X, U, N, Q, R, T], ["X", "U", "N", "Q", "R", "T"], 2, 3
+        )
         A, B, C = V.system(A, B, C)
         n, m, p = A.shape[0], B.shape[1], C.shape[0]
         self.A, self.B, self.C = A, B, C
@@ -296,6 +322,7 @@ class TrackingMPC(RecedingHorizonController):
         )
         new.__dict__["terminal_set_info"] = self.terminal_set_info  # same set, same provenance
         new.__dict__["terminal_set_check"] = self.terminal_set_check
+        new.__dict__["dt"] = self.dt
         return new
 
     def theta(self, r) -> np.ndarray:

@@ -91,7 +91,9 @@ class TrackingRHSC(RecedingHorizonController):
     ----------
     design : invsets.SlidingDesign
         Sliding surface of the square system ``x+ = A x + B u``, ``y = C x``
-        (gives ``G, H, K, L, K̄`` of (4.7), (4.8), (4.13)).
+        (gives ``G, H, K, L, K̄`` of (4.7), (4.8), (4.13)).  For a python-control
+        ``StateSpace`` build it with ``SlidingDesign(sys, alphas)``; its ``dt`` becomes
+        :attr:`dt` of the controller.
     X, U : invsets.Polytope
         State and input constraints (4.3), (4.4); the origin must be interior.
     N : int
@@ -187,6 +189,7 @@ class TrackingRHSC(RecedingHorizonController):
         n, m = design.n, design.m
         self.design = design
         self.A, self.B, self.C = (np.array(M, dtype=float) for M in (design.A, design.B, design.C))
+        self.dt = getattr(design, "dt", None)  # from a StateSpace design (invsets.interop)
         self.n, self.m, self.p = n, m, m
         self.X = V.polytope("X", X, n)
         self.U = V.polytope("U", U, m)
