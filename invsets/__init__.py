@@ -134,3 +134,8 @@ __all__ += [
     "steady_state_sets",
     "transmission_zeros",
 ]
+
+from .progress import ProgressBar, ProgressInfo  # noqa: E402
+from .sweeps import SweepResult, sweep  # noqa: E402
+
+__all__ += ["ProgressBar", "ProgressInfo", "SweepResult", "sweep"]
