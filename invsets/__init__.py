@@ -139,3 +139,10 @@ from .progress import ProgressBar, ProgressInfo  # noqa: E402
 from .sweeps import SweepResult, sweep  # noqa: E402
 
 __all__ += ["ProgressBar", "ProgressInfo", "SweepResult", "sweep"]
+
+# python-control in and out, polytopes as cvxpy/CasADi/acados/JSON constraints (docs/interop.md);
+# the optional packages are imported only by the functions that need them
+from . import interop  # noqa: E402
+from .interop import OptionalDependencyError  # noqa: E402
+
+__all__ += ["OptionalDependencyError", "interop"]

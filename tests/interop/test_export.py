@@ -286,3 +286,12 @@ def test_missing_control_gives_the_install_command(monkeypatch):
         to_statespace(np.eye(2))
     with pytest.raises(OptionalDependencyError, match="no_such_package_xyz"):
         require("no_such_package_xyz", "f")
+
+
+def test_importing_invsets_loads_neither_casadi_nor_control():
+    import subprocess
+
+    code = ("import sys, invsets, invsets.interop, rhsc_linear; "
+            "print(sorted(m for m in ('casadi', 'control', 'acados_template') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
