@@ -239,3 +239,30 @@ def test_controllers_accept_a_statespace():
     assert rh.dt == 0.1
     res = rh.step([0.0, 0.0], 0.5)
     np.testing.assert_allclose(res.u, [0.5714], atol=1e-4)  # TrackingRHSC's docstring value
+
+
+def test_mimo_equivalent_closed_loop_decouples_with_unit_dc_gain():
+    # section 4.4.2: y1 has relative degree 2 (polynomial z - 0.3), y2 relative degree 1; on the
+    # surface each error obeys its own polynomial, so the DC gain from r~ to y is the identity
+    ex = examples.mimo()
+    d = SlidingDesign(control.ss(ex.A, ex.B, ex.C, np.zeros((2, 2)), 0.05), ex.alphas)
+    np.testing.assert_allclose(d.G, [[-0.3, 1, 0], [0, 0, 1]], atol=1e-12)  # thesis (4.41)
+    cl = sliding_closed_loop(d)
+    np.testing.assert_allclose(control.dcgain(cl), np.eye(2), atol=1e-10)
+    assert cl.dt == 0.05 and cl.ninputs == 2 and cl.noutputs == 2
+    # the pole 0.3 of the sliding polynomial of y1 is among the closed-loop poles
+    assert np.min(np.abs(control.poles(cl) - 0.3)) < 1e-7
+
+
+def test_bind_statespace_args_rules():
+    from invsets.interop.control import bind_statespace_args
+
+    names = ["X", "U", "N", "Q", "R", "T"]
+    full = ["X", "U", "N", "Q", "R", "T"]
+    assert bind_statespace_args("f", full + [None, None], names, 2) == full  # all by position
+    assert bind_statespace_args("f", [None, None] + full, names, 2) == full  # all by keyword
+    assert bind_statespace_args("f", ["X", "U", "N", None, None, "Q", "R", "T"], names, 2) == full
+    with pytest.raises(ArgumentTypeError, match="each once"):
+        bind_statespace_args("f", ["X", None, "X2", "U", "N", "Q", "R", "T"], names, 2)
+    with pytest.raises(ArgumentTypeError, match="missing argument.*T"):
+        bind_statespace_args("f", ["X", "U", "N", "Q", "R", None, None, None], names, 2)
