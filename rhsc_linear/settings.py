@@ -33,8 +33,11 @@ class SolverSettings:
         :mod:`rhsc_linear.condensed`) and solved by the dual active-set solver
         DAQP in a persistent ``daqp.Model`` (proximal-point iterations for the
         semi-definite Hessians of (4.22)/(4.23)); the fastest back end for the
-        horizons of the thesis, see ``docs/controllers.md`` and
-        ``benchmarks/results/rhsc_linear.md``.  ``"cvxpy"``: the same problem
+        horizons of the thesis (``benchmarks/results/rhsc_linear.md``).  Not the
+        default: unscaled (2e-6 relative error where Clarabel's scaled QP has
+        3e-9 on an input in units 10⁴ smaller), warm-started from the previous
+        working set (identical runs agree to ~1e-10, not bit for bit) and no
+        infeasibility certificate (``docs/tutorial_linear_rhsc.md`` section 7).  ``"cvxpy"``: the same problem
         written in cvxpy with ``Parameter`` objects, built once and re-solved
         through cvxpy's DPP fast path with Clarabel.  ``"cvxpy-rebuild"``: the
         naive baseline of the benchmark, which builds a fresh cvxpy problem
