@@ -181,6 +181,13 @@ class TrackingRHSC(RecedingHorizonController):
         fallback_policy: FallbackPolicy | None = None,
         terminal_check: str = "raise",
     ):
+        if not isinstance(design, SlidingDesign) and hasattr(design, "dt"):  # a StateSpace
+            from invsets.errors import ArgumentTypeError
+
+            raise ArgumentTypeError(
+                "TrackingRHSC takes a sliding design, not a system: build it from the StateSpace "
+                "with invsets.SlidingDesign(sys, alphas) (e.g. alphas=[[-0.6, 1.0]])"
+            )
         V.instance("design", design, SlidingDesign, "an invsets.SlidingDesign")
         if terminal_check not in TC.TERMINAL_CHECKS:
             raise ConfigurationError(

@@ -235,6 +235,8 @@ def test_controllers_accept_a_statespace():
         TrackingMPC(siso(0), ex.X, ex.U, 5, Q, R, 1.0)
     with pytest.raises(ArgumentTypeError, match="missing"):
         TrackingMPC(s, ex.X, ex.U, 5, Q)
+    with pytest.raises(ArgumentTypeError, match=r"SlidingDesign\(sys, alphas\)"):
+        TrackingRHSC(s, ex.X, ex.U, 5)
     rh = TrackingRHSC(SlidingDesign(s, ex.alphas), ex.X, ex.U, 5)
     assert rh.dt == 0.1
     res = rh.step([0.0, 0.0], 0.5)
