@@ -15,8 +15,8 @@ the loop first, e.g. with :func:`sliding_closed_loop`), and :func:`invsets.pre_s
 :func:`invsets.one_step_controllable_set`, :func:`invsets.n_step_controllable_set` and
 :func:`invsets.max_control_invariant` read ``A`` and ``B`` from it when ``B`` is ``None``.
 
-Rules at the boundary
----------------------
+**Rules at the boundary.**
+
 * Discrete time only: ``dt > 0`` is the sampling period, ``dt = True`` (python-control's
   "discrete, period unspecified") is read as 1.  ``dt = 0`` (continuous time) and
   ``dt = None`` (time base unspecified) are refused with
@@ -28,9 +28,7 @@ Rules at the boundary
   :func:`sliding_closed_loop`); without it those raise
   :class:`~invsets.interop.OptionalDependencyError` (``pip install invsets[control]``).
 
-Sign convention of gains
-------------------------
-The thesis and this toolkit write feedback as ``u = K x`` (eq. 2.22, 4.8, 4.13).
+**Sign convention of gains.**  The thesis and this toolkit write feedback as ``u = K x`` (eq. 2.22, 4.8, 4.13).
 python-control's ``lqr``/``dlqr`` (and MATLAB's) return ``K`` for ``u = -K x``.  So
 ``K_thesis = -K_control``: use :func:`gain_from_control` and :func:`gain_to_control` when a gain
 crosses the boundary (``rhsc_linear.dlqr(A, B, Q, R)[0] == -control.dlqr(A, B, Q, R)[0]``).

@@ -16,8 +16,8 @@ in the tool's own terms:
 * :func:`to_dict` / :func:`to_json` and their inverses -- the plain format of
   :mod:`invsets.geometry.io` (also read by :meth:`Polytope.load`).
 
-What each does with the special sets
-------------------------------------
+**What each does with the special sets.**
+
 * An **empty** set raises :class:`~invsets.errors.EmptySetError` in the constraint exports
   (as a constraint it would make every problem infeasible, which is almost always a bug
   upstream); :func:`to_dict` writes it honestly (the infeasible row ``0 x <= -1``) and it
