@@ -8,8 +8,9 @@ The closed loop of section 7.5.2 from X = -10 m to ``--x-end`` (the entry and th
 change, where the solver works hardest).  "step" is the wall time of one ``controller.step``
 (warm start, solve, verification), "solve" the solver call inside it; iterations are the
 solver's.  RHSC rows: the toolkit set-up of ``applications/lane_change`` (analytic Jacobians,
-𝒳 = {ẋ >= 1}, SLSQP) against the baselines central-difference Jacobians and the wide 𝒳 box
-(192 state rows), and the ``rhsc_nonlinear`` SQP solver (``NLPSettings(solver="sqp")``).
+𝒳 = {ẋ >= 1}, the ``rhsc_nonlinear`` SQP solver with DAQP subproblems, its default since
+2026-12-17) against the baselines scipy's SLSQP (the previous default) with analytic Jacobians,
+SLSQP with central-difference Jacobians, and SLSQP with the wide 𝒳 box (192 state rows).
 SLAM rows: one pass of algorithm 5 with the 30-landmark map (prediction, vehicle update, 30
 LIDAR returns each a full-state UKF update of dimension 66) with the linearised and the thesis'
 cross-covariance (7.43).  The load average is recorded: the 2 cores are shared with other jobs.
@@ -44,19 +45,20 @@ class _Timed:
     """The controller with ``step`` timed (what :func:`rhsc_core.simulate` calls)."""
 
     def __init__(self, ctrl):
-        self.ctrl, self.times = ctrl, []
+        self.ctrl, self.times, self.cpu = ctrl, [], []
         self.n, self.m, self.p = ctrl.n, ctrl.m, ctrl.p
         self.output = ctrl.output
         self.reference = getattr(ctrl, "reference", None)
 
     def step(self, *a, **kw):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         res = self.ctrl.step(*a, **kw)
         self.times.append(time.perf_counter() - t)
+        self.cpu.append(time.process_time() - c)
         return res
 
 
-def _rhsc(label, x_end, *, analytic=True, states="speed", solver="slsqp"):
+def _rhsc(label, x_end, *, analytic=True, states="speed", solver="sqp"):
     load0 = os.getloadavg()[0]
     loop = LaneChangeLoop(estimator="exact", X_end=x_end)
     loop.ctrl = _Timed(
@@ -74,6 +76,7 @@ def _rhsc(label, x_end, *, analytic=True, states="speed", solver="slsqp"):
         label=label,
         steps=r.steps,
         step=np.median(st),
+        cpu=1e3 * np.median(loop.ctrl.cpu),
         p90=np.percentile(st, 90),
         solve=1e3 * np.median(r.solve_times),
         it=np.mean(r.iterations),
@@ -105,10 +108,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(_HERE / "results" / "lane_change.md"))
     args = ap.parse_args(argv)
     rh = [
-        _rhsc("analytic, 𝒳 = {ẋ ≥ 1}, SLSQP (toolkit default)", args.x_end),
-        _rhsc("central differences, 𝒳 = {ẋ ≥ 1}, SLSQP (baseline)", args.x_end, analytic=False),
-        _rhsc("analytic, wide 𝒳 box, SLSQP (baseline)", args.x_end, states="box"),
-        _rhsc("analytic, 𝒳 = {ẋ ≥ 1}, rhsc_nonlinear SQP", args.x_end, solver="sqp"),
+        _rhsc("analytic, 𝒳 = {ẋ ≥ 1}, SQP/DAQP (toolkit default)", args.x_end),
+        _rhsc("analytic, 𝒳 = {ẋ ≥ 1}, SLSQP (baseline)", args.x_end, solver="slsqp"),
+        _rhsc("central differences, 𝒳 = {ẋ ≥ 1}, SLSQP (baseline)", args.x_end, analytic=False,
+              solver="slsqp"),
+        _rhsc("analytic, wide 𝒳 box, SLSQP (baseline)", args.x_end, states="box", solver="slsqp"),
     ]
     for r in rh:
         print(r, flush=True)
@@ -118,7 +122,7 @@ def main(argv=None) -> int:
     ]
     for r in sl:
         print(r, flush=True)
-    base = rh[0]["step"]
+    base, base_cpu = rh[0]["step"], rh[0]["cpu"]
     info = _common.machine("numpy", "scipy")
     lines = [
         "# Chapter-7 lane change: RHSC step and UKF-SLAM pass (benchmarks/lane_change.py)",
@@ -133,14 +137,15 @@ def main(argv=None) -> int:
         "iterations. "
         "Real time at Ts = 0.1 s means RHSC step + SLAM pass + path generation of at most 100 ms.",
         "",
-        "| RHSC | steps | median step (ms) | ratio to default | p90 step (ms) | median solve (ms) "
+        "| RHSC | steps | median step (ms) | ratio to default | median step CPU time (ms) | "
+        "CPU ratio to default | p90 step (ms) | median solve (ms) "
         "| mean / median iterations | fallbacks | cone hits | load avg before/after |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rh:
         lines.append(
             f"| {r['label']} | {r['steps']} | {r['step']:.1f} | {r['step'] / base:.2f} | "
-            f"{r['p90']:.1f} "
+            f"{r['cpu']:.1f} | {r['cpu'] / base_cpu:.2f} | {r['p90']:.1f} "
             f"| {r['solve']:.1f} | {r['it']:.1f} / {r['itmed']:.0f} | {r['fb']} | {r['hits']} "
             f"| {r['load'][0]:.1f} / {r['load'][1]:.1f} |"
         )
@@ -160,7 +165,9 @@ def main(argv=None) -> int:
         "",
         "The load average shows how busy the 2 cores were (other sessions' jobs ran at the same "
         "time): "
-        "times on an idle machine are lower.",
+        "wall times on an idle machine are lower.  The CPU time (`time.process_time` of this "
+        "process around each step) is much less sensitive to the load and is the better "
+        "estimate of an idle machine's step time when the load average is above 2.",
     ]
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out}")
