@@ -98,7 +98,7 @@ def hrep(P: Polytope, *, margin: float = 0.0, func: str = "hrep") -> HRep:
     ArgumentTypeError
         ``P`` is not a Polytope.
     EmptySetError
-        ``P`` is empty.
+        ``P`` is empty, or ``margin`` is so large that the tightened set is.
     ParameterError
         ``margin`` is not a finite number ``>= 0``.
 
@@ -118,6 +118,10 @@ def hrep(P: Polytope, *, margin: float = 0.0, func: str = "hrep") -> HRep:
     M = P.minimal()
     A, b, Ae, be = (np.array(a, dtype=float) for a in (M.A, M.b, M.Ae, M.be))
     b = b - margin
+    if margin > 0 and Polytope(A, b, Ae, be).is_empty:
+        raise EmptySetError(
+            f"{func}: margin={margin} empties the set (its inradius is smaller); use a smaller margin"
+        )
     for a in (A, b, Ae, be):
         a.setflags(write=False)
     return HRep(A, b, Ae, be)

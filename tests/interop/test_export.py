@@ -295,3 +295,10 @@ def test_importing_invsets_loads_neither_casadi_nor_control():
             "print(sorted(m for m in ('casadi', 'control', 'acados_template') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_a_margin_that_empties_the_set_is_refused():
+    B = Polytope.box([-1, -1], [1, 1])
+    assert to_acados(B, margin=0.99)["ug_e"].tolist() == pytest.approx([0.01, 0.01])
+    with pytest.raises(EmptySetError, match="margin"):
+        to_cvxpy(B, cp.Variable(2), margin=1.5)
