@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from figures import _style
 from figures._style import plt
 from invsets import (
@@ -28,18 +30,36 @@ def make(outdir=_style.HERE) -> Path:
     Xss = steady_state_sets(d, ex.X, ex.U).X
     fig = plt.figure(figsize=(6.4, 5.6))
     ax = fig.add_subplot(projection="3d", computed_zorder=False)
-    ex.X.plot(ax, facecolor=_style.LIGHT_GRAY, alpha=0.12, edgecolor="#999999", linewidth=0.5)
-    S.plot(ax, facecolor=_style.CYAN, alpha=0.30, edgecolor="#2a8a99", linewidth=0.6)
-    Sbar.plot(ax, facecolor=_style.BLUE, alpha=0.55, edgecolor="black", linewidth=0.6)
-    Xss.plot(ax, facecolor=_style.DARK_GRAY, alpha=1.0, edgecolor="black", linewidth=0.8)
-    ax.set_xlabel("$x_1$")
-    ax.set_ylabel("$x_2$")
-    ax.set_zlabel("$x_3$")
+    styles = [  # (set, facecolor, alpha, edgecolor, linewidth, legend label)
+        (ex.X, _style.LIGHT_GRAY, 0.12, "#999999", 0.5, r"$\mathcal{X}$"),
+        (S, _style.CYAN, 0.30, "#2a8a99", 0.6, r"$\mathcal{S}$"),
+        (Sbar, _style.BLUE, 0.55, "black", 0.6, r"$\bar{\mathcal{S}}$"),
+        (Xss, _style.DARK_GRAY, 1.0, "black", 0.8, r"$\mathcal{X}^{ss}$"),
+    ]
+    handles = []
+    for P, color, alpha, edge, lw, label in styles:
+        artist = P.plot(ax, facecolor=color, alpha=alpha, edgecolor=edge, linewidth=lw,
+                        return_artist=True)
+        # a swatch as the region looks: a solid set shows two faces (front and back) over each
+        # point, so its colour has alpha 1 - (1 - a)^2; a flat set (X^ss) one face
+        layers = 1 if P.dim < 3 else 2
+        handles.append(plt.Rectangle((0, 0), 1, 1, facecolor=artist.get_facecolor()[0][:3],
+                                     alpha=1 - (1 - alpha) ** layers, edgecolor=edge, linewidth=lw))
+    # 3-D axes: ticks every 0.5 (every 0.25 made the x1/x2 labels run into each other; x2 starts
+    # at -0.5 so that its label does not touch x1's 1.0 at the shared corner), labels padded off
+    # the ticks, and the box zoomed out so that the z label is not clipped
+    ax.set_xticks(np.linspace(-1, 1, 5))
+    ax.set_yticks(np.linspace(-0.5, 1, 4))
+    ax.set_zticks(np.linspace(-1, 1, 5))
+    ax.tick_params(labelsize=8, pad=1)
+    ax.set_xlabel("$x_1$", labelpad=4)
+    ax.set_ylabel("$x_2$", labelpad=4)
+    ax.zaxis.set_rotate_label(False)  # upright, like x1 and x2
+    ax.set_zlabel("$x_3$", labelpad=2, rotation=0)
+    ax.set_box_aspect(None, zoom=0.88)
     ax.view_init(elev=20, azim=-50)
-    handles = [plt.Rectangle((0, 0), 1, 1, color=c, alpha=a) for c, a in
-               ((_style.LIGHT_GRAY, 0.5), (_style.CYAN, 0.6), (_style.BLUE, 0.8), (_style.DARK_GRAY, 1.0))]
-    ax.legend(handles, [r"$\mathcal{X}$", r"$\mathcal{S}$", r"$\bar{\mathcal{S}}$", r"$\mathcal{X}^{ss}$"],
-              loc="upper left")
+    # outside the axes, where the legend covers no set (inside, it hid the top of S)
+    ax.legend(handles, [st[-1] for st in styles], loc="upper left", bbox_to_anchor=(1.0, 0.9))
     ax.set_title(r"Figure 4.5: $\mathcal{X}\supset\mathcal{S}\supset\bar{\mathcal{S}}\supset\mathcal{X}^{ss}$"
                  " (MIMO example)")
     return _style.save(fig, outdir, "fig_4_5.png")
