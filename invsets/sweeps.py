@@ -344,8 +344,8 @@ def _resolve_executor(executor, n_workers):
     if executor is None or executor == "serial":
         return None, "serial"
     if executor == "loky":
-        ex = loky_executor(n_workers)
-        return ex, f"loky ({ex._max_workers} workers)"
+        n = (os.cpu_count() or 1) if n_workers is None else n_workers
+        return loky_executor(n), f"loky ({n} workers)"
     if executor == "dask":
         try:
             from distributed import get_client

@@ -121,8 +121,9 @@ def _maybe_unpicklable(x):
 
 
 def test_a_result_that_does_not_pickle_fails_its_point_only(loky):
-    res = sweep(_maybe_unpicklable, {"x": [0, 1, 2]}, executor=loky)
-    assert res.values == [0, None, 20]
+    # executor="loky" reuses the pool of the fixture (same size and settings)
+    res = sweep(_maybe_unpicklable, {"x": [0, 1, 2]}, executor="loky", n_workers=2)
+    assert res.executor == "loky (2 workers)" and res.values == [0, None, 20]
     (bad,) = res.failed
     assert bad.index == 1 and "lock" in (bad.error.type + bad.error.message).lower()
 
