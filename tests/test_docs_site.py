@@ -64,8 +64,8 @@ def site(tmp_path_factory):
 def test_build_passes_with_warnings_as_errors(site):
     out, warnings = site
     assert warnings.strip() == ""
-    assert (out / "index.html").is_file()  # root_doc site/index gets the conventional entry
-    assert (out / "site" / "index.html").is_file()
+    assert (out / "site" / "index.html").is_file()  # the root document: the table of contents
+    assert (out / "index.html").is_file()  # docs/index.md, the overview
 
 
 @pytest.mark.parametrize("package", PACKAGES)
