@@ -83,7 +83,8 @@ def test_first_input_matches_the_cvxpy_route(mod, problem):
     A, B, C = (np.asarray(M) for M in (d.A, d.B, d.C))
     xs, us = (d.N @ [r]), (d.M @ [r])
     x, u = cp.Variable((2, N + 1)), cp.Variable((1, N))
-    cons = [x[:, 0] == x0]
+    x0p = cp.Parameter(2, value=x0)  # the exported constraints keep the problem DPP
+    cons = [x[:, 0] == x0p]
     cost = 0
     for k in range(N):
         cons += [x[:, k + 1] == A @ x[:, k] + B @ u[:, k]]
@@ -92,6 +93,7 @@ def test_first_input_matches_the_cvxpy_route(mod, problem):
     cost += cp.sum_squares(x[:, N] - xs)
     cons += to_cvxpy(problem["Sbar"], x[:, N])
     prob = cp.Problem(cp.Minimize(cost), cons)
+    assert prob.is_dpp()
     prob.solve(solver=cp.CLARABEL)
     assert prob.status == "optimal"
     assert rec["u"][0] == pytest.approx(float(u.value[0, 0]), abs=1e-6)
