@@ -7,18 +7,17 @@ The perturbed figures show noise seed 0.  ``fig_5_7_fail.png`` (not a thesis fig
 perturbed runs of every cached seed that did not reach segment D–E (the "fail" mechanism of
 NOTES.md): 3-D position and the closest segment over time.
 
-The runs are read from ``applications/auv/results/nominal.json`` and ``perturbed_seed0.json``
-(written by ``python -m applications auv --json``) when present, else simulated (about a minute
+The runs are read from the cache of table 5.2 (:func:`applications.auv.cache.load_runs`:
+``applications/auv/results/nominal.json`` and ``perturbed*.json``, default solver SQP/DAQP,
+written by ``python -m applications auv --json``) when present, else simulated (15 s to a minute
 per run).  ``.venv/bin/python -m figures.fig_5_3_5_10 [OUTDIR]``.
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 
+from applications.auv.cache import RESULTS, load_runs
 from applications.auv.experiment import run as run_loop
 from applications.auv.path import TABLE_5_1
 
@@ -27,19 +26,15 @@ from figures._style import BLUE, MAGENTA, RED, plt
 
 __all__ = ["make", "runs", "failed_runs", "RESULTS", "SHOWN"]
 
-RESULTS = Path(__file__).resolve().parent.parent / "applications" / "auv" / "results"
 SHOWN = {0.975: (BLUE, "--"), 0.9: (MAGENTA, "-"), 0.6: (RED, "-.")}
-FILES = {"nominal": "nominal.json", "perturbed": "perturbed_seed0.json"}
 
 
 def runs(scenario: str, live: bool = True) -> dict:
     """``{rho: run dict}`` for the three curves (cached JSON, else simulated if ``live``)."""
     out = {}
-    f = RESULTS / FILES[scenario]
-    if f.exists():
-        for r in json.loads(f.read_text())["runs"]:
-            if r["scenario"] == scenario and r["rho"] in SHOWN and r.get("seed") in (None, 0):
-                out[r["rho"]] = r
+    for r in load_runs(RESULTS):
+        if r["scenario"] == scenario and r["rho"] in SHOWN and r.get("seed") in (None, 0):
+            out[r["rho"]] = r
     for rho in SHOWN:
         if (rho not in out or "roll" not in out[rho]) and live:
             out[rho] = run_loop(rho, scenario, 0).to_json()
@@ -48,12 +43,7 @@ def runs(scenario: str, live: bool = True) -> dict:
 
 def failed_runs() -> list:
     """The cached perturbed runs (thesis setup, every seed) that did not reach segment D–E."""
-    out = []
-    for f in sorted(RESULTS.glob("perturbed*.json")):
-        d = json.loads(f.read_text())
-        if d.get("variant") or d.get("operator", "thesis") != "thesis":
-            continue
-        out += [r for r in d["runs"] if not r["reached_DE"] and not r.get("variant")]
+    out = [r for r in load_runs(RESULTS) if r["scenario"] == "perturbed" and not r["reached_DE"]]
     return sorted(out, key=lambda r: (-r["rho"], r["seed"]))
 
 

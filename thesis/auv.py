@@ -1,83 +1,96 @@
 """Thesis-vs-computed rows of chapter 5 (HippoCampus AUV, table 5.2) and figures 5.3-5.10.
 
-The closed loops of section 5.4 take minutes (0.5-2 min each on this 2-core machine at 300
-samples; 5 nominal + 25 perturbed runs), too long for the main job's 5-minute budget, so
-:func:`thesis_rows` reads the runs that ``python -m applications auv --json`` wrote into
-``applications/auv/results/`` (``nominal.json`` and every ``perturbed*.json``: the perturbed
-row is the mean over the noise seeds 0-4, G5.11; see ``applications/auv/NOTES.md``) and, to show
-that the cache is not stale, re-runs the first 3 s of the nominal ρ = 0.9 loop live and
-compares its cross-track errors with the cached ones.  Every row says that it is cached.
-The studies of ``results/variants/`` (the consistent operator, the roll loop, the "fail"
-mechanism) are reported in NOTES.md, and the consistent operator's nominal row here.
-Figures 5.3-5.10 are drawn from the same cache (no simulation).
+The closed loops of section 5.4 take 15 s to 2 min each on this 2-core machine (300 samples; 5
+nominal + 25 perturbed runs), too long for the main job's 5-minute budget, so :func:`thesis_rows`
+reads the runs that ``python -m applications auv --json`` wrote into ``applications/auv/results/``
+(:mod:`applications.auv.cache`: ``nominal.json`` and every ``perturbed*.json`` with the default
+solver SQP/DAQP, G5.16; the perturbed row is the mean over the noise seeds 0-4, G5.11; see
+``applications/auv/NOTES.md``) and, to show that the cache is not stale, re-runs the first 3 s
+of the nominal ρ = 0.9 loop live and compares its cross-track errors with the cached ones.
+Every row says that it is cached.  Beside the table: the same rows with scipy's SLSQP
+(``results/slsqp/``, sessions 1-2) and the studies of ``results/variants/`` (the consistent
+operator, the roll loop on ``cos θ · φ``).  Figures 5.3-5.10 are drawn from the same cache (no
+simulation).
 """
 
 from __future__ import annotations
 
-import json
-import pathlib
-
 import numpy as np
 
+from applications.auv.cache import RESULTS, SLSQP_RESULTS, VARIANTS, load_runs
 from applications.auv.experiment import RHOS, THESIS_TABLE_5_2, run
 
 from .report import Row
 
-__all__ = ["thesis_rows", "RESULTS", "LIVE_STEPS"]
+__all__ = ["thesis_rows", "RESULTS", "SLSQP_RESULTS", "SOLVER", "LIVE_STEPS"]
 
-RESULTS = pathlib.Path(__file__).resolve().parent.parent / "applications" / "auv" / "results"
+SOLVER = "sqp"  #: the solver of table 5.2 (applications.auv.experiment.SETTINGS, G5.16)
 LIVE_STEPS = 30
 
 
 SEEDS = (0, 1, 2, 3, 4)  # G5.11
 
 
-def _is_thesis_setup(d: dict, r: dict) -> bool:
-    return d.get("operator", "thesis") == "thesis" and not d.get("variant") and not r.get("variant")
+def _row_values(runs) -> dict:
+    """``{(scenario, ρ): (mean RMS, D–E reached, runs)}`` of a list of cached runs."""
+    by: dict = {}
+    for r in runs:
+        by.setdefault((r["scenario"], r["rho"]), []).append(r)
+    return {k: (float(np.mean([r["rms"] for r in rs])), sum(bool(r["reached_DE"]) for r in rs), len(rs))
+            for k, rs in by.items()}
 
 
-def _load():
-    """The runs of the thesis' setup: ``nominal.json`` and every ``perturbed*.json``; one run per
-    (scenario, ρ, seed) (a duplicate must agree to 1e-12 m, else ``ValueError``)."""
-    runs: dict = {}
-    files = [RESULTS / "nominal.json"] + sorted(RESULTS.glob("perturbed*.json"))
-    for f in files:
-        if not f.exists():
-            continue
-        d = json.loads(f.read_text())
-        for r in d["runs"]:
-            if not _is_thesis_setup(d, r):
-                continue
-            key = (r["scenario"], r["rho"], r["seed"])
-            if key in runs and abs(runs[key]["rms"] - r["rms"]) > 1e-12:
-                raise ValueError(f"{f.name}: run {key} disagrees with an earlier file "
-                                 f"({r['rms']} vs {runs[key]['rms']})")
-            runs[key] = r
-    return list(runs.values())
-
-
-def _consistent_rows() -> list[Row]:
-    """The consistent operator ``(z - ρ)²`` (nominal), beside the thesis' row (a study)."""
-    by = {}
-    for f in sorted((RESULTS / "variants").glob("consistent_nominal*.json")):
-        d = json.loads(f.read_text())
-        if d.get("operator") == "consistent":
-            by.update({r["rho"]: r for r in d["runs"] if r["scenario"] == "nominal" and not r.get("variant")})
-    if not by:
+def _study_row(label: str, pattern: str, scenario: str = "nominal", solver: str = SOLVER,
+               operator: str = "thesis", variant: dict | None = None) -> list[Row]:
+    """One row of a cached study of ``results/variants/`` (files ``pattern``) beside the thesis'
+    row: the RMS per ρ (mean over seeds), ``*`` = D–E not reached in some run; ok = every run
+    reaches D–E and lies within ±25 % of the thesis' value."""
+    runs = [r for r in load_runs(VARIANTS, solver, operator=operator, variant=variant, pattern=pattern)
+            if r["scenario"] == scenario]
+    vals = _row_values(runs)
+    rhos = [rho for rho in RHOS if (scenario, rho) in vals]
+    if not rhos:
         return []
-    rhos = [rho for rho in RHOS if rho in by]
-    th = " / ".join(f"{THESIS_TABLE_5_2['nominal'][rho]:.4f}" for rho in rhos)
-    comp = " / ".join(f"{by[rho]['rms']:.4f}{'' if by[rho]['reached_DE'] else '*'}" for rho in rhos)
-    ok = all(by[rho]["reached_DE"] and abs(by[rho]["rms"] / THESIS_TABLE_5_2["nominal"][rho] - 1) <= 0.25
-             for rho in rhos)
-    return [Row(f"5.2 nominal with the consistent operator (z-ρ)², ρ = {'/'.join(map(str, rhos))} "
-                "(cached study, not the thesis' controller; * = D–E not reached; ±25 %)", th, comp, ok,
-                claim=True)]
+    ths = [THESIS_TABLE_5_2[scenario][rho] for rho in rhos]
+    th = " / ".join("fail" if t is None else f"{t:.4f}" for t in ths)
+    comp = " / ".join(f"{vals[(scenario, rho)][0]:.4f}"
+                      f"{'' if vals[(scenario, rho)][1] == vals[(scenario, rho)][2] else '*'}" for rho in rhos)
+    ok = all(t is not None and vals[(scenario, rho)][1] == vals[(scenario, rho)][2]
+             and abs(vals[(scenario, rho)][0] / t - 1) <= 0.25 for rho, t in zip(rhos, ths, strict=True))
+    return [Row(f"5.2 {scenario} {label}, ρ = {'/'.join(map(str, rhos))} (cached study, {solver}; "
+                "* = D–E missed; ±25 %)", th, comp, ok, claim=True)]
+
+
+def _slsqp_rows() -> list[Row]:
+    """Table 5.2 with scipy's SLSQP (the runs of sessions 1-2, ``results/slsqp/``) beside the
+    thesis: nominal per ρ, perturbed mean over seeds 0-4 (``*`` = a seed misses D–E)."""
+    vals = _row_values(load_runs(SLSQP_RESULTS, "slsqp"))
+    rows = []
+    for sc in ("nominal", "perturbed"):
+        rhos = [rho for rho in RHOS if (sc, rho) in vals]
+        if not rhos:
+            continue
+        th = " / ".join("fail" if THESIS_TABLE_5_2[sc][r] is None else f"{THESIS_TABLE_5_2[sc][r]:.4f}"
+                        for r in rhos)
+        comp = " / ".join(f"{vals[(sc, r)][0]:.4f}{'' if vals[(sc, r)][1] == vals[(sc, r)][2] else '*'}"
+                          for r in rhos)
+        if sc == "nominal":
+            v = [vals[(sc, r)][0] for r in rhos]
+            ok = (all(vals[(sc, r)][1] == 1 and abs(vals[(sc, r)][0] / THESIS_TABLE_5_2[sc][r] - 1) <= 0.25
+                      for r in rhos) and all(a > b for a, b in zip(v, v[1:], strict=False)))
+            claim = "D–E, ±25 %, strictly decreasing"
+        else:
+            ok = all((vals[(sc, r)][1] == vals[(sc, r)][2]) == (THESIS_TABLE_5_2[sc][r] is not None)
+                     for r in rhos)
+            claim = "D–E in every seed exactly where the thesis has a value"
+        rows.append(Row(f"5.2 {sc} with SLSQP (cached, sessions 1-2; perturbed: mean of seeds 0-4; "
+                        f"* = D–E missed; claim: {claim})", th, comp, ok, claim=True))
+    return rows
 
 
 def thesis_rows(figdir) -> list[Row]:
     """Rows of table 5.2 from the cached runs, one live check, and figures 5.3-5.10 into ``figdir``."""
-    runs = _load()
+    runs = load_runs(RESULTS, SOLVER)
     rows: list[Row] = []
     by = {}
     for r in runs:
@@ -92,12 +105,12 @@ def thesis_rows(figdir) -> list[Row]:
         r = rs[0]
         th = THESIS_TABLE_5_2["nominal"][rho]
         nominal[rho] = r["rms"]
-        rows.append(Row(f"5.2 RMS e nominal ρ={rho} (cached, ±25 %)", f"{th:.4f}",
+        rows.append(Row(f"5.2 RMS e nominal ρ={rho} (cached, {SOLVER}, ±25 %)", f"{th:.4f}",
                         f"{r['rms']:.4f}{'' if r['reached_DE'] else ' D–E not reached'}",
                         bool(r["reached_DE"] and abs(r["rms"] / th - 1) <= 0.25)))
     if len(nominal) == len(RHOS):
         v = [nominal[r] for r in RHOS]
-        rows.append(Row("5.2 nominal RMS strictly decreasing in ρ (cached)", "yes",
+        rows.append(Row(f"5.2 nominal RMS strictly decreasing in ρ (cached, {SOLVER})", "yes",
                         " > ".join(f"{x:.4f}" for x in v),
                         all(a > b for a, b in zip(v, v[1:], strict=False)), claim=True))
     for rho in RHOS:
@@ -115,15 +128,20 @@ def thesis_rows(figdir) -> list[Row]:
         tail = f"D–E {reached}/{len(rs)}{' (missed: seed ' + ','.join(map(str, missed)) + ')' if missed else ''}"
         if th is not None:
             ok = reached == len(rs) and rho in nominal and mean >= nominal[rho] - 0.01
-            rows.append(Row(f"5.2 RMS e perturbed ρ={rho} (cached, mean over {which}, b = 10; "
+            rows.append(Row(f"5.2 RMS e perturbed ρ={rho} (cached, {SOLVER}, mean over {which}, b = 10; "
                             "claim: D–E every seed, ≥ nominal - 0.01)",
                             f"{th:.4f}", f"{mean:.4f} {spread}, {tail}; ratio {mean / th:.2f}", ok,
                             claim=True))
         else:
-            rows.append(Row(f"5.2 perturbed ρ={rho}: 'fail' (D–E not reached; cached, {which})",
+            rows.append(Row(f"5.2 perturbed ρ={rho}: 'fail' (D–E not reached; cached, {SOLVER}, {which})",
                             "fail", f"{'reproduced' if reached < len(rs) else 'not reproduced'}: {tail}, "
                             f"RMS {mean:.4f} {spread}", reached < len(rs), claim=True))
-    rows += _consistent_rows()
+    rows += _slsqp_rows()
+    for sc in ("nominal", "perturbed"):
+        rows += _study_row("with the consistent operator (z-ρ)² (not the thesis' (5.14))", "consistent_*.json",
+                           scenario=sc, operator="consistent")
+    rows += _study_row("with the roll loop on cos θ·φ ('tilt', not (5.11))", "roll_tilt_nominal*.json",
+                       variant={"roll": "tilt"})
     every = [r for r in runs]
     umax_ok = all(np.max(np.abs(r["u"])) <= r["bound"] + 1e-9 for r in every)
     qdev = max(r["quaternion_norm_max_dev"] for r in every)

@@ -16,9 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from rhsc_nonlinear import NLPSettings
-
-from .experiment import HORIZON, RHOS, SCENARIOS, STEPS, THESIS_TABLE_5_2
+from .experiment import HORIZON, RHOS, SCENARIOS, STEPS, THESIS_TABLE_5_2, solver_settings
 from .experiment import run as run_once
 from .model import AUVParameters
 
@@ -44,11 +42,12 @@ def add_arguments(parser) -> None:
                    help="D_A factor of the perturbed controller model (G5.6: 1.5; variant 0.5)")
     g.add_argument("--roll", default="euler", choices=["euler", "tilt"],
                    help="angle of the roll loop (5.10): euler = φ of (5.11); tilt = cos θ · φ")
-    g.add_argument("--tol", type=float, default=1e-8, help="SLSQP ftol")
-    g.add_argument("--max-iterations", type=int, default=100, help="SLSQP iteration limit")
+    g.add_argument("--tol", type=float, default=1e-8, help="solver tolerance (SLSQP ftol)")
+    g.add_argument("--max-iterations", type=int, default=100, help="solver iteration limit")
     g.add_argument("--horizon", type=int, default=HORIZON, help="horizon N (thesis: 8)")
-    g.add_argument("--solver", default="slsqp", choices=["slsqp", "sqp"],
-                   help="NLP solver: slsqp (scipy, the reference) or sqp (rhsc_nonlinear's SQP with DAQP)")
+    parser.add_argument("--solver", default="sqp", choices=["sqp", "slsqp"],
+                        help="NLP solver: sqp (default: rhsc_nonlinear's SQP with DAQP subproblems, G5.16) "
+                        "or slsqp (scipy's SLSQP, the set-up of the first sessions)")
     g.add_argument("--sigma", type=float, default=None,
                    help="position noise σ (m) of the perturbed scenario (default 0.1)")
     g.add_argument("--exact-model", action="store_true",
@@ -58,22 +57,25 @@ def add_arguments(parser) -> None:
 def _variant(args) -> dict:
     """The non-default options of ``args`` (empty for the thesis' setup)."""
     defaults = dict(bound=None, da_scale=1.5, roll="euler", tol=1e-8, max_iterations=100, horizon=HORIZON,
-                    solver="slsqp", sigma=None, exact_model=False)
+                    sigma=None, exact_model=False)
     return {k: getattr(args, k) for k, v in defaults.items() if getattr(args, k, v) != v}
 
 
 def run_table(rhos, scenarios, seeds, kind="thesis", steps=STEPS, progress=True, stream=sys.stderr,
-              variant=None):
+              variant=None, solver="sqp"):
     """All runs, in order; ``progress`` shows one line per run and a bar within it.
 
     ``variant``: non-default options (keys of :func:`_variant`: ``bound``, ``da_scale``,
-    ``roll``, ``tol``, ``max_iterations``, ``horizon``, ``solver``, ``sigma``, ``exact_model``),
-    stored with every run.
+    ``roll``, ``tol``, ``max_iterations``, ``horizon``, ``sigma``, ``exact_model``), stored with
+    every run; ``solver``: ``"sqp"`` (default, :data:`~applications.auv.experiment.SETTINGS`) or
+    ``"slsqp"``, stored as the run's ``solver``.
     """
     variant = {} if variant is None else dict(variant)
     prm = AUVParameters(roll=variant.get("roll", "euler"))
-    settings = NLPSettings(max_iterations=variant.get("max_iterations", 100), tol=variant.get("tol", 1e-8),
-                           solver=variant.get("solver", "slsqp"))
+    if "solver" in variant:  # the JSON of session 2 stored the solver as a variant
+        solver = variant.pop("solver")
+    settings = solver_settings(solver, tol=variant.get("tol", 1e-8),
+                               max_iterations=variant.get("max_iterations", 100))
     N = variant.get("horizon", HORIZON)
     plan = [(sc, rho, None if sc == "nominal" else s)
             for sc in scenarios for rho in rhos for s in ([0] if sc == "nominal" else seeds)]
@@ -171,7 +173,7 @@ def format_table(summ) -> str:
                          f" (D–E reached in {p['reached_count']}/{p['runs']} seeds)")
     lines.append(f"  inputs within bounds: {all(s['within_bounds'] for s in summ.values())}; "
                  f"plant |q| within 1 ± 1e-9: {all(s['quaternion_ok'] for s in summ.values())}")
-    lines.append("  median step time (ms) / mean SLSQP iterations: " + ", ".join(
+    lines.append("  median step time (ms) / mean solver iterations: " + ", ".join(
         f"{k[0][:3]} {k[1]}: {s['median_step_ms']:.0f}/{s['mean_iterations']:.1f}" for k, s in summ.items()))
     return "\n".join(lines)
 
@@ -179,14 +181,16 @@ def format_table(summ) -> str:
 def run(args) -> int:
     variant = _variant(args)
     runs = run_table(args.rhos, args.scenarios, args.seeds, args.operator, args.steps,
-                     progress=not args.no_progress, variant=variant)
+                     progress=not args.no_progress, variant=variant, solver=args.solver)
     summ = summarise(runs)
+    print(f"solver: {args.solver}")
     if variant:
         print(f"VARIANT (not the thesis' setup): {variant}")
     print(format_table(summ))
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump(dict(operator=args.operator, steps=args.steps, seeds=args.seeds, variant=variant,
+            json.dump(dict(operator=args.operator, solver=args.solver, steps=args.steps, seeds=args.seeds,
+                           variant=variant,
                            summary=[dict(scenario=k[0], rho=k[1], **v) for k, v in summ.items()],
                            runs=[r.to_json() for r in runs]), fh)
         print(f"wrote {args.json}")

@@ -17,10 +17,15 @@ once, and each step uses the controller of the segment closest to the measured p
 Scenarios (section 5.4, substitutes G5.4, G5.6, G5.11): ``"nominal"`` (controller model = plant,
 bounds ×2.5: 25 rad/s²) and ``"perturbed"`` (controller model with ``C_A ≡ 0`` and ``1.5 D_A``,
 σ = 0.1 m position noise at each controller sample, bounds 10 rad/s²).
+
+Solver (G5.16, a substitute for the thesis' NPSOL): :data:`SETTINGS`, rhsc_nonlinear's SQP with
+DAQP subproblems (``NLPSettings(solver="sqp")``); :data:`SLSQP_SETTINGS` (scipy's SLSQP, the
+set-up of the first two sessions) is the alternative, ``--solver slsqp`` on the command line.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -37,6 +42,9 @@ from .path import WaypointPath
 __all__ = [
     "THESIS_TABLE_5_2",
     "RHOS",
+    "SETTINGS",
+    "SLSQP_SETTINGS",
+    "solver_settings",
     "Scenario",
     "SCENARIOS",
     "operator",
@@ -56,6 +64,31 @@ THESIS_TABLE_5_2 = {
 X0 = np.array([1.0, 0.0, 0.0, 1.0, 0, 0, 0, 0, 0, 0, 0, 0, 0])  # at rest at [1 0 0], q = 1 (G5.7)
 STEPS = 300  # 30 s at Ts = 0.1 s
 HORIZON = 8
+#: the default solver (G5.16, substitute for the thesis' NPSOL, as the engine application of
+#: chapter 6): rhsc_nonlinear's SQP with dense QP subproblems solved by DAQP and a Gauss-Newton
+#: Hessian of the least-squares cost (5.18); ftol 1e-8, at most 100 iterations; the applied
+#: inputs are projected onto the box 𝒰 (``project_inputs``), so |u| <= b holds to rounding
+SETTINGS = NLPSettings(solver="sqp", tol=1e-8, max_iterations=100, project_inputs=True)
+#: scipy's SLSQP, the set-up of sessions 1-2 (``--solver slsqp``; ``results/slsqp/``)
+SLSQP_SETTINGS = NLPSettings(solver="slsqp", tol=1e-8, max_iterations=100)
+
+
+def solver_settings(solver: str = "sqp", *, tol: float = 1e-8, max_iterations: int = 100) -> NLPSettings:
+    """:data:`SETTINGS` (``"sqp"``) or :data:`SLSQP_SETTINGS` (``"slsqp"``) with ``tol`` and
+    ``max_iterations`` replaced.
+
+    Raises
+    ------
+    ParameterError
+        ``solver`` is neither ``"sqp"`` nor ``"slsqp"``.
+    """
+    if solver == "sqp":
+        base = SETTINGS
+    elif solver == "slsqp":
+        base = SLSQP_SETTINGS
+    else:
+        raise ParameterError(f"solver must be 'sqp' or 'slsqp', got {solver!r}")
+    return dataclasses.replace(base, tol=tol, max_iterations=max_iterations)
 
 
 @dataclass(frozen=True)
@@ -149,7 +182,7 @@ def build_controller(
     b = scenario.bound
     U = Polytope.box([-b, -b], [b, b])
     X = Polytope.full(13)  # no state constraints (section 5.2)
-    settings = NLPSettings(max_iterations=100, tol=1e-8) if settings is None else settings
+    settings = SETTINGS if settings is None else settings
     op = operator(rho, kind)
     # both operators run in the "at_least" mode: the thesis' one needs it (relative degree 3 >
     # 2), the consistent one passes the exact check (tests/applications/test_auv_controller.py)
@@ -202,6 +235,8 @@ class RunResult:
     wall_time: float = 0.0
     bound: float = 0.0
     variant: dict = field(default_factory=dict)  # non-default settings (studies of NOTES.md)
+    solver: str = "sqp"  # NLPSettings.solver of the run
+
 
     def to_json(self) -> dict:
         return dict(
@@ -209,6 +244,7 @@ class RunResult:
             scenario=self.scenario,
             seed=self.seed,
             operator=self.kind,
+            solver=self.solver,
             rms=self.rms,
             reached_DE=self.reached_DE,
             bound=self.bound,
@@ -251,6 +287,7 @@ def run(
     sc = SCENARIOS[scenario] if isinstance(scenario, str) else scenario
     prm = AUVParameters() if prm is None else prm
     path = WaypointPath()
+    settings = SETTINGS if settings is None else settings
     ctrl = build_controller(rho, sc, kind, prm=prm, path=path, analytic=analytic, settings=settings, N=N)
     plant = RK4Plant(prm)
     rng = np.random.default_rng(seed)
@@ -300,4 +337,5 @@ def run(
         wall_time=wall,
         bound=sc.bound,
         variant={} if variant is None else dict(variant),
+        solver=settings.solver,
     )
