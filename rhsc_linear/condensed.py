@@ -445,11 +445,32 @@ class CompiledStep:
         self._solver = DaqpQP(cqp, controller.settings, extra=(cqp.Zp[rows], cqp.z0[rows]))
         # p = [x; clip(Tc r)] (the controllers' _param), computed into one buffer
         self._Tc, self._bounds = controller._param_map()
-        n = controller.n
-        self._p = np.zeros(cqp.n_param)
-        self._px, self._pc = self._p[:n], self._p[n:]
         self._scalar = _scalar_map(self._Tc, self._bounds)
         self.n_fallbacks = 0
+        self._bind()
+
+    def _bind(self):
+        """The call's buffers: ``p = [x; c]``, and ``[f; b; d; e] = off + M p`` in one array
+        whose views are DAQP's vectors, the data-only rows and the extra rows of ``u_0``
+        (rebuilt after unpickling and copying, which would turn the views into copies)."""
+        n = self.controller.n
+        self._p = np.zeros(self.controller.condensed_qp.n_param)
+        self._px, self._pc = self._p[:n], self._p[n:]
+        s = self._solver
+        self._buf = np.empty(s._off.size)
+        self._fv, self._bv = self._buf[: s._nv], self._buf[s._nv : s._nfb]
+        self._dv, self._ev = self._buf[s._nfb : s._nd_end], self._buf[s._nd_end :]
+        self._data_rows = s._has_data_rows
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        for k in ("_p", "_px", "_pc", "_buf", "_fv", "_bv", "_dv", "_ev"):
+            del state[k]
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._bind()
 
     def parameter(self, x, r) -> np.ndarray:
         """The QP's parameter (a view of an internal buffer, overwritten by the next call)."""
@@ -467,9 +488,15 @@ class CompiledStep:
 
     def __call__(self, x, r):
         """The first input for the state ``x`` (shape ``(n,)``) and reference ``r`` (``(p,)``)."""
-        v, flag, _, e = self._solver.solve_v_extra(self.parameter(x, r))
-        if flag == 1:
-            return self._Zu @ v + e
+        s, buf = self._solver, self._buf
+        np.dot(s._M, self.parameter(x, r), out=buf)
+        np.add(buf, s._off, out=buf)
+        if not (self._data_rows and self._dv.min() < -1e-9):  # else infeasible: no DAQP call
+            model = s._model
+            model.update(f=self._fv, bupper=self._bv)
+            v, _fval, flag, _info = model.solve()
+            if flag == 1:
+                return self._Zu @ v + self._ev
         self.n_fallbacks += 1
         return self.controller.step(x, r).u
 

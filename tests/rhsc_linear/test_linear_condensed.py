@@ -201,3 +201,18 @@ def test_pickle_and_copy(siso_reduced):
     fast = siso_reduced.with_settings(backend="daqp")
     for clone in (pickle.loads(pickle.dumps(fast)), copy.deepcopy(fast)):
         np.testing.assert_allclose(clone.step([0.5, 0.1], 0.2).u, fast.step([0.5, 0.1], 0.2).u)
+
+
+def test_compiled_step_survives_pickle_and_copy(siso, siso_reduced, piecewise):
+    """The lean evaluator's buffers are views of one array; a pickled or copied evaluator must
+    rebuild them (a copied view would no longer feed DAQP: the copy answered with the previous
+    call's input).  Reference: the controller's own daqp back end on the same pairs."""
+    ctrl = TrackingRHSC(siso.design, siso.X, siso.U, 5, terminal_set=siso_reduced.terminal_set)
+    fast = ctrl.with_settings(backend="daqp")
+    f = ctrl.compile()
+    refs = piecewise((0.5, 2), (-0.7, 2))
+    pairs = _feasible_states(ctrl, 20, np.random.default_rng(3), refs)
+    for clone in (pickle.loads(pickle.dumps(f)), copy.deepcopy(f)):
+        for x, r, _ in pairs:
+            np.testing.assert_allclose(clone(x, r), fast.step(x, r).u, atol=1e-8)
+        assert clone.n_fallbacks == 0
