@@ -120,7 +120,9 @@ class ProgressBar:
         bound = "" if info.total is None else f"/{info.total}"
         pend = "" if info.pending is None else f", {info.pending} pending"
         tail = f" -- {info.reason}" if info.done and info.reason else ""
-        return (f"{self.label or info.task}: step {info.iteration}{bound}, {info.rows} {info.rows_name}{pend}, "
+        done = (f"{info.iteration}{bound} points" if info.task == "sweep"
+                else f"step {info.iteration}{bound}")
+        return (f"{self.label or info.task}: {done}, {info.rows} {info.rows_name}{pend}, "
                 f"{info.elapsed:.1f} s{tail}")
 
     def __call__(self, info: ProgressInfo) -> None:
@@ -143,7 +145,8 @@ class ProgressBar:
         from tqdm.auto import tqdm
 
         if self._bar is None:
-            self._bar = tqdm(total=info.total, desc=self.label or info.task, unit=" points" if info.task == "sweep" else " steps", file=self._stream(),
+            unit = " points" if info.task == "sweep" else " steps"
+            self._bar = tqdm(total=info.total, desc=self.label or info.task, unit=unit, file=self._stream(),
                              leave=True, dynamic_ncols=True)
         post = f"{info.rows_name}={info.rows}" + ("" if info.pending is None else f", pending={info.pending}")
         if info.done and info.reason:
