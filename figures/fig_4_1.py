@@ -22,14 +22,22 @@ def make(outdir=_style.HERE) -> Path:
     T = invariant_sliding_domain(d, ex.X, ex.U, warn=False)
     fig = plt.figure(figsize=(6.4, 5.4))
     ax = fig.add_subplot(projection="3d", computed_zorder=False)  # draw in call order
-    T.plot(ax, facecolor=_style.LIGHT_CYAN, alpha=0.35, edgecolor="#6aa9b3", linewidth=0.5)
+    hT = T.plot(ax, facecolor=_style.LIGHT_CYAN, alpha=0.35, edgecolor="#6aa9b3", linewidth=0.5,
+                return_artist=True)
     for r in ex.references:
         plane = Polytope(np.zeros((0, 3)), np.zeros(0), [[0, 0, 1.0]], [r])
-        (T & plane).plot(ax, facecolor=_style.DARK_CYAN, alpha=0.85, edgecolor="black", linewidth=0.6)
+        hslice = (T & plane).plot(ax, facecolor=_style.DARK_CYAN, alpha=0.85, edgecolor="black",
+                                  linewidth=0.6, return_artist=True)
         surface = T & plane & Polytope(np.zeros((0, 3)), np.zeros(0), np.hstack([d.G, -d.H]), [0.0])
-        surface.plot(ax, color="black", linewidth=1.6)
+        hs = surface.plot(ax, color="black", linewidth=1.6, return_artist=True)
         xe = d.N @ [r]
-        ax.scatter([xe[0]], [xe[1]], [r], color="black", s=22, depthshade=False, zorder=10)
+        hxe = ax.scatter([xe[0]], [xe[1]], [r], color="black", s=22, depthshade=False, zorder=10)
+    # swatch of T as it looks: front and back faces over each point, alpha 1 - (1 - 0.35)^2
+    swatch_T = plt.Rectangle((0, 0), 1, 1, facecolor=hT.get_facecolor()[0][:3],
+                             alpha=1 - (1 - 0.35) ** 2, edgecolor="#6aa9b3", linewidth=0.5)
+    ax.legend([swatch_T, hslice, hs, hxe],
+              [r"$\mathcal{T}$", r"slices $\tilde r = 0, \pm 0.5$", r"$s = 0$", "equilibria"],
+              loc="upper left", bbox_to_anchor=(1.0, 0.9), fontsize=9)
     # 3-D axes: ticks every 0.5 (every 0.25 made the x1/x2 labels run into each other; x2 starts
     # at -0.5 so that its label does not touch x1's 1.0 at the shared corner), labels padded off
     # the ticks, and the box zoomed out so that the z label is not clipped
