@@ -401,13 +401,15 @@ int {name}_evaluate(const double *x, const double *r, double *u)
         return hp, cp
 
     # -- plots ----------------------------------------------------------------------------------
-    def plot_slice(self, ax=None, *, dims=(0, 1), fixed=None, color_by="input", **style):
+    def plot_slice(self, ax=None, *, dims=(0, 1), fixed=None, color_by="input",
+                   return_artists: bool = False, **style):
         """Draw the 2-D slice of the partition through ``θ[other dims] = fixed``.
 
         ``dims`` are the two coordinates of ``θ = [x; c]`` drawn; ``fixed`` gives the values of
         the others (default: 0 for states, the first clipped ``c`` of ``r = 0``).  Regions are
         coloured by the input at their slice's centre (``color_by="input"``) or by index.
-        Returns the axes.
+        Returns the axes; with ``return_artists=True`` a dict ``{region index: Polygon}`` of
+        the patches drawn (regions whose slice is empty or lower-dimensional are left out).
         """
         import matplotlib.pyplot as plt
 
@@ -434,18 +436,20 @@ int {name}_evaluate(const double *x, const double *r, double *u)
             th[others] = fixed
             us.append(float((self._Ku[i] @ th + self._ku[i])[0]))
             polys.append((i, S))
+        artists = {}
         if polys:
             umin, umax = min(us), max(us)
             for (i, S), u in zip(polys, us):
                 t = (u - umin) / (umax - umin) if umax > umin else 0.5
                 col = cmap(t) if color_by == "input" else cmap(i % 20)
-                S.plot(ax, facecolor=col, edgecolor="k", linewidth=0.3, **style)
+                artists[i] = S.plot(ax, facecolor=col, edgecolor="k", linewidth=0.3,
+                                    return_artist=True, **style)
         names = [f"x{i + 1}" for i in range(self.n)] + [f"c{i + 1}" for i in range(d - self.n)]
         ax.set_xlabel(names[dims[0]])
         ax.set_ylabel(names[dims[1]])
         where = ", ".join(f"{names[i]} = {float(v):.3g}" for i, v in zip(others, fixed))
         ax.set_title(f"{self.n_regions} regions; slice {where}")
-        return ax
+        return artists if return_artists else ax
 
     def __repr__(self) -> str:
         return (

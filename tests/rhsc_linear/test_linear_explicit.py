@@ -129,5 +129,19 @@ def test_plot_slice(siso5):
     ctrl, e = siso5
     ax = e.plot_slice()
     assert len(ax.patches) + len(ax.collections) > 5
+    # the artists: one patch per region whose slice is full-dimensional, drawn on the axes
+    import matplotlib.pyplot as plt
+
+    _, ax2 = plt.subplots()
+    arts = e.plot_slice(ax2, return_artists=True)
+    assert len(arts) > 5 and set(arts) <= set(range(e.n_regions))
+    assert all(a is not None and a.axes is ax2 for a in arts.values())
+    # each patch is its region's slice: the centroid of its (convex) polygon, completed by the
+    # fixed coordinates of the slice, is located in that region
+    fixed = e.parameter(np.zeros(e.n), np.zeros(e.p)).copy()[2:]
+    for i, patch in arts.items():
+        xy = np.unique(np.asarray(patch.get_xy()), axis=0)
+        assert e.locate(np.concatenate([xy.mean(axis=0), fixed])) == i
+    plt.close("all")
     with pytest.raises(TypeError):
         explicit("not a controller")
