@@ -106,6 +106,29 @@ def test_loky_two_workers_identical(serial, loky):
     assert all(p.worker.split(":")[1] != str(os.getpid()) for p in res)  # ran in other processes
 
 
+def test_any_executor_and_a_task_that_does_not_pickle(serial, loky):
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(2) as pool:  # the generic path: anything with submit()
+        res = sweep(sbar_point, {"rho": RHOS}, seed=SEED, executor=pool)
+    assert res.executor == "ThreadPoolExecutor" and _values(res) == _values(serial)
+    lock = threading.Lock()
+    res = sweep(lambda x: (lock, x)[1], {"x": [1, 2]}, executor=loky)  # the closure holds a lock
+    assert [p.ok for p in res] == [False, False] and res.failed[0].error.type.endswith("PicklingError")
+
+
+def test_dask_without_a_client_is_a_clear_error():
+    distributed = pytest.importorskip("distributed")
+    try:
+        distributed.get_client()
+    except ValueError:
+        pass
+    else:  # pragma: no cover - another module left a default client behind
+        pytest.skip("a dask client is already running in this process")
+    with pytest.raises(ParameterError, match="there is none; start one"):
+        sweep(_neg, {"x": [1]}, executor="dask")
+
+
 def test_dask_local_cluster_identical(serial, dask_client):
     res = sweep(sbar_point, {"rho": RHOS}, seed=SEED, executor=dask_client)
     assert res.executor.startswith("dask (tcp://")
