@@ -18,6 +18,16 @@ a callable ``fn(info)``
 :class:`ProgressBar` is the callable behind ``True``, with a label of your own
 (``progress=ProgressBar("T (4.11)")``).  The style follows
 :func:`rhsc_core.simulate`'s ``progress``: silent in library calls, shown by command lines.
+
+>>> import numpy as np
+>>> from invsets import Polytope, max_positive_invariant
+>>> reports = []
+>>> O = max_positive_invariant(np.array([[0.5, 1.0], [0.0, 0.5]]), Polytope.box([-1, -1], [1, 1]),
+...                            progress=reports.append)
+>>> [(r.iteration, r.rows, r.pending, r.done) for r in reports]
+[(1, 6, 2, False), (2, 6, 0, False), (2, 6, 0, True)]
+>>> reports[-1].reason
+'finitely determined'
 """
 
 from __future__ import annotations

@@ -383,7 +383,8 @@ def sweep(fn: Callable[..., Any], grid, *, executor=None, seed=None, seed_arg: s
         The task, called with a point's entries as keyword arguments (plus ``seed_arg`` with
         ``seed=``).  It and its return value must pickle for a process or cluster executor
         (loky and dask use cloudpickle, so lambdas and closures work there; a plain
-        ``ProcessPoolExecutor`` needs a module-level function).
+        ``ProcessPoolExecutor`` needs a module-level function).  Arguments common to every
+        point: ``functools.partial(fn, runs=20)``.
     grid : dict of name -> values, or list of dicts
         See :func:`grid_points`: the Cartesian product of the values (first name slowest) or the
         given points.
