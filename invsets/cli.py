@@ -196,7 +196,9 @@ def _figure(path, X, S, Sb, Xss) -> None:
     n = X.n
     three = n == 3
     fig = plt.figure(figsize=(6.4, 5.6) if three else (6.0, 5.0))
-    ax = fig.add_subplot(projection="3d" if three else None)
+    # 3-D: draw in the order given (X, S, Sbar, Xss last and on top) rather than by matplotlib's
+    # depth sort, which buries the flat 𝒳ˢˢ inside 𝒮̄
+    ax = fig.add_subplot(projection="3d", computed_zorder=False) if three else fig.add_subplot()
     sets = {"X": X, "S": S, "Sbar": Sb, "Xss": Xss}
     alpha = {"X": 0.1, "S": 0.25, "Sbar": 0.6, "Xss": 0.9} if three else dict.fromkeys(sets, 1.0)
     handles = []
