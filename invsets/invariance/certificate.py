@@ -190,7 +190,8 @@ class Sandwich:
 
 
 def mpi_sandwich(A, X: Polytope, c=None, *, tol: float = 1e-6, contraction: float = 0.99,
-                 max_iter: int = 500, exact_inner: bool = True, constraints_exact=None) -> Sandwich:
+                 max_iter: int = 500, exact_inner: bool = True, constraints_exact=None,
+                 progress=None) -> Sandwich:
     """Bracket the MPI set: exactly invariant inner set, outer iterate, and their Hausdorff distance.
 
     ``inner`` is the λ-contractive MPI set (``contraction``), computed in
@@ -202,6 +203,8 @@ def mpi_sandwich(A, X: Polytope, c=None, *, tol: float = 1e-6, contraction: floa
     :meth:`invsets.SlidingDesign.exact`), and ``constraints_exact`` gives ``X``'s
     rows as rationals.  ``tol``, ``contraction`` and ``max_iter`` are checked as
     in :func:`max_positive_invariant` (:class:`~invsets.errors.ParameterError`).
+    ``progress`` is passed to both iterations (outer first, then inner; see
+    :mod:`invsets.progress`).
     """
     fn = "mpi_sandwich"
     tol = check.nonneg_float(tol, "tol", func=fn, hint=" (default 1e-6)")
@@ -209,10 +212,11 @@ def mpi_sandwich(A, X: Polytope, c=None, *, tol: float = 1e-6, contraction: floa
     max_iter = check.positive_int(max_iter, "max_iter", func=fn)
     A_in = A
     A, c = _validate(A, X, c)
-    outer, oinf = max_positive_invariant(A, X, c, tol=tol, max_iter=max_iter, info=True, warn=False)
+    outer, oinf = max_positive_invariant(A, X, c, tol=tol, max_iter=max_iter, info=True, warn=False,
+                                         progress=progress)
     cval = contraction if any(abs(e) >= 1 - 1e-9 for e in np.linalg.eigvals(A)) else None
     inner, iinf = max_positive_invariant(A_in if exact_inner else A, X, c, contraction=cval, exact=exact_inner,
                                          max_iter=max_iter, info=True, warn=False,
-                                         constraints_exact=constraints_exact)
+                                         constraints_exact=constraints_exact, progress=progress)
     cert = certify_invariance(inner, A_in if exact_inner else A, c)
     return Sandwich(inner, outer, hausdorff_distance(inner, outer), cert, iinf, oinf)

@@ -144,3 +144,15 @@ def test_exception_in_iteration_closes_bar_and_bad_progress_refused():
     bar = ProgressBar(file=buf, use_tqdm=False)
     max_positive_invariant(A2, BOX, progress=bar)
     assert buf.getvalue().endswith("\n")
+
+
+def test_sandwich_passes_progress_to_both_iterations():
+    from invsets import mpi_sandwich
+
+    ex = siso()
+    recs = []
+    sw = mpi_sandwich(ex.design.Abar_eq, ex.X, progress=recs.append, exact_inner=False)
+    finals = [r for r in recs if r.done]
+    assert len(finals) == 2  # outer (tolerance stop), then inner (λ-contractive, finitely determined)
+    assert finals[0].iteration == sw.outer_info.iterations and finals[1].iteration == sw.inner_info.iterations
+    assert finals[1].reason == "finitely determined"
