@@ -188,3 +188,14 @@ def test_progress_reports_points():
     assert res.values == [1, 2, 3]
     assert [r.iteration for r in recs] == [1, 2, 3, 3] and recs[-1].done and recs[-1].total == 3
     assert recs[-1].rows_name == "failed" and recs[-1].rows == 0 and recs[-1].pending == 0
+
+
+def test_missing_extras_name_the_install(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "joblib.externals.loky", None)  # import fails as if absent
+    with pytest.raises(ImportError, match=r"invsets\[sweep\]"):
+        sweep(_neg, {"x": [1]}, executor="loky")
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(ImportError, match=r"dask\[distributed\]"):
+        sweep(_neg, {"x": [1]}, executor="dask")
