@@ -25,6 +25,7 @@ import numpy as np
 
 from invsets import _validate as check
 from invsets.errors import ArgumentTypeError, DimensionError, NonFiniteError, ParameterError
+from invsets.interop import discrete_system, is_statespace
 
 from . import validate as V
 from .result import ClosedLoopResult, StepResult
@@ -57,6 +58,9 @@ def linear_plant(A, B, c=None) -> Callable:
 
 
 def _plant(plant, n, m):
+    if is_statespace(plant):  # a discrete-time python-control StateSpace: its (A, B)
+        s = discrete_system(plant, func="simulate", zero_D=False)
+        plant = (s.A, s.B)
     if isinstance(plant, tuple) and len(plant) in (2, 3):
         plant = linear_plant(*plant)
     step = getattr(plant, "step", None)
@@ -208,8 +212,10 @@ def simulate(
         :class:`~rhsc_core.StepResult`, attributes ``n``, ``m``, ``p`` and ``output(x)``.
     plant : callable, NonlinearModel or tuple
         ``x_next = plant(x, u)``; a :class:`~rhsc_nonlinear.NonlinearModel` (its ``step``);
-        ``(A, B)`` for ``x+ = A x + B u`` (see :func:`linear_plant`).  It may differ from the
-        controller's model (robustness studies).
+        ``(A, B)`` for ``x+ = A x + B u`` (see :func:`linear_plant`); a discrete-time
+        python-control ``StateSpace`` (its ``A, B``; continuous time is refused with the hint to
+        discretise, see :mod:`invsets.interop`).  It may differ from the controller's model
+        (robustness studies).
     x0 : array_like (n,)
         Initial state.
     r : array_like or callable, optional

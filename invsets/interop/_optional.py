@@ -7,9 +7,7 @@ the ``pip`` command that installs it.
 
 from __future__ import annotations
 
-import importlib
-
-from ..errors import InvsetsError
+from ..errors import InvsetsError, ParameterError
 
 __all__ = ["OptionalDependencyError", "require"]
 
@@ -28,10 +26,38 @@ class OptionalDependencyError(InvsetsError, ImportError):
     """
 
 
+def _import_control():
+    import control
+
+    return control
+
+
+def _import_casadi():
+    import casadi
+
+    return casadi
+
+
+def _import_cvxpy():
+    import cvxpy
+
+    return cvxpy
+
+
+# one literal import per package: the layering test of the harness reads every import of the
+# libraries from their source, which a computed module name would hide
+_IMPORTERS = {"control": _import_control, "casadi": _import_casadi, "cvxpy": _import_cvxpy}
+
+
 def require(module: str, func: str):
-    """Import ``module`` or raise :class:`OptionalDependencyError` naming ``func`` and the fix."""
+    """Import ``module`` or raise :class:`OptionalDependencyError` naming ``func`` and the fix.
+
+    ``module`` is one of ``"control"``, ``"casadi"``, ``"cvxpy"``.
+    """
+    if module not in _IMPORTERS:
+        raise ParameterError(f"require: unknown optional package {module!r}; add it to _IMPORTERS")
     try:
-        return importlib.import_module(module)
+        return _IMPORTERS[module]()
     except ImportError as exc:
         dist, extra = _EXTRAS.get(module, (module, None))
         how = f"pip install invsets[{extra}]" if extra else f"pip install {dist}"

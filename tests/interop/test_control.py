@@ -268,3 +268,21 @@ def test_bind_statespace_args_rules():
         bind_statespace_args("f", ["X", None, "X2", "U", "N", "Q", "R", "T"], names, 2)
     with pytest.raises(ArgumentTypeError, match="missing argument.*T"):
         bind_statespace_args("f", ["X", "U", "N", "Q", "R", None, None, None], names, 2)
+
+
+def test_simulate_takes_a_statespace_plant():
+    """rhsc_core.simulate with a StateSpace as the plant runs the same loop as with (A, B);
+    continuous time is refused with the c2d hint (a StateSpace is callable: it used to be
+    called as x_next = plant(x, u) and failed inside python-control)."""
+    from rhsc_core import simulate
+    from rhsc_linear import TrackingRHSC
+
+    ex = examples.siso()
+    ctrl = TrackingRHSC(ex.design, ex.X, ex.U, 5)
+    r = np.r_[np.full(6, 0.5), np.full(6, -0.5)]
+    a = simulate(ctrl, siso(0.1), np.zeros(2), r)
+    b = simulate(ctrl, (ex.A, ex.B), np.zeros(2), r)
+    np.testing.assert_array_equal(a.x, b.x)
+    assert a.all_optimal and a.x[1, 1] == pytest.approx(0.4, abs=1e-6)  # B u_0 = 0.7 * 4/7
+    with pytest.raises(AssumptionError, match="c2d"):
+        simulate(ctrl, siso(0), np.zeros(2), r)

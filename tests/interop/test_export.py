@@ -284,8 +284,11 @@ def test_missing_control_gives_the_install_command(monkeypatch):
     monkeypatch.setitem(sys.modules, "control", None)
     with pytest.raises(OptionalDependencyError, match=r"pip install invsets\[control\]"):
         to_statespace(np.eye(2))
-    with pytest.raises(OptionalDependencyError, match="no_such_package_xyz"):
-        require("no_such_package_xyz", "f")
+    monkeypatch.setitem(sys.modules, "casadi", None)
+    with pytest.raises(OptionalDependencyError, match=r"pip install invsets\[casadi\]"):
+        require("casadi", "f")
+    with pytest.raises(ValueError, match="unknown optional package"):
+        require("no_such_package_xyz", "f")  # only literal imports (the layering check reads them)
 
 
 def test_importing_invsets_loads_neither_casadi_nor_control():
