@@ -68,9 +68,12 @@ from invsets.geometry.redundancy import naive_redundant_rows
 ROOT = Path(__file__).resolve().parent.parent
 
 DIMS = (2, 3, 4, 5, 6)
-FACETS = (20, 50, 100, 200, 400)
+# m per family: the facet family has 1.25 m rows, so m = 320 and 1600 give the 400- and 2000-row
+# rows of issue 14; the random-offset family has m rows
+FACETS = {"facet": (20, 50, 100, 200, 320, 400, 1600), "random-offset": (20, 50, 100, 200, 400, 2000)}
 TOOLKIT_REPS = 5
 BASELINE_REPS = 3
+BASELINE_REPS_LARGE = 1  # rows >= 1000: one naive run takes 10-60 s
 
 PROJ_DIMS = (3, 4, 5, 6)
 PROJ_ROWS = (20, 50, 100)
@@ -127,13 +130,28 @@ def timed(fn, reps, budget=None):
     return statistics.median(times), len(times), out, c.total, c.by_backend["highs"]
 
 
+def timed_pair(fn, ref, reps):
+    """``fn`` and ``ref`` run alternately ``reps`` times each; returns ``timed``'s tuple for ``fn``
+    followed by the median seconds and the last result of ``ref``."""
+    times, rtimes = [], []
+    for _ in range(reps):
+        with count_lps() as c:
+            t0 = time.perf_counter()
+            out = fn()
+            times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        rout = ref()
+        rtimes.append(time.perf_counter() - t0)
+    return (statistics.median(times), reps, out, c.total, c.by_backend["highs"],
+            statistics.median(rtimes), rout)
+
+
 def _match_rows(A, b, Ak, bk):
     """Indices of the rows of (A, b) (unit normals) equal to the rows of (Ak, bk)."""
-    H = np.hstack([A, b[:, None]])
-    Hk = np.hstack([Ak, bk[:, None]])
-    d = np.linalg.norm(H[None, :, :] - Hk[:, None, :], axis=2)
-    idx = np.argmin(d, axis=1)
-    if np.any(d[np.arange(idx.size), idx] > 1e-9):
+    from scipy.spatial import cKDTree
+
+    d, idx = cKDTree(np.hstack([A, b[:, None]])).query(np.hstack([Ak, bk[:, None]]))
+    if np.any(d > 1e-9):
         raise SystemExit("FAIL: a row returned by minimal() is not a row of the input")
     return np.sort(idx)
 
@@ -143,12 +161,17 @@ def bench_redundancy():
     rows = []
     for fam, (make, fid) in FAMILIES.items():
         for n in DIMS:
-            for m in FACETS:
+            for m in FACETS[fam]:
                 seed = seed_of(fid, n, m)
                 A, b = make(m, n, seed)
-                t_tk, r_tk, P, lp_tk, hi_tk = timed(lambda: Polytope(A, b).minimal(), TOOLKIT_REPS)
+                # toolkit and daqp.minrep alternate, repetition by repetition, so that both see
+                # the same load (their ratio is the bar of issue 14)
+                Ac, bc = np.ascontiguousarray(A), np.ascontiguousarray(b)
+                t_tk, r_tk, P, lp_tk, hi_tk, t_dq, red_mask = timed_pair(
+                    lambda: Polytope(A, b).minimal(), lambda: daqp.minrep(Ac, bc), TOOLKIT_REPS)
                 t_bl, r_bl, keep, lp_bl, _ = timed(
-                    lambda: naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs"), BASELINE_REPS
+                    lambda: naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs"),
+                    BASELINE_REPS if A.shape[0] < 1000 else BASELINE_REPS_LARGE,
                 )
                 if P.is_empty or P.Ae.shape[0]:
                     raise SystemExit(f"FAIL: {fam} n={n} m={m}: expected a full-dimensional set")
@@ -164,10 +187,8 @@ def bench_redundancy():
                         f"(toolkit only {sorted(set(tk_rows) - set(keep))}, baseline only "
                         f"{sorted(set(keep) - set(tk_rows))})"
                     )
-                # DAQP's own redundancy removal (C, one call): the speed bar of issue 14; its
-                # rows are compared with the toolkit's, not required to agree
-                Ac, bc = np.ascontiguousarray(A), np.ascontiguousarray(b)
-                t_dq, _, red_mask, _, _ = timed(lambda: daqp.minrep(Ac, bc), TOOLKIT_REPS)
+                # DAQP's own redundancy removal (C, one call): its rows are compared with the
+                # toolkit's, not required to agree
                 dq_rows = np.flatnonzero(np.asarray(red_mask) == 0)
                 row = dict(family=fam, n=n, m=m, seed=seed, m_rows=A.shape[0], irr=keep.size,
                            t_tk=t_tk, r_tk=r_tk, t_bl=t_bl, r_bl=r_bl, ratio=t_bl / t_tk,
@@ -288,13 +309,16 @@ def write_report(path, red, proj, info, total_s):
     w("- toolkit: `Polytope(A, b).minimal()` on a fresh object per repetition "
       f"(`minimal_hrep` with `DEFAULT_TOL`), {TOOLKIT_REPS} repetitions;")
     w("- baseline: `naive_redundant_rows(A, b, DEFAULT_TOL, backend=\"highs\")`: one scipy HiGHS LP "
-      f"per row on the whole current system, {BASELINE_REPS} repetitions;")
-    w("- `daqp.minrep` (DAQP's redundancy removal in C, one call on the same rows, 5 repetitions): the speed bar of issue 14 (`minimal()` within 2x of it); `minrep same rows` says whether it keeps exactly the rows of the baseline (not required);")
+      f"per row on the whole current system, {BASELINE_REPS} repetitions ({BASELINE_REPS_LARGE} from 1000 rows on);")
+    w("- `daqp.minrep` (DAQP's redundancy removal in C, one call on the same rows, 5 repetitions, alternating with the toolkit's so that both see the same load): the speed bar of issue 14 (`minimal()` within 2x of it); `minrep same rows` says whether it keeps exactly the rows of the baseline (not required);")
     w("- both must keep exactly the same rows (checked row by row, the script aborts otherwise): "
       "the `irredundant` column is the common count;")
     w("- LPs: LPs solved in one run, counted with `invsets.geometry.lp.count_lps` (toolkit: total, "
-      "in brackets the ones answered by the HiGHS fallback).  In dimension `n <= 3` the toolkit "
-      "decides facets from one cddlib vertex enumeration, which is not an LP and is not counted.")
+      "in brackets the ones answered by the HiGHS fallback).  The toolkit "
+      "classifies the rows with `daqp.minrep` and certifies the result (`invsets.geometry.minrep`): "
+      "witness rays for kept rows, Farkas certificates from a batched dual simplex method for "
+      "removed rows; the counted LPs are the Chebyshev centre, the 2 n box LPs and the rows the "
+      "batch left open.")
     w("")
     w("Families (unit normals uniform on the sphere): **facet**: `m` rows tangent to the unit sphere "
       "(`b = 1`, each a facet) plus `m/4` rows with `b` uniform in `[1.2, 2.2]` (redundant unless "
@@ -314,18 +338,23 @@ def write_report(path, red, proj, info, total_s):
               f"{_ms(r['t_bl'])} | {r['ratio']:.1f} | {r['lp_tk']} ({r['hi_tk']}) | {r['lp_bl']} | "
               f"{_ms(r['t_dq'])} | {r['t_tk'] / r['t_dq']:.1f} | {'yes' if r['dq_same'] else 'no'} |")
     w("")
-    w("### Summary for m = 400")
+    w("### Summary against issue 14")
     w("")
-    w("The bar of the issue is a ratio of at least 30 on the 400-facet cases with the same "
-      "irredundant count.")
+    w("Bars: `minimal()` within 2x of `daqp.minrep` on every row, and at least 100x faster than "
+      "the one-LP-per-row baseline on the 400- and 2000-row rows.")
     w("")
     for fam in FAMILIES:
-        rr = [r for r in red if r["family"] == fam and r["m"] == 400]
-        ratios = [r["ratio"] for r in rr]
-        below = [f"n={r['n']} ({r['ratio']:.1f}x)" for r in rr if r["ratio"] < 30]
-        w(f"- `{fam}`, m = 400: ratio min {min(ratios):.1f}x, median {statistics.median(ratios):.1f}x, "
-          f"max {max(ratios):.1f}x over n = {', '.join(str(r['n']) for r in rr)}; "
-          + ("all cases at or above 30x." if not below else f"below 30x: {', '.join(below)}."))
+        rr = [r for r in red if r["family"] == fam]
+        q = [r["t_tk"] / r["t_dq"] for r in rr]
+        within = [r for r in rr if r["t_tk"] / r["t_dq"] <= 2.0]
+        big = [r for r in rr if r["m_rows"] in (400, 2000)]
+        w(f"- `{fam}`: toolkit/minrep min {min(q):.2f}x, median {statistics.median(q):.2f}x, "
+          f"max {max(q):.2f}x; within 2x on {len(within)} of {len(rr)} rows"
+          + (f" (rows >= {min(r['m_rows'] for r in within)} rows: "
+             f"{sum(1 for r in rr if r['m_rows'] >= min(x['m_rows'] for x in within) and r in within)}"
+             f" of {sum(1 for r in rr if r['m_rows'] >= min(x['m_rows'] for x in within))})" if within else "")
+          + "; naive/toolkit on the 400/2000-row rows: "
+          + ", ".join(f"n={r['n']} {r['m_rows']} rows {r['ratio']:.0f}x" for r in big) + ".")
     w("")
     w("## 2. Projection onto `[x0, x1]`: `project()` vs scipy qhull vertex route")
     w("")

@@ -7,6 +7,12 @@ restricted to the affine hull, scaled to unit norm and irredundant.
 
 Algorithm (for the inequalities, after the affine hull is factored out):
 
+0. *Fast path* (:func:`invsets.geometry.minrep.certified_minrep`): DAQP's
+   ``minrep`` classifies all rows in one C call and the classification is
+   certified in batch (witness rays for the kept rows, Farkas certificates from
+   a vectorised dual simplex method for the removed ones); only when a
+   certificate contradicts DAQP do the steps below (or, in dimension <= 3, the
+   vertex route) decide.
 1. *Pre-filter*: duplicate rows are merged and rows that are constant on the
    affine hull are dropped (or prove the set empty).
 2. *Ray shooting* from the Chebyshev centre (one LP): for each of many
@@ -42,6 +48,7 @@ from ..errors import SolverError
 from ..tolerance import Tolerance
 from .cddwrap import implicit_equalities
 from .lp import max_linear, max_linear_dual, solve_lp
+from .minrep import certified_minrep
 
 __all__ = ["minimal_hrep", "MinimalHRep", "naive_redundant_rows", "affine_hull", "central_partners"]
 
@@ -547,10 +554,9 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
                     return minimal_hrep(Ax, by + Ax @ x0, A_eq, b_eq, tol, _depth + 1)
             return minimal_hrep(A, b, A_eq, b_eq, tol, _depth + 1)
         # no direction of the candidate rows is thin after all: treat the set as full-dimensional
-    if d <= 3:
+    keep = certified_minrep(Ar, br, y0, tol)
+    if keep is None and d <= 3:
         keep = _irredundant_by_vertices(Ar, br, tol, y0)
-    else:
-        keep = None
     if keep is None:
         rng = np.random.default_rng(12345)
         pairs = central_partners(Ar, br)

@@ -1,0 +1,334 @@
+"""Redundancy removal classified by DAQP's ``minrep`` and certified in batch.
+
+:func:`certified_minrep` is the fast path of
+:func:`invsets.geometry.redundancy.minimal_hrep` for a full-dimensional set
+``{y : Ar y <= br}`` (unit rows, an interior point ``y0`` known).  DAQP's
+``minrep`` (D. Arnström, D. Axehill, "A dual active-set solver for embedded
+quadratic programming using recursive LDL^T updates", IEEE TAC 2022; its
+redundancy removal runs the same solver in C, one call for all rows) proposes
+the irredundant rows ``K``; nothing it says is taken on trust:
+
+* a **kept** row ``j`` is shown not to be implied by the other kept rows by a
+  witness point: a ray from ``y0`` (along ``a_j``, then turned parallel to the
+  rows that block it, :func:`_kept_witnessed`) leaves ``P_K = {y : A_K y <= b_K}``
+  through row ``j`` alone, and at the next row it meets, the point satisfies
+  every other row and exceeds row ``j``.  Rows without such a ray go to a
+  batched dual simplex method (:func:`_batched_dual_simplex`, row ``j`` raised
+  by 1: an optimum above ``b_j`` is a witness) and then to one LP each
+  (:func:`invsets.geometry.lp.max_linear_dual`, against the rows still kept, so
+  that of two nearly equal rows one stays).  A kept row is dropped only when the
+  others imply it to the absolute tolerance (``max a_j y <= b_j + tol.atol``).
+* a **removed** row ``j`` is proved redundant for ``P_K`` by a Farkas
+  certificate ``y >= 0``, ``A_K^T y = a_j``, ``b_K . y <= b_j + tol.bound(b_j)``
+  (then ``a_j y <= b_j + tol`` on ``P_K``, hence ``P = P_K``): the dual simplex
+  method run for all removed rows at once in numpy, from a box around ``P_K``
+  (``2 d`` certified LPs: valid rows that the certificate may use) and stopped
+  for a row as soon as its dual bound is below its offset; every certificate is
+  recomputed from its basis and checked.  A row it does not settle gets one LP.
+
+Within the rest of the tolerance band (``max a_j y`` between ``b_j + tol.atol``
+and ``b_j + tol.bound(b_j)``) DAQP's verdict stands, either way (a line 1.1e-9
+deep among 1000 tangent lines stays, as the vertex route of the plane keeps it);
+outside it the rule is that of the LP route and of
+:func:`~invsets.geometry.redundancy.naive_redundant_rows` (row ``j`` is
+redundant when ``max a_j y`` over the other rows is at most
+``b_j + tol.bound(b_j)``).  If a certificate contradicts DAQP (a removed row
+cuts ``P_K``) or a basis is singular, ``None`` is returned and the caller's own
+route decides.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..tolerance import Tolerance
+from .lp import max_linear, max_linear_dual
+
+try:
+    import daqp as _daqp
+except ImportError:  # pragma: no cover - DAQP is a dependency
+    _daqp = None
+
+__all__ = ["certified_minrep"]
+
+# tolerance of the Farkas certificates, as for every accepted LP optimum (lp._CERT_TOL)
+_CERT_TOL = 1e-9
+# a direction component below this is "parallel" in the ratio tests of the rays and of the
+# dual simplex method
+_PIVOT_TOL = 1e-12
+# rounding level of a row's value: a kept row implied by the others to within this (relative)
+# is always dropped (a weakly redundant row, such as a box side through an edge of two others)
+_ROUND_TOL = 1e-12
+# a basis whose determinant is below this (rows of unit norm) is treated as singular
+_SINGULAR = 1e-12
+# pivots of the batched dual simplex method: 2 d + _DUAL_ITERS_EXTRA (rows still open after that
+# many get one LP each; on the benchmark families 1-3 % of the rows are left, measured)
+_DUAL_ITERS_EXTRA = 2
+# rounds of witness rays per kept row (_kept_witnessed)
+_WITNESS_ROUNDS = 4
+# below this many problems per dimension, one LP each is cheaper than the batched dual simplex
+# method (whose cost per pivot is mostly fixed numpy overhead)
+_BATCH_MIN_PER_DIM = 3
+
+
+def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS):
+    """Rows of ``P_K = {y : AK y <= bK}`` proved facets by a witness ray (module docstring).
+
+    ``sK > 0`` are the slacks at the interior point ``y0``.  The ray ``y0 + t v_j`` along
+    ``v_j = a_j`` meets row ``i`` at ``s_i / (a_i . v_j)``; when row ``j`` is met first, alone,
+    and the next row only at ``t2``, the point at ``t2`` satisfies every other row and exceeds
+    row ``j`` by ``(t2 - t1) a_j . v_j``: if that is more than ``thr_j``, row ``j`` is a facet.
+    A ray blocked by row ``h`` is turned parallel to ``h`` (``v_j -= (a_h . v_j) a_h``) and tried
+    again, up to ``rounds`` times.  Returns a boolean mask."""
+    k = AK.shape[0]
+    W = AK / sK[:, None]  # row i scaled by 1 / s_i: (W v)_i = 1 / (hit time of row i)
+    wit = np.zeros(k, dtype=bool)
+    todo = np.arange(k)
+    V = AK.copy()  # ray directions, one row per candidate
+    for _ in range(rounds):
+        if todo.size == 0:
+            break
+        Q = W @ V.T  # (k, u): inverse hit times
+        u = np.arange(todo.size)
+        q1 = Q[todo, u].copy()  # own row
+        Q[todo, u] = -np.inf
+        h = np.argmax(Q, axis=0)
+        q2 = Q[h, u]
+        av = np.einsum("ij,ij->i", AK[todo], V)
+        # own row first and alone; margin (t2 - t1) a_j . v_j with t = 1 / q (t2 = inf if q2 <= 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gap = np.where(q2 > 0.0, 1.0 / q2, np.inf) - 1.0 / q1  # NaN (q1 <= 0) fails below
+            ok = (q1 > 0.0) & (q1 > q2 * (1 + 1e-9)) & (gap * av > thr[todo])
+        wit[todo[ok]] = True
+        keep = ~ok & (q1 > 0.0)
+        todo, V, h = todo[keep], V[keep], h[keep]
+        Ah = AK[h]
+        V = V - np.einsum("ij,ij->i", Ah, V)[:, None] * Ah
+    return wit
+
+
+def _start_bases(G, AR, own):
+    """Dual-feasible starting bases (rows of ``G``, ``-1`` where none was found) for the problems
+    ``max a_r . y`` over ``G y <= g``: the row's own index ``own[r]`` (when ``>= 0``) with its
+    ``d - 1`` nearest normals (``y = e_own``), else the ``d`` rows whose normals are nearest to
+    ``a_r`` when ``a_r`` lies in their cone."""
+    r, d = AR.shape
+    m = G.shape[0]
+    if m < d:
+        return np.full((r, d), -1)
+    sim = AR @ G.T  # (r, m)
+    has = own >= 0
+    sim[np.flatnonzero(has), own[has]] = np.inf  # the own row first
+    S = np.argpartition(-sim, d - 1, axis=1)[:, :d] if m > d else np.tile(np.arange(m), (r, 1))
+    GS = G[S]  # (r, d, d)
+    ok = np.abs(np.linalg.det(GS)) > _SINGULAR
+    if np.any(ok):
+        y = _solve_t(GS[ok], AR[ok])
+        ok[ok] = np.all(np.isfinite(y), axis=1) & (y.min(axis=1) >= -1e-12)
+    return np.where(ok[:, None], S, -1)
+
+
+def _solve_t(GB, a):
+    """``y`` with ``GB[r]^T y[r] = a[r]`` for a stack of non-singular ``(d, d)`` matrices."""
+    return np.linalg.solve(np.transpose(GB, (0, 2, 1)), a[:, :, None])[:, :, 0]
+
+
+def _batched_dual_simplex(G, g, AR, bound, y0, max_iter, own=None, box_bounds=None):
+    """Dual simplex method for ``max a_r . y s.t. G y <= g``, one problem per row ``a_r`` of ``AR``
+    (problem ``r`` has its own row ``own[r]`` of ``G`` raised by 1, when ``own[r] >= 0``).
+
+    Each problem starts from a dual-feasible basis (:func:`_start_bases`, else a box of
+    half-width ``M`` around ``y0``: rows ``+-e_i`` with the signs of ``a_r``) and pivots (the most
+    violated row enters; the ratio test keeps the multipliers non-negative) until its dual bound
+    ``g_B . y_B`` is at most ``bound[r]`` with no box row in the basis (redundant), or the basis
+    point is primal feasible (the optimum), or ``max_iter`` pivots are spent.
+
+    Returns ``(proved, above, X)``: ``proved`` the problems whose bound was reached, each
+    certificate recomputed by a fresh solve and checked (``y >= -tol``,
+    ``|G_B^T y - a| <= tol (1 + |a|)``, ``g_B . y <= bound``); ``above`` those whose optimum
+    lies above their bound, with ``X`` its maximiser (the caller checks it as a witness).
+    """
+    r, d = AR.shape
+    m = G.shape[0]
+    own = np.full(r, -1) if own is None else own
+    Gx = np.vstack([G, np.eye(d), -np.eye(d)])
+    if box_bounds is None:
+        M = 1e3 * (1.0 + float(np.abs(g).max(initial=0.0)) + float(np.abs(y0).max(initial=0.0)))
+        gx = np.concatenate([g, y0 + M, M - y0])
+        mreal = m
+        B = _start_bases(G, AR, own)
+    else:  # a box known to contain the set: its rows may stay in a certificate
+        gx = np.concatenate([g, box_bounds[0], -box_bounds[1]])
+        mreal = m + 2 * d
+        B = np.full((r, d), -1)
+    cols = np.arange(d)
+    box = B[:, 0] < 0
+    B[box] = np.where(AR[box] >= 0, m + cols, m + d + cols)
+    Binv = np.zeros((r, d, d))
+    bi = np.flatnonzero(box)
+    Binv[bi[:, None], cols, cols] = np.where(AR[bi] >= 0, 1.0, -1.0)
+    if bi.size < r:
+        Binv[~box] = np.linalg.inv(Gx[B[~box]])
+    proved = np.zeros(r, dtype=bool)
+    above = np.zeros(r, dtype=bool)
+    X = np.zeros((r, d))
+    GxT = np.ascontiguousarray(Gx.T)
+    gxt = gx + _PIVOT_TOL * (1.0 + np.abs(gx))  # a row is violated beyond this
+    # working copies of the open problems (compacted as problems finish)
+    idx, Bo, Io, ow, Ao, bo = np.arange(r), B.copy(), Binv, own, AR, bound
+    for _ in range(max_iter + 1):
+        k = idx.size
+        if k == 0:
+            break
+        ar = np.arange(k)
+        gB = gx[Bo]
+        hown = np.flatnonzero(ow >= 0)
+        if hown.size:
+            gB[hown] += Bo[hown] == ow[hown, None]
+        x = np.einsum("rij,rj->ri", Io, gB)  # basic point G_B^-1 g_B
+        obj = np.einsum("ri,ri->r", Ao, x)
+        done = (obj <= bo) & (Bo.max(axis=1) < mreal)
+        viol = x @ GxT
+        viol -= gxt
+        if hown.size:
+            viol[hown, ow[hown]] -= 1.0
+        kin = np.argmax(viol, axis=1)
+        opt = ~done & (viol[ar, kin] <= 0.0)  # primal feasible: the optimum, above the bound
+        if np.any(done):
+            proved[idx[done]] = True
+            B[idx[done]] = Bo[done]
+        if np.any(opt):
+            above[idx[opt]] = Bo[opt].max(axis=1) < mreal
+            X[idx[opt]] = x[opt]
+        go = ~done & ~opt
+        if not go.all():
+            idx, Bo, Io, ow, Ao, bo, kin = idx[go], Bo[go], Io[go], ow[go], Ao[go], bo[go], kin[go]
+            k = idx.size
+            ar = np.arange(k)
+            if k == 0:
+                break
+        Gk = Gx[kin]  # (k, d) entering rows
+        w = np.einsum("rji,rj->ri", Io, Gk)  # w_i = G_k . Binv[:, i]
+        y = np.einsum("rji,rj->ri", Io, Ao)  # y_i = a . Binv[:, i]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(w > _PIVOT_TOL, np.maximum(y, 0.0) / w, np.inf)
+        p = np.argmin(t, axis=1)
+        ok = np.isfinite(t[ar, p])  # no positive w: the LP is infeasible (left undecided)
+        if not ok.all():
+            idx, Bo, Io, ow, Ao, bo, kin, Gk, w, p = (v[ok] for v in (idx, Bo, Io, ow, Ao, bo, kin, Gk, w, p))
+            ar = np.arange(idx.size)
+        col = Io[ar, :, p]  # (k, d)
+        u = np.einsum("rj,rji->ri", Gk, Io)  # G_k^T Binv
+        u[ar, p] -= 1.0
+        u /= w[ar, p][:, None]
+        Io = Io - col[:, :, None] * u[:, None, :]
+        Bo = Bo.copy()
+        Bo[ar, p] = kin
+    # final check of every claimed certificate, from a fresh solve
+    idx = np.flatnonzero(proved)
+    if idx.size:
+        Bi = B[idx]
+        GB = Gx[Bi]  # (k, d, d)
+        y = np.full((idx.size, d), np.nan)
+        nz = np.abs(np.linalg.det(GB)) > _SINGULAR
+        if np.any(nz):
+            y[nz] = _solve_t(GB[nz], AR[idx][nz])
+        res = np.abs(np.einsum("rij,ri->rj", GB, y) - AR[idx]).max(axis=1)
+        gB = gx[Bi] + (Bi == own[idx][:, None])
+        val = np.einsum("ri,ri->r", gB, np.maximum(y, 0.0))
+        good = ((y.min(axis=1) >= -_CERT_TOL) & (res <= _CERT_TOL * (1.0 + np.abs(AR[idx]).max(axis=1)))
+                & (val <= bound[idx]))
+        proved[idx[~good]] = False
+    return proved, above, X
+
+
+def certified_minrep(Ar, br, y0, tol: Tolerance):
+    """Irredundant rows of the full-dimensional ``{y : Ar y <= br}`` (unit rows, ``y0`` interior).
+
+    DAQP's ``minrep`` classifies the rows; every kept row is proved a facet (or at least not
+    implied outright by the others) and every removed row proved redundant to the tolerance
+    (module docstring).  Returns the sorted indices of the irredundant rows, or ``None`` when
+    DAQP is missing, fails, or contradicts a certificate (the caller's own route decides then).
+    """
+    try:
+        return _certified_minrep(Ar, br, y0, tol)
+    except np.linalg.LinAlgError:  # a singular basis somewhere: the LP route decides
+        return None
+
+
+def _certified_minrep(Ar, br, y0, tol: Tolerance):
+    m, d = Ar.shape
+    if _daqp is None or m == 0 or d == 0:
+        return None
+    A = np.ascontiguousarray(Ar, dtype=float)
+    b = np.ascontiguousarray(br, dtype=float)
+    try:
+        red = np.asarray(_daqp.minrep(A, b))
+    except Exception:  # noqa: BLE001 - any failure: the LP route decides
+        return None
+    if red.shape != (m,):
+        return None
+    K = np.flatnonzero(red == 0)
+    R = np.flatnonzero(red != 0)
+    if K.size == 0:
+        return None
+    thr = tol.bound(br)
+    slack = br - Ar @ y0
+    if np.any(slack <= 0.0):
+        return None  # y0 is not interior
+    AK, bK, sK = A[K], b[K], slack[K]
+    iters = 2 * d + _DUAL_ITERS_EXTRA
+    batch = _BATCH_MIN_PER_DIM * d
+    keep = np.ones(K.size, dtype=bool)
+    # a kept row goes only when the others imply it to the absolute tolerance (value <= b_j +
+    # tol.atol, and at least to rounding); in the rest of the band DAQP's verdict stands
+    tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bK)))
+    wit = _kept_witnessed(AK, sK, tK)
+    todo = np.flatnonzero(~wit)
+    if todo.size >= batch:
+        # max a_j y over K with row j raised by 1: an optimum above b_j + thr is a witness
+        proved, above, X = _batched_dual_simplex(AK, bK, AK[todo], bK[todo] + tK[todo], y0, iters, own=todo)
+        wit[todo[proved]] = False  # implied by the rest: decided one by one below
+        if np.any(above):
+            Xa, ja = X[above], todo[above]
+            r = Xa @ AK.T - bK  # (k, |K|)
+            r[np.arange(ja.size), ja] = -np.inf
+            ok = (r.max(axis=1) <= _CERT_TOL * (1.0 + np.abs(bK).max())) & (
+                np.einsum("ij,ij->i", Xa, AK[ja]) > bK[ja] + tK[ja])
+            wit[ja[ok]] = True
+    # one LP each, against the rows still kept: of two (nearly) equal rows only one may go
+    for i in np.flatnonzero(~wit):
+        bb = bK.copy()
+        bb[i] += 1.0
+        value, x, _ = max_linear_dual(AK[i], AK[keep], bb[keep])
+        if x is None:
+            return None
+        if value <= bK[i] + tK[i]:
+            keep[i] = False  # DAQP kept a row that the rest implies
+    if not keep.all():
+        K, AK, bK = K[keep], AK[keep], bK[keep]
+    proved = np.zeros(R.size, dtype=bool)
+    if R.size >= batch + 2 * d:
+        # a box around P_K, from 2 d certified LPs: valid rows, so a certificate may use them,
+        # and a start much closer to the optimum than a big box (d pivots fewer, measured)
+        hi = np.empty(d)
+        lo = np.empty(d)
+        for i in range(d):
+            e = np.zeros(d)
+            e[i] = 1.0
+            hi[i], xh = max_linear(e, AK, bK)
+            v, xl = max_linear(-e, AK, bK)
+            lo[i] = -v
+            if xh is None or xl is None:
+                return None
+        pad = _CERT_TOL * (1.0 + np.maximum(np.abs(hi), np.abs(lo)))
+        proved, above, _ = _batched_dual_simplex(AK, bK, A[R], b[R] + thr[R], y0, iters,
+                                                 box_bounds=(hi + pad, lo - pad))
+        if np.any(above):
+            return None
+    for i in np.flatnonzero(~proved):
+        j = R[i]
+        value, x, _ = max_linear_dual(A[j], AK, bK)
+        if x is None or value > b[j] + thr[j]:
+            return None  # DAQP removed a row that cuts the set (or the LP failed)
+    return np.sort(K)

@@ -1,0 +1,97 @@
+"""The certified DAQP fast path of minimal(): :func:`invsets.geometry.minrep.certified_minrep`.
+
+References: :func:`invsets.geometry.redundancy.naive_redundant_rows` (one HiGHS LP per row, no
+DAQP, no ray shooting) on random systems, and hand-made wrong classifications fed in place of
+``daqp.minrep``: the certificates must catch a removed facet and a kept redundant row.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from geom_helpers import rng_for
+
+from invsets import DEFAULT_TOL
+from invsets.geometry import minrep
+from invsets.geometry.redundancy import _chebyshev, naive_redundant_rows
+
+
+def _unit(A, b):
+    nr = np.linalg.norm(A, axis=1)
+    return A / nr[:, None], b / nr
+
+
+def _random_system(seed, m, d):
+    rng = rng_for(seed)
+    return _unit(rng.standard_normal((m, d)), rng.uniform(1.0, 2.0, m))
+
+
+@pytest.mark.parametrize("d, m", [(2, 60), (3, 80), (4, 120), (5, 120), (6, 150)])
+def test_same_rows_as_one_lp_per_row(d, m):
+    A, b = _random_system(1400 + d, m, d)
+    y0, _ = _chebyshev(A, b)
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    assert keep is not None
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+
+
+def _with_fake_minrep(monkeypatch, mask):
+    class Fake:
+        @staticmethod
+        def minrep(A, b):
+            return np.asarray(mask, dtype=np.int32)
+
+    monkeypatch.setattr(minrep, "_daqp", Fake)
+
+
+def test_a_removed_facet_is_caught(monkeypatch):
+    # the cube [-1, 1]^4 with one redundant row x1 + x2 <= 3; a classification that drops the
+    # facet x1 <= 1 must not be accepted (the removed row's LP over the rest is 2 > 1)
+    d = 4
+    A = np.vstack([np.eye(d), -np.eye(d), [[1, 1, 0, 0]]])
+    b = np.r_[np.ones(2 * d), 3.0]
+    A, b = _unit(A, b)
+    mask = np.zeros(A.shape[0], dtype=int)
+    mask[0] = 1  # "x1 <= 1 is redundant": wrong
+    _with_fake_minrep(monkeypatch, mask)
+    y0, _ = _chebyshev(A, b)
+    assert minrep.certified_minrep(A, b, y0, DEFAULT_TOL) is None
+
+
+def test_a_kept_redundant_row_is_dropped(monkeypatch):
+    # a classification that keeps everything: the redundant row (max of x1 + x2 on the cube is
+    # 2 < 3) goes, the eight facets stay
+    d = 4
+    A = np.vstack([np.eye(d), -np.eye(d), [[1, 1, 0, 0]]])
+    b = np.r_[np.ones(2 * d), 3.0]
+    A, b = _unit(A, b)
+    _with_fake_minrep(monkeypatch, np.zeros(A.shape[0], dtype=int))
+    y0, _ = _chebyshev(A, b)
+    np.testing.assert_array_equal(minrep.certified_minrep(A, b, y0, DEFAULT_TOL), np.arange(2 * d))
+
+
+def test_of_two_equal_rows_one_stays(monkeypatch):
+    # a square with its right side given twice (1e-13 apart, below the duplicate merge): each copy
+    # is implied by the other, and exactly one must stay (the set would lose that side otherwise)
+    A = np.array([[1.0, 0], [1.0, 1e-13], [-1, 0], [0, 1], [0, -1]])
+    b = np.ones(5)
+    A, b = _unit(A, b)
+    _with_fake_minrep(monkeypatch, np.zeros(5, dtype=int))
+    y0, _ = _chebyshev(A, b)
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    assert keep is not None and keep.size == 4 and set(keep) >= {2, 3, 4}
+
+
+def test_many_removed_rows_use_the_batched_certificates(monkeypatch):
+    # 400 rows in R^4, most redundant: the batch proves them, the LPs left are few (the Chebyshev
+    # centre is not counted here: it is computed before); the rows agree with the naive route
+    from invsets.geometry.lp import count_lps
+
+    A, b = _random_system(1499, 400, 4)
+    y0, _ = _chebyshev(A, b)
+    with count_lps() as c:
+        keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+    removed = A.shape[0] - keep.size
+    assert removed > 200
+    assert c.total < removed / 4
