@@ -15,6 +15,8 @@ simulation).
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from applications.auv.cache import RESULTS, SLSQP_RESULTS, VARIANTS, load_runs
@@ -44,7 +46,8 @@ def _study_row(label: str, pattern: str, scenario: str = "nominal", solver: str 
                operator: str = "thesis", variant: dict | None = None) -> list[Row]:
     """One row of a cached study of ``results/variants/`` (files ``pattern``) beside the thesis'
     row: the RMS per ρ (mean over seeds), ``*`` = D–E not reached in some run; ok = every run
-    reaches D–E and lies within ±25 % of the thesis' value."""
+    reaches D–E and lies within ±25 % of the thesis' value, and where the thesis has "fail" some
+    run misses D–E."""
     runs = [r for r in load_runs(VARIANTS, solver, operator=operator, variant=variant, pattern=pattern)
             if r["scenario"] == scenario]
     vals = _row_values(runs)
@@ -55,10 +58,13 @@ def _study_row(label: str, pattern: str, scenario: str = "nominal", solver: str 
     th = " / ".join("fail" if t is None else f"{t:.4f}" for t in ths)
     comp = " / ".join(f"{vals[(scenario, rho)][0]:.4f}"
                       f"{'' if vals[(scenario, rho)][1] == vals[(scenario, rho)][2] else '*'}" for rho in rhos)
-    ok = all(t is not None and vals[(scenario, rho)][1] == vals[(scenario, rho)][2]
-             and abs(vals[(scenario, rho)][0] / t - 1) <= 0.25 for rho, t in zip(rhos, ths, strict=True))
-    return [Row(f"5.2 {scenario} {label}, ρ = {'/'.join(map(str, rhos))} (cached study, {solver}; "
-                "* = D–E missed; ±25 %)", th, comp, ok, claim=True)]
+    ok = all((vals[(scenario, rho)][1] < vals[(scenario, rho)][2]) if t is None else
+             (vals[(scenario, rho)][1] == vals[(scenario, rho)][2] and abs(vals[(scenario, rho)][0] / t - 1) <= 0.25)
+             for rho, t in zip(rhos, ths, strict=True))
+    seeds = sorted({r["seed"] for r in runs if r["seed"] is not None})
+    which = f", mean of seeds {','.join(map(str, seeds))}" if seeds else ""
+    return [Row(f"5.2 {scenario} {label}, ρ = {'/'.join(map(str, rhos))} (cached study, {solver}{which}; "
+                "* = D–E missed; ±25 %, 'fail' = some seed misses D–E)", th, comp, ok, claim=True)]
 
 
 def _slsqp_rows() -> list[Row]:
@@ -83,7 +89,8 @@ def _slsqp_rows() -> list[Row]:
             ok = all((vals[(sc, r)][1] == vals[(sc, r)][2]) == (THESIS_TABLE_5_2[sc][r] is not None)
                      for r in rhos)
             claim = "D–E in every seed exactly where the thesis has a value"
-        rows.append(Row(f"5.2 {sc} with SLSQP (cached, sessions 1-2; perturbed: mean of seeds 0-4; "
+        which = "; mean of seeds 0-4" if sc == "perturbed" else ""
+        rows.append(Row(f"5.2 {sc} with SLSQP (cached, sessions 1-2{which}; "
                         f"* = D–E missed; claim: {claim})", th, comp, ok, claim=True))
     return rows
 
@@ -142,10 +149,13 @@ def thesis_rows(figdir) -> list[Row]:
                            scenario=sc, operator="consistent")
     rows += _study_row("with the roll loop on cos θ·φ ('tilt', not (5.11))", "roll_tilt_nominal*.json",
                        variant={"roll": "tilt"})
-    every = [r for r in runs]
+    rows += _study_row("with b = 25 (scenario B of G5.4)", "perturbed_bound25_*.json",
+                       scenario="perturbed", variant={"bound": 25.0})
+    every = [r for f in sorted(RESULTS.rglob("*.json")) for r in json.loads(f.read_text())["runs"]]
     umax_ok = all(np.max(np.abs(r["u"])) <= r["bound"] + 1e-9 for r in every)
     qdev = max(r["quaternion_norm_max_dev"] for r in every)
-    rows.append(Row("ch. 5 every run: |u| <= bound + 1e-9, plant |q| in 1 ± 1e-9 (cached)", "yes",
+    rows.append(Row(f"ch. 5 every cached run ({len(every)}: table, SLSQP, studies): |u| <= bound + 1e-9, "
+                    "plant |q| in 1 ± 1e-9", "yes",
                     f"{'yes' if umax_ok else 'no'}, max ||q| - 1| = {qdev:.1e}", umax_ok and qdev <= 1e-9))
     # live: the first 3 s of the nominal ρ = 0.9 loop against the cache
     cached = by.get(("nominal", 0.9))
