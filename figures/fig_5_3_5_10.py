@@ -5,7 +5,8 @@ dash-dotted; the path black dotted.  5.3/5.7 3-D position, 5.4/5.8 cross-track e
 5.5/5.9 pitch and yaw moments (the RHSC inputs τ_θ̇, τ_ψ̇, body accelerations), 5.6/5.10 roll.
 The perturbed figures show noise seed 0.  ``fig_5_7_fail.png`` (not a thesis figure) shows the
 perturbed runs of every cached seed that did not reach segment D–E (the "fail" mechanism of
-NOTES.md): 3-D position and the closest segment over time.
+NOTES.md), of table 5.2 and of the scenario-B study (b = 25): 3-D position and the progress along
+the path over time.
 
 The runs are read from the cache of table 5.2 (:func:`applications.auv.cache.load_runs`:
 ``applications/auv/results/nominal.json`` and ``perturbed*.json``, default solver SQP/DAQP,
@@ -17,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from applications.auv.cache import RESULTS, load_runs
+from applications.auv.cache import RESULTS, VARIANTS, load_runs
 from applications.auv.experiment import run as run_loop
 from applications.auv.path import TABLE_5_1
 
@@ -38,13 +39,29 @@ def runs(scenario: str, live: bool = True) -> dict:
     for rho in SHOWN:
         if (rho not in out or "roll" not in out[rho]) and live:
             out[rho] = run_loop(rho, scenario, 0).to_json()
-    return out
+    return {rho: out[rho] for rho in SHOWN if rho in out}  # the captions' order
 
 
 def failed_runs() -> list:
-    """The cached perturbed runs (thesis setup, every seed) that did not reach segment D–E."""
-    out = [r for r in load_runs(RESULTS) if r["scenario"] == "perturbed" and not r["reached_DE"]]
-    return sorted(out, key=lambda r: (-r["rho"], r["seed"]))
+    """The cached perturbed runs (every seed) that did not reach segment D–E: those of table 5.2
+    (scenario A) and of the scenario-B study (``results/variants/``, b = 25, labelled ``"B"``)."""
+    out = [dict(r, label="A") for r in load_runs(RESULTS) if r["scenario"] == "perturbed" and not r["reached_DE"]]
+    out += [dict(r, label="B") for r in load_runs(VARIANTS, variant={"bound": 25.0}, pattern="perturbed_bound25_*.json")
+            if r["scenario"] == "perturbed" and not r["reached_DE"]]
+    return sorted(out, key=lambda r: (r["label"], -r["rho"], r["seed"]))
+
+
+def _progress(P, segments) -> np.ndarray:
+    """Path coordinate of each position: length of the segments before the closest one plus the
+    projection onto it (negative before A, decreasing when the vehicle goes backwards)."""
+    W = TABLE_5_1
+    lengths = np.linalg.norm(np.diff(W, axis=0), axis=1)
+    start = np.concatenate([[0.0], np.cumsum(lengths)])
+    out = []
+    for p, j in zip(P, segments, strict=True):
+        t = (W[j + 1] - W[j]) / lengths[j]
+        out.append(start[j] + float((p - W[j]) @ t))
+    return np.array(out)
 
 
 def _fail_figure(outdir):
@@ -61,17 +78,21 @@ def _fail_figure(outdir):
     for i, r in enumerate(fails):
         c = colours[i % len(colours)]
         P = np.array(r["position"])
-        lab = f"ρ = {r['rho']}, seed {r['seed']} (RMS {r['rms']:.3f} m)"
+        bound = "b = 10, table 5.2" if r["label"] == "A" else "b = 25, scenario B"
+        lab = f"ρ = {r['rho']}, seed {r['seed']}, {bound} (RMS {r['rms']:.3f} m)"
         ax.plot(*P.T, color=c, lw=1.1, label=lab)
         ax.scatter(*P[-1], color=c, marker="x")
-        ax2.step(r["t"], np.array(r["segment"]) + 0.04 * i, where="post", color=c, label=lab)
+        ax2.plot(r["t"], _progress(P, np.array(r["segment"])), color=c, label=lab)
+    lengths = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(TABLE_5_1, axis=0), axis=1))])
+    for name, L in zip("ABCDE", lengths, strict=True):
+        ax2.axhline(L, color="k", lw=0.6, ls=":")
+        ax2.text(0.2, L, f" {name}", va="bottom", fontsize=8)
     ax.set_xlabel("X (m)"), ax.set_ylabel("Y (m)"), ax.set_zlabel("Z (m)")
     ax.set_title("perturbed runs that miss D–E: position (x = t = 29.9 s)", fontsize=9)
     ax.legend(fontsize=7, loc="upper left")
-    ax2.set_yticks([0, 1, 2, 3], ["A–B", "B–C", "C–D", "D–E"])
-    ax2.set_xlabel("t (s)"), ax2.set_ylabel("closest segment j (true position)")
-    ax2.set_title("the closest segment goes back: the vehicle follows the path backwards", fontsize=9)
-    ax2.legend(fontsize=7)
+    ax2.set_xlabel("t (s)"), ax2.set_ylabel("progress along the path (m), closest segment")
+    ax2.set_title("both turn round and follow the path line backwards (5.8 is blind to it)", fontsize=9)
+    ax2.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     return _style.save(fig, outdir, "fig_5_7_fail.png")
 
