@@ -91,6 +91,7 @@ def spin(i, n=3_000_000):
 def _calibrate(loky, points=8):
     from invsets.sweeps import sweep
 
+    sweep(spin, {"i": [0, 1], "n": [10]}, executor=loky)  # start the workers (not timed)
     t0 = time.perf_counter()
     sweep(spin, {"i": range(points)})
     serial = time.perf_counter() - t0
@@ -136,7 +137,7 @@ def main(argv=None) -> int:
     cluster_start = time.perf_counter() - t0
     loky = loky_executor(2)
     try:
-        sweep_spin = _calibrate(loky)  # also starts the loky workers before the timed runs
+        sweep_spin = _calibrate(loky)  # starts the loky workers first, then times the spin
         for name, ex in (("serial", None), ("loky", loky), ("dask", client)):
             cold, res = _run(ex, grid, args.runs, seed)
             runs = [_run(ex, grid, args.runs, seed) for _ in range(args.repeats)]
@@ -188,11 +189,19 @@ def main(argv=None) -> int:
                      f"{par:.2f} | {same} |")
     lines += [
         "",
-        "The cold loky run includes importing rhsc_linear and cvxpy in the 2 worker processes (they were "
-        "started by the calibration); the pool is then reused.  On 2 cores the best possible speed-up is 2x; "
+        "The cold loky run includes importing rhsc_linear and cvxpy in the 2 worker processes (started, "
+        "with invsets imported, before the calibration); the pool is then reused.  On 2 cores the best possible speed-up is 2x; "
         "the other sessions on the machine take their share (see the load average).  \"task time / "
         "wall time\" is the sum of the points' own times (measured in the workers) over the wall time "
         "of the last warm run: about 1 serially, up to 2 when both workers run all the time.",
+        "",
+        "Why the speed-up is below 2x although both workers are busy (task time / wall time near 2): "
+        "the kernel schedules with autogroups (`/proc/sys/kernel/sched_autogroup_enabled` = 1), so all "
+        "processes of this benchmark share one session's slice of the CPU against the other sessions' "
+        "work; when those keep both cores busy, two workers get little more CPU than one process.  "
+        "The per-point CPU time (`time.process_time`) of the calibration's work was the same in the "
+        "workers as in-process; only their wall time grew.  The speed-up varies from run to run "
+        "with the other sessions' load.",
         "",
         "## The sweep's values (dask run)",
         "",
