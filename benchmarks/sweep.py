@@ -191,7 +191,8 @@ def main(argv=None) -> int:
         "",
         "The cold loky run includes importing rhsc_linear and cvxpy in the 2 worker processes (started, "
         "with invsets imported, before the calibration); the pool is then reused.  On 2 cores the best possible speed-up is 2x; "
-        "the other sessions on the machine take their share (see the load average).  \"task time / "
+        "the other sessions on the machine take their share (see the load average), and as their load "
+        "changes between the runs a ratio can even exceed 2x (the serial runs then met more of it).  \"task time / "
         "wall time\" is the sum of the points' own times (measured in the workers) over the wall time "
         "of the last warm run: about 1 serially, up to 2 when both workers run all the time.",
         "",
