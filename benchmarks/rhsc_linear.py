@@ -80,6 +80,7 @@ HORIZONS = (5, 10, 20, 40)
 PROBLEMS = ("(4.23)", "(4.22)", "(2.27)")
 BACKENDS = ("clarabel", "daqp", "compiled", "cvxpy", "cvxpy-rebuild")
 REBUILD_SAMPLES = 15
+_DEFAULT_OUT = str(ROOT / "benchmarks" / "results" / "rhsc_linear.md")
 REPEATS = 3  # passes over the instances (fast back ends); per instance the fastest pass is kept
 
 
@@ -202,9 +203,18 @@ def _machine():
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "rhsc_linear.md"))
+    ap.add_argument("--out", default=_DEFAULT_OUT)
     ap.add_argument("--quick", action="store_true", help="smoke run: N = 5, 10 and fewer instances")
+    ap.add_argument(
+        "--headline",
+        action="store_true",
+        help="only the condensed-back-end headline ((4.23), SISO, N = 5: clarabel, daqp, lean "
+        "compile()), 15 passes, wall and CPU time; default output "
+        "benchmarks/results/rhsc_linear_headline.md",
+    )
     args = ap.parse_args(argv)
+    if args.headline:
+        return _headline(args)
     horizons = HORIZONS[:2] if args.quick else HORIZONS
     t_start = time.perf_counter()
     rows, sizes = [], []
@@ -320,6 +330,91 @@ def main(argv=None) -> int:
             for s in sizes
         )
     )
+    return 0 if ok else 1
+
+
+HEADLINE_PASSES = 15
+
+
+def _headline(args) -> int:
+    """(4.23), SISO, N = 5 on the closed-loop instances of the full run: the direct Clarabel
+    ``step()``, the ``daqp`` ``step()`` and the lean ``compile()`` call, each instance timed in
+    ``HEADLINE_PASSES`` interleaved passes (the fastest kept, as in the full run), plus the CPU
+    time of each whole pass (``time.process_time``), which the load of a shared machine
+    inflates much less than the wall time."""
+    t_start = time.perf_counter()
+    load0 = os.getloadavg()[0]
+    ex, r_full = _references()["SISO"]
+    sets = {"Sbar": reduced_invariant_sliding_domain(ex.design, ex.X, ex.U, warn=False)}
+    ref = _controller("(4.23)", ex, 5, sets, "clarabel")
+    cl = simulate(ref, (ex.A, ex.B), np.zeros(2), r_full)
+    xs, rs = np.ascontiguousarray(cl.x[:-1]), np.ascontiguousarray(cl.r, dtype=float)
+    idx = np.arange(len(rs))
+    ctrls = {
+        "clarabel": ref,
+        "daqp": _controller("(4.23)", ex, 5, sets, "daqp"),
+        "compiled": ref.compile(),
+    }
+    best = {k: np.full(len(idx), np.inf) for k in ctrls}
+    cpu = {k: [] for k in ctrls}
+    inputs, solver = {}, {}
+    for _ in range(HEADLINE_PASSES):
+        for k, c in ctrls.items():  # interleaved: a slow moment of the machine hits all three
+            wall, st, _, us, _ = _time_steps(c, xs, rs, idx)
+            best[k] = np.minimum(best[k], wall)
+            inputs[k], solver[k] = us, st
+            call = c.step if hasattr(c, "step") else c
+            gc.collect()
+            gc.disable()
+            try:
+                c0 = time.process_time()
+                for i in idx:
+                    call(xs[i], rs[i])
+                cpu[k].append((time.process_time() - c0) / len(idx))
+            finally:
+                gc.enable()
+    load1 = os.getloadavg()[0]
+    med = {k: float(np.median(v)) for k, v in best.items()}
+    cpu_med = {k: float(np.median(v)) for k, v in cpu.items()}
+    du = {k: float(np.max(np.abs(inputs[k] - inputs["clarabel"]))) for k in ("daqp", "compiled")}
+    us = lambda v: f"{1e6 * v:.1f} µs"  # noqa: E731
+    ok = med["compiled"] <= 30e-6 and med["clarabel"] >= 5 * med["compiled"]
+    L = [
+        "# Benchmark: the condensed back end's headline ((4.23), SISO, N = 5)",
+        "",
+        f"Produced by `.venv/bin/python benchmarks/rhsc_linear.py --headline` in "
+        f"{time.perf_counter() - t_start:.0f} s: {len(idx)} closed-loop instances (the states "
+        f"of figure 4.3's reference from x = 0, as in the full run), {HEADLINE_PASSES} "
+        "interleaved passes, per instance the fastest pass kept (wall); CPU = "
+        "`time.process_time` of a whole pass / instances, median over the passes.",
+        "",
+        "Machine: " + ", ".join(f"{k} {v}" for k, v in _machine().items())
+        + f", load average (1 min) at the start {load0:.2f}, at the end {load1:.2f}",
+        "",
+        "| path | median wall (fastest of the passes per instance) | CPU per call (median pass) | speed-up over Clarabel `step()` (wall) "
+        "| largest input difference from Clarabel |",
+        "|---|---|---|---|---|",
+        _row("`step()`, direct Clarabel (default)", us(med["clarabel"]), us(cpu_med["clarabel"]),
+             "1.0x", "–"),
+        _row("`step()`, back end `daqp`", us(med["daqp"]), us(cpu_med["daqp"]),
+             f"{med['clarabel'] / med['daqp']:.1f}x", f"{du['daqp']:.1e}"),
+        _row("lean `compile()(x, r)`", us(med["compiled"]), us(cpu_med["compiled"]),
+             f"{med['clarabel'] / med['compiled']:.1f}x", f"{du['compiled']:.1e}"),
+        "",
+        f"DAQP's own solve time inside `step()` (median): {us(float(np.nanmedian(solver['daqp'])))}.",
+        "",
+        "Bars of issue 15: lean evaluator <= 30 µs: "
+        + ("holds" if med["compiled"] <= 30e-6 else "NOT MET")
+        + "; at least 5x faster than the direct Clarabel back end: "
+        + ("holds" if med["clarabel"] >= 5 * med["compiled"] else "NOT MET")
+        + ".  The input differences are Clarabel's own tolerance (1e-8 on its gap: up to "
+        "~1e-6 on the input, tests/rhsc_linear/test_linear_condensed.py).",
+    ]
+    out = Path(args.out if args.out != _DEFAULT_OUT else
+               ROOT / "benchmarks" / "results" / "rhsc_linear_headline.md")
+    out.write_text("\n".join(L) + "\n")
+    print("\n".join(L))
+    print(f"wrote {out}")
     return 0 if ok else 1
 
 
