@@ -208,8 +208,8 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--headline",
         action="store_true",
-        help="only the condensed-back-end headline ((4.23), SISO, N = 5: clarabel, daqp, lean "
-        "compile()), 15 passes, wall and CPU time; default output "
+        help="only the issue-15 headline ((4.23), SISO, N = 5: clarabel, daqp, lean compile(), "
+        "explicit evaluate), 15 passes, wall and CPU time; default output "
         "benchmarks/results/rhsc_linear_headline.md",
     )
     args = ap.parse_args(argv)
@@ -338,7 +338,8 @@ HEADLINE_PASSES = 15
 
 def _headline(args) -> int:
     """(4.23), SISO, N = 5 on the closed-loop instances of the full run: the direct Clarabel
-    ``step()``, the ``daqp`` ``step()`` and the lean ``compile()`` call, each instance timed in
+    ``step()``, the ``daqp`` ``step()``, the lean ``compile()`` call and the explicit law's
+    ``evaluate`` (``rhsc_linear.explicit``), each instance timed in
     ``HEADLINE_PASSES`` interleaved passes (the fastest kept, as in the full run), plus the CPU
     time of each whole pass (``time.process_time``), which the load of a shared machine
     inflates much less than the wall time."""
@@ -350,10 +351,21 @@ def _headline(args) -> int:
     cl = simulate(ref, (ex.A, ex.B), np.zeros(2), r_full)
     xs, rs = np.ascontiguousarray(cl.x[:-1]), np.ascontiguousarray(cl.r, dtype=float)
     idx = np.arange(len(rs))
+    from rhsc_linear.explicit import explicit
+
+    e = explicit(ref)
+
+    class _Evaluate:  # ExplicitController.evaluate as a lean callable (it has a step() too)
+        n_fallbacks = 0
+
+        def __call__(self, x, r):
+            return e.evaluate(x, r)
+
     ctrls = {
         "clarabel": ref,
         "daqp": _controller("(4.23)", ex, 5, sets, "daqp"),
         "compiled": ref.compile(),
+        "explicit": _Evaluate(),
     }
     best = {k: np.full(len(idx), np.inf) for k in ctrls}
     cpu = {k: [] for k in ctrls}
@@ -376,11 +388,13 @@ def _headline(args) -> int:
     load1 = os.getloadavg()[0]
     med = {k: float(np.median(v)) for k, v in best.items()}
     cpu_med = {k: float(np.median(v)) for k, v in cpu.items()}
-    du = {k: float(np.max(np.abs(inputs[k] - inputs["clarabel"]))) for k in ("daqp", "compiled")}
+    du = {k: float(np.max(np.abs(inputs[k] - inputs["clarabel"])))
+          for k in ("daqp", "compiled", "explicit")}
     us = lambda v: f"{1e6 * v:.1f} µs"  # noqa: E731
-    ok = med["compiled"] <= 30e-6 and med["clarabel"] >= 5 * med["compiled"]
+    ok = (med["compiled"] <= 30e-6 and med["clarabel"] >= 5 * med["compiled"]
+          and med["explicit"] <= 10e-6)
     L = [
-        "# Benchmark: the condensed back end's headline ((4.23), SISO, N = 5)",
+        "# Benchmark: issue 15's headline ((4.23), SISO, N = 5): condensed QP and explicit law",
         "",
         f"Produced by `.venv/bin/python benchmarks/rhsc_linear.py --headline` in "
         f"{time.perf_counter() - t_start:.0f} s: {len(idx)} closed-loop instances (the states "
@@ -400,6 +414,9 @@ def _headline(args) -> int:
              f"{med['clarabel'] / med['daqp']:.1f}x", f"{du['daqp']:.1e}"),
         _row("lean `compile()(x, r)`", us(med["compiled"]), us(cpu_med["compiled"]),
              f"{med['clarabel'] / med['compiled']:.1f}x", f"{du['compiled']:.1e}"),
+        _row(f"explicit `evaluate(x, r)` ({e.n_regions} regions, `rhsc_linear.explicit`)",
+             us(med["explicit"]), us(cpu_med["explicit"]),
+             f"{med['clarabel'] / med['explicit']:.1f}x", f"{du['explicit']:.1e}"),
         "",
         f"DAQP's own solve time inside `step()` (median): {us(float(np.nanmedian(solver['daqp'])))}.",
         "",
@@ -407,6 +424,8 @@ def _headline(args) -> int:
         + ("holds" if med["compiled"] <= 30e-6 else "NOT MET")
         + "; at least 5x faster than the direct Clarabel back end: "
         + ("holds" if med["clarabel"] >= 5 * med["compiled"] else "NOT MET")
+        + "; explicit `evaluate` <= 10 µs: "
+        + ("holds" if med["explicit"] <= 10e-6 else "NOT MET")
         + ".  The input differences are Clarabel's own tolerance (1e-8 on its gap: up to "
         "~1e-6 on the input, tests/rhsc_linear/test_linear_condensed.py).",
     ]
