@@ -56,6 +56,25 @@ def save(fig, outdir, name, *, dpi=None, bbox="tight") -> Path:
     return out
 
 
+def axes_3d(ax, zlabel, *, elev, azim) -> None:
+    """The 3-D axes of figures 4.1 and 4.5: ticks every 0.5 (every 0.25 made the x1/x2 labels
+    run into each other; x2 starts at -0.5 so that its label does not touch x1's 1.0 at the
+    shared corner), labels padded off the ticks, an upright z label, and the box zoomed out so
+    that the z label is not clipped."""
+    import numpy as np
+
+    ax.set_xticks(np.linspace(-1, 1, 5))
+    ax.set_yticks(np.linspace(-0.5, 1, 4))
+    ax.set_zticks(np.linspace(-1, 1, 5))
+    ax.tick_params(labelsize=8, pad=1)
+    ax.set_xlabel("$x_1$", labelpad=4)
+    ax.set_ylabel("$x_2$", labelpad=4)
+    ax.zaxis.set_rotate_label(False)  # upright, like x1 and x2
+    ax.set_zlabel(zlabel, labelpad=2, rotation=0)
+    ax.set_box_aspect(None, zoom=0.88)
+    ax.view_init(elev=elev, azim=azim)
+
+
 def main(make, argv=None) -> None:
     """Command line of a figure module: ``[OUTDIR]`` (default ``figures/``); print what it wrote."""
     module = sys.modules.get(make.__module__)

@@ -38,19 +38,7 @@ def make(outdir=_style.HERE) -> Path:
     ax.legend([swatch_T, hslice, hs, hxe],
               [r"$\mathcal{T}$", r"slices $\tilde r = 0, \pm 0.5$", r"$s = 0$", "equilibria"],
               loc="upper left", bbox_to_anchor=(1.0, 0.9), fontsize=9)
-    # 3-D axes: ticks every 0.5 (every 0.25 made the x1/x2 labels run into each other; x2 starts
-    # at -0.5 so that its label does not touch x1's 1.0 at the shared corner), labels padded off
-    # the ticks, and the box zoomed out so that the z label is not clipped
-    ax.set_xticks(np.linspace(-1, 1, 5))
-    ax.set_yticks(np.linspace(-0.5, 1, 4))
-    ax.set_zticks(np.linspace(-1, 1, 5))
-    ax.tick_params(labelsize=8, pad=1)
-    ax.set_xlabel("$x_1$", labelpad=4)
-    ax.set_ylabel("$x_2$", labelpad=4)
-    ax.zaxis.set_rotate_label(False)  # upright, like x1 and x2
-    ax.set_zlabel(r"$\tilde r$", labelpad=2, rotation=0)
-    ax.set_box_aspect(None, zoom=0.88)
-    ax.view_init(elev=22, azim=-58)
+    _style.axes_3d(ax, r"$\tilde r$", elev=22, azim=-58)
     ax.set_title(r"Figure 4.1: $\mathcal{T}\subset\mathbb{R}^3$ with slices at $\tilde r = 0, \pm 0.5$")
     return _style.save(fig, outdir, "fig_4_1.png")
 

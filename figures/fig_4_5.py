@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 
 from figures import _style
 from figures._style import plt
@@ -45,19 +44,7 @@ def make(outdir=_style.HERE) -> Path:
         layers = 1 if P.dim < 3 else 2
         handles.append(plt.Rectangle((0, 0), 1, 1, facecolor=artist.get_facecolor()[0][:3],
                                      alpha=1 - (1 - alpha) ** layers, edgecolor=edge, linewidth=lw))
-    # 3-D axes: ticks every 0.5 (every 0.25 made the x1/x2 labels run into each other; x2 starts
-    # at -0.5 so that its label does not touch x1's 1.0 at the shared corner), labels padded off
-    # the ticks, and the box zoomed out so that the z label is not clipped
-    ax.set_xticks(np.linspace(-1, 1, 5))
-    ax.set_yticks(np.linspace(-0.5, 1, 4))
-    ax.set_zticks(np.linspace(-1, 1, 5))
-    ax.tick_params(labelsize=8, pad=1)
-    ax.set_xlabel("$x_1$", labelpad=4)
-    ax.set_ylabel("$x_2$", labelpad=4)
-    ax.zaxis.set_rotate_label(False)  # upright, like x1 and x2
-    ax.set_zlabel("$x_3$", labelpad=2, rotation=0)
-    ax.set_box_aspect(None, zoom=0.88)
-    ax.view_init(elev=20, azim=-50)
+    _style.axes_3d(ax, "$x_3$", elev=20, azim=-50)
     # outside the axes, where the legend covers no set (inside, it hid the top of S)
     ax.legend(handles, [st[-1] for st in styles], loc="upper left", bbox_to_anchor=(1.0, 0.9))
     ax.set_title(r"Figure 4.5: $\mathcal{X}\supset\mathcal{S}\supset\bar{\mathcal{S}}\supset\mathcal{X}^{ss}$"
