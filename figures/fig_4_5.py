@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-
 from figures import _style
 from figures._style import plt
 from invsets import (
