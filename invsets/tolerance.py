@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 from .errors import ArgumentTypeError, NonFiniteError
 
-__all__ = ["Tolerance", "DEFAULT_TOL", "as_tolerance"]
+__all__ = ["Tolerance", "DEFAULT_TOL", "as_tolerance", "ScaleWarning", "ROUNDING_REL", "LP_CERT_REL",
+           "PIVOT_TOL", "SINGULAR_DET", "HIGHS_FEAS_TOL", "DAQP_PRIMAL_TOL", "FLAT_FACTOR", "RAY_TIE_REL"]
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,56 @@ class Tolerance:
 
 
 DEFAULT_TOL = Tolerance()
+
+
+class ScaleWarning(UserWarning):
+    """A set was treated as flat (lower-dimensional) because of the tolerance, not because of
+    rounding.
+
+    The flatness test compares a set's Chebyshev radius with ``10 * tol.bound(b)`` of the rows
+    that confine it, so it scales with the rows' offsets: a unit square centred at (1e8, 1e8),
+    whose rows ``x <= 1e8 + 0.5`` are known only to ``rtol * 1e8 = 0.1``, is a point, and so is a
+    box of half-width 1e-9 at the origin (below ``atol``).  That is the documented policy, but
+    the set is full-dimensional in floating point (its width is far above the rounding of its
+    data, ``ROUNDING_REL * (1 + |centre|)``), so this warning says so.  To keep such a set, move it
+    near the origin, rescale it, or pass a smaller ``tol=`` (``minimal(tol=...)``).
+    """
+
+
+# -- named thresholds of the geometry kernel ------------------------------------------------
+# Numbers that are not the user's tolerance but the kernel's own judgement of rounding and of
+# solver accuracy.  One line each says what the number means; the modules import them from here.
+
+#: Relative rounding level of a set's data (about 1e4 machine epsilons): a width below
+#: ``ROUNDING_REL * (1 + |centre|)`` is rounding; collapsing it raises no ScaleWarning, and a kept
+#: row implied by the others to this level is dropped as weakly redundant.
+ROUNDING_REL = 1e-12
+
+#: Relative accuracy to which every accepted LP optimum is certified from both sides (primal
+#: feasibility, dual feasibility, equal objective values), and every Farkas certificate.
+LP_CERT_REL = 1e-9
+
+#: A direction component below this counts as parallel in ratio tests (rays hitting rows, the
+#: simplex method's entering and leaving rows).
+PIVOT_TOL = 1e-12
+
+#: A basis of unit rows whose determinant is below this is treated as singular.
+SINGULAR_DET = 1e-12
+
+#: Feasibility tolerance asked of HiGHS (two orders below its default, so that its answers pass
+#: the LP_CERT_REL certificate).
+HIGHS_FEAS_TOL = 1e-10
+
+#: DAQP's primal tolerance for LPs: a row violated by less counts as satisfied; below LP_CERT_REL.
+DAQP_PRIMAL_TOL = 1e-11
+
+#: A set is flat when its Chebyshev radius is below FLAT_FACTOR * tol.bound(b) of the rows that
+#: confine the ball (redundancy.minimal_hrep).
+FLAT_FACTOR = 10.0
+
+#: Ray shooting: two rows hit within this relative distance along a ray are a tie (the ray passes
+#: through a lower-dimensional face and proves nothing).
+RAY_TIE_REL = 1e-7
 
 
 def as_tolerance(tol: Tolerance | float | None) -> Tolerance:

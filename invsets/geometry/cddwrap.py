@@ -18,11 +18,18 @@ import cdd.gmp
 import numpy as np
 
 from ..errors import SolverError
+from .chebyshev import chebyshev_ball
+from .qhull import (  # noqa: F401 - qhull_facets, QHULL_MAX_DIM: part of this module's interface
+    QHULL_MAX_DIM,
+    _affine_frame,
+    _convex_hull,
+    _on_vertices,
+    _qhull_hrep,
+    _qhull_vertices,
+    qhull_facets,
+)
 
 __all__ = ["h_to_v", "v_to_h", "exact_h_to_v", "implicit_equalities", "vertices_complete"]
-
-QHULL_MAX_DIM = 6  # Qhull cross-checks and replaces cddlib's float results up to this dimension
-
 
 def _h_matrix(A, b, Ae, be, module=cdd):
     m = A.shape[0]
@@ -274,8 +281,6 @@ def _qhull_h_to_v(A, b, Ae, be):
     :data:`QHULL_MAX_DIM` dimensions) by Qhull's halfspace intersection from the Chebyshev
     centre, with repeated copies merged; ``None`` outside that scope, when the set is not
     full-dimensional, or when Qhull fails."""
-    from .redundancy import _chebyshev, _qhull_vertices
-
     n = A.shape[1]
     if Ae.shape[0] or not 2 <= n <= QHULL_MAX_DIM:
         return None
@@ -284,7 +289,7 @@ def _qhull_h_to_v(A, b, Ae, be):
     if np.any(b[~ok] < 0):
         return None
     An, bn = A[ok] / nm[ok, None], b[ok] / nm[ok]
-    y0, r = _chebyshev(An, bn)
+    y0, r = chebyshev_ball(An, bn)
     if y0 is None or not r > 1e-9 * (1.0 + float(np.abs(bn).max(initial=0.0))):
         return None
     V = _qhull_vertices(An, bn, y0)
@@ -385,177 +390,6 @@ def v_to_h_proved(V, R=None, L=None):
     return (A, b, Ae, be), False
 
 
-def _affine_frame(V):
-    """``(x0, Z, N)``: a point of the affine hull of the rows of ``V``, an orthonormal basis ``Z``
-    (columns) of its directions and an orthonormal basis ``N`` (rows) of its normal space.
-
-    The rank threshold is the one of :attr:`Polytope.dim` (``1e-9 * max(1, max|V|)``).
-    """
-    x0 = V.mean(axis=0)
-    X = V - x0
-    if X.shape[0] > X.shape[1]:
-        # same singular values and right vectors as X, without the (points x points) left factor
-        # that full_matrices=True builds (7000 points: 5 s instead of milliseconds)
-        X = np.linalg.qr(X, mode="r")
-    _, s, Vt = np.linalg.svd(X, full_matrices=True)
-    k = int(np.sum(s > 1e-9 * max(1.0, float(np.abs(V).max()))))
-    return x0, Vt[:k].T, Vt[k:]
-
-
-def _convex_hull(Y, joggle: bool = False):
-    """scipy's ``ConvexHull`` of the rows of ``Y`` (a copy), with Qhull's joggle (``QJ``) when asked.
-
-    Qhull's default merging fails with a topology error ("wide merge ... due to dupridge") on
-    point sets with many nearly coincident points, e.g. the pairwise vertex sums of a Minkowski
-    sum with a small summand in 5-D; joggling the input by about 1e-11 (relative) makes every
-    facet simplicial and the run succeeds.  The caller must then recompute each facet's
-    hyperplane from the original points (:func:`qhull_facets` does).  The copy matters: with
-    options given, scipy (1.17) lets Qhull rescale the last coordinate of the array it is handed
-    in place ('Qbb') and returns equations of the rescaled points.
-    """
-    from scipy.spatial import ConvexHull
-
-    Y = np.array(Y, dtype=float, copy=True)
-    return ConvexHull(Y, qhull_options="QJ") if joggle else ConvexHull(Y)
-
-
-def qhull_facets(V, joggles=(False, True)):
-    """Facets of the bounded ``conv(V)`` from Qhull's triangulated hull: complete, irredundant when proved.
-
-    Returns ``(A, b, Ae, be, proved)`` (inequality rows within the affine hull, each scaled to a
-    largest entry of 1; orthonormal equalities; ``proved``: every row shown to be a facet, see
-    :func:`_refit_thin_facets`) or
-    ``None`` when Qhull fails with and without joggle or the boundary is not closed.  ``joggles``
-    lists the runs to try (a caller whose own default run failed asks for the joggled one only).
-    Each facet's hyperplane is recomputed from the *original* points of one boundary simplex
-    (not taken from Qhull's merged or joggled equations), and then checked against the points:
-    every point satisfies every row (to 1e-9 relative), so ``conv(V) ⊆ P``; every row passes
-    through the ``k`` points of a simplex of positive (k-1)-volume (``k`` = dimension of the
-    hull), so it is a facet, not a redundant row (rows of thin simplices: see
-    :func:`_refit_thin_facets`); and every simplex has a neighbour across each
-    of its ridges, so the triangulated boundary is closed and the simplices of positive volume
-    cover it: no facet is missing (``P ⊆ conv(V)``).  This avoids cddlib's double description
-    for large point sets (1627 points in 5-D: 25 s, and its float run then lost facets).
-    """
-    from scipy.spatial import QhullError
-
-    x0, Z, N = _affine_frame(V)
-    k = Z.shape[1]
-    if k < 2 or k > QHULL_MAX_DIM:
-        return None
-    if k == V.shape[1]:
-        Z = np.eye(k)  # full-dimensional: no rotation, whose rounding would blur axis normals
-    Y = (V - x0) @ Z
-    scale = 1.0 + float(np.abs(Y).max())
-    centre = Y.mean(axis=0)
-    for joggle in joggles:
-        try:
-            hull = _convex_hull(Y, joggle)
-        except (QhullError, ValueError):
-            continue
-        if np.any(hull.neighbors < 0):
-            continue
-        P = Y[hull.simplices]  # (simplices, k, k)
-        # the hyperplane through a simplex: the right singular vector of its edge matrix that
-        # belongs to the zero singular value; a simplex of (k-1)-volume ~0 proves nothing
-        _, sv, Vt = np.linalg.svd(P[:, 1:, :] - P[:, :1, :], full_matrices=True)
-        solid = sv[:, -1] > 1e-10 * scale
-        if not np.any(solid):
-            continue
-        G = Vt[solid, -1, :]
-        G[np.abs(G) <= 1e-14] = 0.0  # rounding noise of the SVD (e.g. -1e-16 for an axis normal)
-        G /= np.linalg.norm(G, axis=1)[:, None]
-        S, I = P[solid], hull.simplices[solid]
-        g = np.einsum("fj,fj->f", G, S[:, 0, :])
-        flip = G @ centre > g  # orient every normal away from the interior
-        G[flip], g[flip] = -G[flip], -g[flip]
-        _, first = np.unique(np.round(np.hstack([G, g[:, None]]), 10), axis=0, return_index=True)
-        first = np.sort(first)
-        G, g, S, I = G[first], g[first], S[first], I[first]
-        G1, g1, proved = _refit_thin_facets(Y, G, g, S, k, scale)
-        refit = np.any(G1 != G, axis=1) | (g1 != g)
-        A = G1 @ Z.T
-        # rows scaled to a largest entry of 1 (cddlib's habit): a facet x + y <= 2 is stored as
-        # such, so that slices and preimages of simple sets come out exact
-        sc = np.abs(A).max(axis=1)
-        A = A / sc[:, None]
-        # offsets from the row's own simplex in the original points (exact where the data allow;
-        # not the farthest of all points, which would move nearly parallel facets apart and shift
-        # their common vertices by far more); refitted rows keep their moved-out offset
-        b = np.einsum("fkj,fj->fk", V[I], A).max(axis=1)
-        b[refit] = (g1[refit] + (G1[refit] @ Z.T) @ x0) / sc[refit]
-        return A, b, N, N @ x0, proved
-    return None
-
-
-def _refit_thin_facets(Y, G, g, S, k, scale):
-    """Rows that some point violates by more than 1e-9 relative come from thin simplices (their
-    points ``S[i]``), whose hyperplane is ill-determined by those ``k`` points alone (an error of
-    about ``1e-16 / width``).  Each is refitted by least squares to the points within ``w`` of it,
-    for ``w`` = 1e-6, 1e-7, 1e-8 (relative), and moved out to the farthest point; the refit is
-    accepted when the plane still holds the simplex's own points and passes through ``k``
-    affinely independent points (then it is that facet).  A row for which no ``w`` works (its
-    simplex spans nearly coincident points, or bridges two nearly coplanar facets) is kept,
-    moved out to the farthest point: a valid supporting hyperplane, within its violation of the
-    facet, perhaps redundant.  Returns ``(G, g, proved)``: ``proved`` when every row is a facet
-    (else the caller's redundancy removal decides); every point satisfies every row to 1e-9."""
-    tol = 1e-9 * scale
-    bad = np.flatnonzero((Y @ G.T - g).max(axis=0) > tol)
-    G, g = G.copy(), g.copy()
-    proved = True
-    for i in bad:
-        a0 = G[i].copy()
-        for w in (1e-6, 1e-7, 1e-8):
-            near = Y[np.abs(Y @ a0 - g[i]) <= w * scale]
-            if near.shape[0] < k:
-                continue
-            _, _, Vt = np.linalg.svd(near - near.mean(axis=0), full_matrices=True)
-            a = Vt[-1] if Vt[-1] @ a0 >= 0 else -Vt[-1]
-            gi = float((Y @ a).max())
-            if float(np.abs(S[i] @ a - gi).max()) > tol:
-                continue  # landed on another facet
-            on = Y[np.abs(Y @ a - gi) <= tol]
-            if on.shape[0] >= k and np.linalg.svd(on[1:] - on[0], compute_uv=False)[k - 2] > 1e-10 * scale:
-                G[i], g[i] = a, gi
-                break
-        else:
-            g[i] = float((Y @ a0).max())
-            proved = False
-    return G, g, proved
-
-
-def _qhull_hrep(V):
-    """H-representation ``(A, b, Ae, be)`` of ``conv(V)`` from Qhull (within the affine hull)."""
-    x0, Z, N = _affine_frame(V)
-    k = Z.shape[1]
-    Y = (V - x0) @ Z
-    if k == 0:
-        G, g = np.zeros((0, 0)), np.zeros(0)
-    elif k == 1:
-        G, g = np.array([[1.0], [-1.0]]), np.array([Y.max(), -Y.min()])
-    else:
-        try:
-            eq = np.unique(_convex_hull(Y).equations, axis=0)  # rows n @ y + c <= 0, |n| = 1
-        except Exception as exc:  # QhullError, ValueError
-            raise SolverError(
-                f"could not compute the facets of the convex hull of {V.shape[0]} points in "
-                f"{V.shape[1]}-D: cddlib's floating-point double description lost facets and Qhull "
-                "failed (also with wide merges allowed); the points are nearly degenerate at "
-                "double precision.  Rescale the set, merge nearly coincident points, or give the "
-                "set by inequalities") from exc
-        # a non-simplicial facet comes as several simplices on one hyperplane (up to rounding)
-        key = np.round(eq, 10)
-        _, first = np.unique(key, axis=0, return_index=True)
-        eq = eq[np.sort(first)]
-        if eq.size and float((Y @ eq[:, :k].T + eq[:, k]).max()) > 1e-9 * (1.0 + float(np.abs(Y).max())):
-            raise SolverError(
-                f"Qhull's facets of the convex hull of {V.shape[0]} points in {V.shape[1]}-D leave "
-                "points outside; the points are nearly degenerate at double precision")
-        G, g = eq[:, :k], -eq[:, k]
-    A = G @ Z.T
-    return A, g + A @ x0, N, N @ x0
-
-
 def extreme_points(V):
     """Rows of ``V`` that are extreme points of ``conv(V)`` (duplicates removed).
 
@@ -568,6 +402,8 @@ def extreme_points(V):
         return V.copy()
     x0, Z, _ = _affine_frame(V)
     k = Z.shape[1]
+    if k == V.shape[1]:
+        Z = np.eye(k)  # as in qhull_facets, so that both read one hull (see _HULL_MEMO)
     Y = (V - x0) @ Z
     if k == 0:
         return V[:1].copy()
@@ -589,26 +425,6 @@ def extreme_points(V):
         raise SolverError(f"cddlib failed to remove redundant points ({exc})") from exc
     out = np.asarray(mat.array, dtype=float).reshape(-1, V.shape[1] + 1)
     return out[:, 1:] / out[:, :1]
-
-
-def _on_vertices(V, A, b, k):
-    """Indices of the points of ``V`` (inside ``{A x <= b}``, spanning a ``k``-dimensional hull)
-    that are vertices: the rows active at the point (to 1e-9 relative, rows scaled to unit norm)
-    have rank ``k``.  Repeated points are kept once."""
-    nr = np.linalg.norm(A, axis=1)
-    A, b = A / nr[:, None], b / nr
-    scale = 1.0 + float(np.abs(V).max())
-    act = np.abs(V @ A.T - b) <= 1e-9 * scale
-    keep = []
-    for i in np.flatnonzero(act.sum(axis=1) >= k):
-        s = np.linalg.svd(A[act[i]], compute_uv=False)
-        if s.size >= k and s[k - 1] > 1e-6:
-            keep.append(i)
-    keep = np.array(keep, dtype=int)
-    if keep.size > 1:
-        _, first = np.unique(np.round(V[keep] / scale, 12), axis=0, return_index=True)
-        keep = keep[np.sort(first)]
-    return keep
 
 
 def implicit_equalities(A, b):

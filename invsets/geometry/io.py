@@ -36,11 +36,12 @@ VERSION = 1
 def to_dict(P: Polytope) -> dict:
     """The JSON-ready dictionary described in the module docstring."""
     out = {"format": FORMAT, "version": VERSION, "n": P.n}
-    if P._H is not None:
-        A, b, Ae, be = P._H
+    kind, data = P._given()
+    if kind == "H":
+        A, b, Ae, be = data
         out.update(representation="H", A=A.tolist(), b=b.tolist(), Ae=Ae.tolist(), be=be.tolist())
     else:
-        out.update(representation="V", vertices=P._Vin.tolist())
+        out.update(representation="V", vertices=data.tolist())
     return out
 
 

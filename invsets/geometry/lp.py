@@ -57,6 +57,7 @@ import numpy as np
 from scipy.optimize import linprog as _scipy_linprog
 
 from ..errors import ParameterError, SolverError
+from ..tolerance import DAQP_PRIMAL_TOL, HIGHS_FEAS_TOL, LP_CERT_REL
 
 try:  # HiGHS' own bindings (a dependency of cvxpy); without them scipy's linprog is used
     import highspy as _hs
@@ -106,7 +107,7 @@ _DAQP_MAX_ROWS = 1000
 # DAQP's settings for LPs.  primal_tol: a row violated by less counts as satisfied, so it must
 # sit below the 1e-9 certificate (_certified); iter_limit: a degenerate LP that cycles stops
 # early and goes to the next back end instead of spending DAQP's default 10 000 iterations.
-_DAQP_LP_SETTINGS = {"primal_tol": 1e-11, "iter_limit": 2000}
+_DAQP_LP_SETTINGS = {"primal_tol": DAQP_PRIMAL_TOL, "iter_limit": 2000}
 _DAQP_INF = 1e30  # DAQP reads bounds at or beyond +-1e30 as absent
 
 
@@ -234,8 +235,8 @@ def _new_highs():
     return h
 
 
-_HIGHSPY_TOL = 1e-10
-_CERT_TOL = 1e-9  # relative accuracy every accepted LP optimum is certified to (_certified)
+_HIGHSPY_TOL = HIGHS_FEAS_TOL
+_CERT_TOL = LP_CERT_REL  # every accepted LP optimum is certified to this (_certified)
 
 
 def _highspy_dual_model(G, g, h=None):

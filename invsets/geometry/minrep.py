@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..tolerance import Tolerance
+from ..tolerance import LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
 from .lp import max_linear, max_linear_dual
 
 try:
@@ -51,16 +51,11 @@ except ImportError:  # pragma: no cover - DAQP is a dependency
 
 __all__ = ["certified_minrep"]
 
-# tolerance of the Farkas certificates, as for every accepted LP optimum (lp._CERT_TOL)
-_CERT_TOL = 1e-9
-# a direction component below this is "parallel" in the ratio tests of the rays and of the
-# dual simplex method
-_PIVOT_TOL = 1e-12
-# rounding level of a row's value: a kept row implied by the others to within this (relative)
-# is always dropped (a weakly redundant row, such as a box side through an edge of two others)
-_ROUND_TOL = 1e-12
-# a basis whose determinant is below this (rows of unit norm) is treated as singular
-_SINGULAR = 1e-12
+# the kernel's named thresholds (meanings in invsets/tolerance.py)
+_CERT_TOL = LP_CERT_REL
+_PIVOT_TOL = PIVOT_TOL
+_ROUND_TOL = ROUNDING_REL
+_SINGULAR = SINGULAR_DET
 # pivots of the batched dual simplex method: 2 d + _DUAL_ITERS_EXTRA (rows still open after that
 # many get one LP each; on the benchmark families 1-3 % of the rows are left, measured)
 _DUAL_ITERS_EXTRA = 2

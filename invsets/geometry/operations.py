@@ -81,16 +81,16 @@ def affine_map(P: Polytope, M, t=None) -> Polytope:
             cond = np.inf
         # the rows of A M^-1 carry relative errors of about cond(M) * 1e-16: beyond 1e6 the
         # image (a thin sliver) is better computed from the mapped vertices when P is bounded
-        if cond < 1e10 and (cond < 1e6 or not (P._H is None or P.is_bounded)):
+        if cond < 1e10 and (cond < 1e6 or not (P._given()[0] == "V" or P.is_bounded)):
             Minv = np.linalg.inv(M)
-            A, b, Ae, be = P._hrep
+            A, b, Ae, be = P._h()
             AM, AeM = A @ Minv, Ae @ Minv
             return Polytope._from_h(AM, b + AM @ t, AeM, be + AeM @ t)
-    if P._H is None or P.is_bounded:
+    if P._given()[0] == "V" or P.is_bounded:
         return Polytope.from_vertices(P.vertices @ M.T + t)
     from .projection import project
 
-    A, b, Ae, be = P._canonical.A, P._canonical.b, P._canonical.Ae, P._canonical.be
+    A, b, Ae, be = P._canon().A, P._canon().b, P._canon().Ae, P._canon().be
     n = P.n
     lifted = Polytope._from_h(
         np.hstack([np.zeros((A.shape[0], k)), A]),
@@ -117,7 +117,7 @@ def preimage(P: Polytope, M, t=None) -> Polytope:
     if M.shape[0] != P.n:
         raise DimensionError(f"preimage: M must have {P.n} rows (the set is in R^{P.n}), got {M.shape}")
     t = np.zeros(P.n) if t is None else _vector("t", t, P.n)
-    A, b, Ae, be = P._hrep
+    A, b, Ae, be = P._h()
     nM = float(np.linalg.norm(M, 2)) if M.size else 0.0
     return Polytope._from_h(_rounding_to_zero(A @ M, A, nM), b - A @ t, _rounding_to_zero(Ae @ M, Ae, nM),
                             be - Ae @ t)
@@ -155,7 +155,7 @@ def slice_set(P: Polytope, dims, values) -> Polytope:
     rest = [i for i in range(P.n) if i not in dims]
     if not rest:
         raise DimensionError("slice: cannot fix every coordinate; use contains() for a point")
-    A, b, Ae, be = P._hrep
+    A, b, Ae, be = P._h()
     return Polytope._from_h(_rounding_to_zero(A[:, rest], A), b - A[:, dims] @ values,
                             _rounding_to_zero(Ae[:, rest], Ae), be - Ae[:, dims] @ values)
 
@@ -185,7 +185,7 @@ def minkowski_sum(P: Polytope, Q: Polytope) -> Polytope:
     from .projection import project
 
     n = P.n
-    cp, cq = P._canonical, Q._canonical
+    cp, cq = P._canon(), Q._canon()
     z = np.zeros
     A = np.vstack([np.hstack([z((cp.A.shape[0], n)), cp.A]), np.hstack([cq.A, -cq.A])])
     b = np.concatenate([cp.b, cq.b])
@@ -213,7 +213,7 @@ def pontryagin_difference(P: Polytope, Q: Polytope) -> Polytope:
         return Polytope.full(n)
     if P.is_empty:
         return Polytope.empty(n)
-    can = P._canonical
+    can = P._canon()
     hq = np.array([support(Q, a) for a in can.A])
     if np.any(~np.isfinite(hq)):
         return Polytope.empty(n)

@@ -243,6 +243,35 @@ class Polytope:
         """The whole space ``R^n`` (no constraints)."""
         return cls._from_h(np.zeros((0, n)), np.zeros(0), minimal=True)
 
+    # -- the kernel's protected interface -----------------------------------------------------
+    # The other modules of the toolkit read a polytope's data through these five methods only,
+    # never through its private attributes or ``__dict__`` (tests/geometry/test_structure.py
+    # checks the sources), so that the caching below can change in this file alone.
+    def _canon(self) -> MinimalHRep:
+        """The canonical form (:class:`~invsets.geometry.redundancy.MinimalHRep`) at the default
+        tolerance: computed on first use, then cached."""
+        return self._canonical
+
+    def _h(self):
+        """``(A, b, Ae, be)`` as given, or derived from the vertices (not necessarily minimal)."""
+        return self._hrep
+
+    def _given(self):
+        """The data the set was built from: ``("H", (A, b, Ae, be))`` or ``("V", V)``."""
+        return ("H", self._H) if self._H is not None else ("V", self._Vin)
+
+    def _cached_gens(self):
+        """``(V, R, L)`` if the generators were already computed, else None (never computes them)."""
+        return self.__dict__.get("_gens")
+
+    def _memo(self, key: str, fn):
+        """A derived value cached on this (immutable) object under ``key``: ``fn(self)`` once."""
+        slot = "_memo_" + key
+        d = self.__dict__
+        if slot not in d:
+            d[slot] = fn(self)
+        return d[slot]
+
     # -- immutability, equality ---------------------------------------------------------------
     def __setattr__(self, name, value):
         raise AttributeError(f"Polytope is immutable (cannot set {name!r}); operations return new sets")
@@ -614,6 +643,6 @@ def _dedupe(V: np.ndarray, rel: float = 1e-9) -> np.ndarray:
     (cddlib can repeat degenerate vertices; see ``redundancy._unique_points``)."""
     if V.shape[0] <= 1:
         return V
-    from .redundancy import _unique_points
+    from .qhull import _unique_points
 
     return _unique_points(V, rel)

@@ -24,16 +24,16 @@ def _check_same_space(P: Polytope, Q: Polytope, op: str) -> None:
 
 
 def _normalised(P: Polytope):
-    cache = P.__dict__.get("_normalised_h")
-    if cache is None:
-        A, b, Ae, be = P._hrep
-        na = np.linalg.norm(A, axis=1)
-        na = np.where(na > 0, na, 1.0)
-        ne = np.linalg.norm(Ae, axis=1)
-        ne = np.where(ne > 0, ne, 1.0)
-        cache = (A / na[:, None], b / na, Ae / ne[:, None], be / ne)
-        P.__dict__["_normalised_h"] = cache
-    return cache
+    return P._memo("normalised_h", _normalise_rows)
+
+
+def _normalise_rows(P: Polytope):
+    A, b, Ae, be = P._h()
+    na = np.linalg.norm(A, axis=1)
+    na = np.where(na > 0, na, 1.0)
+    ne = np.linalg.norm(Ae, axis=1)
+    ne = np.where(ne > 0, ne, 1.0)
+    return (A / na[:, None], b / na, Ae / ne[:, None], be / ne)
 
 
 def contains(P: Polytope, x, tol: Tolerance | float | None = None):
@@ -100,13 +100,13 @@ def support(P: Polytope, d) -> float:
         raise NonFiniteError("support: the direction contains NaN or inf")
     if P.is_empty:
         return -np.inf
-    gens = P.__dict__.get("_gens")
+    gens = P._cached_gens()
     if gens is not None:
         V, R, L = gens
         if (R.shape[0] and np.any(R @ d > 1e-12)) or (L.shape[0] and np.any(np.abs(L @ d) > 1e-12)):
             return np.inf
         return float(np.max(V @ d))
-    can = P._canonical
+    can = P._canon()
     res = solve_lp(-d, can.A, can.b, can.Ae, can.be)
     if res.status == "unbounded":
         return np.inf
@@ -134,7 +134,7 @@ def chebyshev_center(P: Polytope, tol: Tolerance | float | None = None):
     >>> round(float(r), 12), bool(abs(c[0] - 1) < 1e-9)
     (1.0, True)
     """
-    can = P._canonical if tol is None else P.minimal(tol)._canonical
+    can = P._canon() if tol is None else P.minimal(tol)._canon()
     if can.empty:
         raise EmptySetError("chebyshev_center: the set is empty")
     return np.array(can.center), float(can.radius)
@@ -152,10 +152,10 @@ def inclusion_margin(P: Polytope, Q: Polytope) -> float:
         return np.inf
     if Q.is_empty:
         return -np.inf
-    can = Q._canonical
+    can = Q._canon()
     rows = [(a, bi) for a, bi in zip(can.A, can.b)]
     rows += [(a, bi) for a, bi in zip(can.Ae, can.be)] + [(-a, -bi) for a, bi in zip(can.Ae, can.be)]
-    gens = P.__dict__.get("_gens")
+    gens = P._cached_gens()
     if gens is not None and not gens[1].shape[0] and not gens[2].shape[0] and rows:
         V = gens[0]
         Aq = np.array([r[0] for r in rows])
@@ -183,7 +183,7 @@ def issubset(P: Polytope, Q: Polytope, tol: Tolerance | float | None = None) -> 
     margin = inclusion_margin(P, Q)
     if margin == np.inf:
         return True
-    scale = np.abs(Q._canonical.b).max(initial=0.0) if not Q.is_empty else 0.0
+    scale = np.abs(Q._canon().b).max(initial=0.0) if not Q.is_empty else 0.0
     return bool(margin >= -tol.bound(scale))
 
 

@@ -93,7 +93,7 @@ def project(P: Polytope, dims, method: str = "auto") -> Polytope:
 def _project_fourier(P: Polytope, dims) -> Polytope:
     tol = as_tolerance(None)
     n = P.n
-    can = P._canonical
+    can = P._canon()
     # reorder so that kept coordinates come first, in the requested order
     order = list(dims) + [i for i in range(n) if i not in dims]
     A, b = can.A[:, order], can.b.copy()
@@ -161,7 +161,7 @@ def _project_fourier(P: Polytope, dims) -> Polytope:
 def _project_cdd(P: Polytope, dims) -> Polytope:
     import cdd
 
-    can = P._canonical
+    can = P._canon()
     n = P.n
     order = list(dims) + [i for i in range(n) if i not in dims]
     m = can.A.shape[0]

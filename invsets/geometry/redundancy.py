@@ -40,15 +40,18 @@ computation", 2004, sec. 2.21.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import SolverError
-from ..tolerance import Tolerance
+from ..tolerance import FLAT_FACTOR, PIVOT_TOL, RAY_TIE_REL, ROUNDING_REL, ScaleWarning, Tolerance
 from .cddwrap import implicit_equalities
 from .lp import max_linear, max_linear_dual, solve_lp
+from .chebyshev import chebyshev_ball as _chebyshev
 from .minrep import certified_minrep
+from .qhull import _qhull_vertices, _unique_points  # noqa: F401 - _unique_points: polytope.py
 
 __all__ = ["minimal_hrep", "MinimalHRep", "naive_redundant_rows", "affine_hull", "central_partners"]
 
@@ -94,21 +97,6 @@ def _empty(n):
                        True, None, -np.inf)
 
 
-def _chebyshev(Ar, br):
-    """Max-radius ball in ``{y : Ar y <= br}`` (rows unit norm); radius capped."""
-    m, d = Ar.shape
-    cap = 1e3 * (1.0 + np.abs(br).max(initial=0.0))
-    c = np.zeros(d + 1)
-    c[-1] = -1.0
-    A_ub = np.vstack([np.hstack([Ar, np.ones((m, 1))]), np.eye(1, d + 1, d), -np.eye(1, d + 1, d)])
-    b_ub = np.concatenate([br, [cap, 0.0]])
-    res = solve_lp(c, A_ub, b_ub)
-    if res.status != "optimal":
-        return None, -np.inf
-    r = res.x[-1]
-    return res.x[:d], (np.inf if r >= cap * (1 - 1e-9) else float(r))
-
-
 def _first_hits(Ar, slack, D):
     """Index of the row hit first by each ray ``y0 + t d`` (-1 where undecided).
 
@@ -123,10 +111,10 @@ def _first_hits(Ar, slack, D):
     for k in range(0, D.shape[1], step):
         AD = Ar @ D[:, k:k + step]
         with np.errstate(divide="ignore", invalid="ignore"):
-            T = np.where(AD > 1e-12, slack[:, None] / AD, np.inf)
+            T = np.where(AD > PIVOT_TOL, slack[:, None] / AD, np.inf)
         idx = np.argmin(T, axis=0)
         t1 = T[idx, np.arange(T.shape[1])]
-        ties = np.count_nonzero(T <= t1 * (1 + 1e-7) + 1e-12, axis=0)
+        ties = np.count_nonzero(T <= t1 * (1 + RAY_TIE_REL) + PIVOT_TOL, axis=0)
         ok = np.isfinite(t1) & (ties == 1)
         out[k:k + step] = np.where(ok, idx, -1)
     return out
@@ -288,45 +276,6 @@ def _cached_redundancy(Ar, br, j, bound, cache, anchors) -> bool:
     return False
 
 
-def _qhull_vertices(Ar, br, y0):
-    """Vertices of the bounded set ``{y : Ar y <= br}`` by Qhull's halfspace intersection from the
-    interior point ``y0`` (much faster than cddlib's double description in 2-D and 3-D); ``None`` when
-    Qhull fails or the set may be unbounded (then cddlib's route, which also finds rays, is used)."""
-    from scipy.spatial import HalfspaceIntersection, QhullError
-
-    try:
-        # an unbounded set has dual points at infinity: scipy divides by zero offsets and warns;
-        # the resulting infinite "vertices" are detected just below and sent to cddlib's route
-        with np.errstate(divide="ignore", invalid="ignore"):
-            hs = HalfspaceIntersection(np.hstack([Ar, -br[:, None]]), y0)
-    except (QhullError, ValueError):
-        return None
-    P = hs.intersections
-    if not np.all(np.isfinite(P)) or np.abs(P).max() > 1e8 * (1 + np.abs(y0).max()):
-        return None  # a vertex "at infinity": the set is unbounded
-    return _unique_points(P, 1e-10)
-
-
-def _unique_points(P, rel):
-    """The points of ``P`` (rows) with every cluster closer than ``rel`` merged into its first point.
-
-    Distances are measured after scaling each coordinate by ``1 + max |P[:, k]|``, so that a set
-    1e-3 wide and 1e6 long keeps its distinct vertices (a threshold on the largest coordinate
-    merged them) while the repeated copies of one degenerate vertex, which differ by rounding
-    only, are merged."""
-    from scipy.spatial import cKDTree
-
-    S = P / (1.0 + np.abs(P).max(axis=0))
-    pairs = cKDTree(S).query_pairs(rel, output_type="ndarray")
-    if pairs.size == 0:
-        return P
-    drop = np.zeros(P.shape[0], dtype=bool)
-    for i, j in pairs:
-        if not drop[i]:
-            drop[j] = True
-    return P[~drop]
-
-
 def _irredundant_by_vertices(Ar, br, tol: Tolerance, y0=None, return_vertices=False):
     """Facets of a full-dimensional set in dimension <= 3 from its generators (one cddlib call).
 
@@ -468,6 +417,33 @@ def _project_thin(Ar, br, thin, d):
     return Ay - AV @ Vt, by - AV @ c
 
 
+def _warn_collapse(width, flat_tol, y0, d, k):
+    """:class:`~invsets.tolerance.ScaleWarning` when ``k`` thin directions of width up to ``width``
+    are taken as flat although the width is above the rounding of the data."""
+    floor = ROUNDING_REL * (1.0 + float(np.abs(y0).max(initial=0.0)))
+    if width > floor:
+        warnings.warn(
+            f"a {d}-dimensional set {width:.3g} wide (centre at distance "
+            f"{float(np.abs(y0).max(initial=0.0)):.3g} from the origin) is treated as flat in {k} "
+            f"direction(s): the flatness threshold {flat_tol:.3g} comes from the tolerance "
+            "(atol + rtol * |offset| of its rows), not from rounding; move the set near the origin, "
+            "rescale it, or pass a smaller tol= to keep it full-dimensional",
+            ScaleWarning, stacklevel=_caller_level())
+
+
+def _caller_level() -> int:
+    """``stacklevel`` of the first frame outside invsets (and functools' cached_property), so that
+    a warning points at the user's line."""
+    import os
+    import sys
+
+    pkg = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    f, level = sys._getframe(1), 1
+    while f is not None and (f.f_code.co_filename.startswith(pkg) or f.f_code.co_filename.endswith("functools.py")):
+        f, level = f.f_back, level + 1
+    return level
+
+
 def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     """Canonical irredundant H-representation of ``{x : A x <= b, Ae x = be}``.
 
@@ -527,7 +503,8 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     # tolerance among the touching rows is used.
     touch = br - Ar @ y0 <= radius + 1e-9 * (1.0 + abs(radius))
     b_touch = float(np.abs(br[touch]).min()) if np.any(touch) else 0.0
-    flat_tol = max(10 * tol.bound(b_touch), 1e-12 * (1.0 + float(np.abs(y0).max(initial=0.0))))
+    flat_tol = max(FLAT_FACTOR * tol.bound(b_touch),
+                   ROUNDING_REL * (1.0 + float(np.abs(y0).max(initial=0.0))))
     if radius <= flat_tol:
         # flat set: find the implicit equalities and start again in a smaller space
         if _depth > n:
@@ -539,6 +516,7 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
         if thin.shape[0] == 0:
             thin = _thin_directions(Ar, br, list(np.flatnonzero(slack <= flat_tol)), flat_tol)
         if thin.shape[0]:
+            _warn_collapse(thin[:, d + 1].max(), flat_tol, y0, d, thin.shape[0])
             # new equalities: the thin directions, through the middle of the set's extent
             G = thin[:, :d] @ Z.T
             A_eq = np.vstack([E, G])

@@ -93,14 +93,14 @@ def test_qhull_failure_on_point_sets_is_a_project_error_without_qhull_internals(
     from scipy.spatial import QhullError
 
     from invsets.errors import SolverError
-    from invsets.geometry import cddwrap
+    from invsets.geometry import qhull
 
     def boom(*a, **k):
         raise QhullError("QH6271 qhull topology error (qh_check_dupridge): wide merge")
 
-    monkeypatch.setattr(cddwrap, "_convex_hull", boom)
+    monkeypatch.setattr(qhull, "_convex_hull", boom)
     V = np.random.default_rng(1).normal(size=(40, 4))
     with pytest.raises(SolverError) as exc:
-        cddwrap._qhull_hrep(V)
+        qhull._qhull_hrep(V)
     msg = str(exc.value)
     assert "QH6271" not in msg and "convex hull of 40 points in 4-D" in msg
