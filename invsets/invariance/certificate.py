@@ -80,7 +80,7 @@ def _exact_rows(P: Polytope):
     if ex is not None:
         G, g = [list(r) for r in ex[0]], list(ex[1])
         return G, g, [], [], "exact rational H-representation (computed in rational arithmetic)"
-    A, b, Ae, be = P._hrep
+    A, b, Ae, be = P._h()
     return (Q.to_fraction_matrix(A), Q.to_fraction_vector(b), Q.to_fraction_matrix(Ae),
             Q.to_fraction_vector(be), "floating-point H-representation read as exact rationals")
 
@@ -160,7 +160,7 @@ def hausdorff_distance(inner: Polytope, outer: Polytope) -> float:
     """
     import cvxpy as cp
 
-    can = inner._canonical
+    can = inner._canon()
     x = cp.Variable(inner.n)
     v = cp.Parameter(inner.n)
     cons = [can.A @ x <= can.b]
