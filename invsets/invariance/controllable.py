@@ -84,13 +84,13 @@ def pre_set(A, B, target: Polytope, X: Polytope | None = None, U: Polytope | Non
     A, B, n, m = _system(A, B, target, U)
     if X is not None and (not isinstance(X, Polytope) or X.n != n):
         raise DimensionError(f"X must be a Polytope in R^{n}")
-    T = target._canonical
+    T = target._canon()
     if T.empty:
         return Polytope.empty(n)
     if m == 0:
         P = target.preimage(A)
         return P if X is None else P & X
-    Uc = U._canonical
+    Uc = U._canon()
     if Uc.empty:
         return Polytope.empty(n)
     AB = np.hstack([A, B])
@@ -99,7 +99,7 @@ def pre_set(A, B, target: Polytope, X: Polytope | None = None, U: Polytope | Non
     eq_rows = [T.Ae @ AB, np.hstack([np.zeros((Uc.Ae.shape[0], n)), Uc.Ae])]
     eq_offs = [T.be, Uc.be]
     if X is not None:
-        Xc = X._canonical
+        Xc = X._canon()
         rows.append(np.hstack([Xc.A, np.zeros((Xc.A.shape[0], m))]))
         offs.append(Xc.b)
         eq_rows.append(np.hstack([Xc.Ae, np.zeros((Xc.Ae.shape[0], m))]))
