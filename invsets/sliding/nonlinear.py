@@ -90,7 +90,7 @@ def convex_inner_approximation(indicator: Callable[[np.ndarray], bool], X: Polyt
         raise DimensionError("convex_inner_approximation needs a bounded X")
     if not (X.contains(c) and indicator(c)):
         raise EmptySetError("convex_inner_approximation: the center is not a member of the set")
-    can = X._canonical
+    can = X._canon()
     pts = [c]
     for d in _directions(X.n, n_directions, np.random.default_rng(seed)):
         ad = can.A @ d
