@@ -80,7 +80,7 @@ def _exact_rows(P: Polytope):
     """Rows ``F x <= f`` of ``P`` (equalities as two rows) read exactly as rationals."""
     from ..invariance import rational as Q
 
-    A, b, Ae, be = P._hrep
+    A, b, Ae, be = P._h()
     F = Q.to_fraction_matrix(A) + Q.to_fraction_matrix(Ae) + [[-v for v in r] for r in Q.to_fraction_matrix(Ae)]
     f = Q.to_fraction_vector(b) + Q.to_fraction_vector(be) + [-v for v in Q.to_fraction_vector(be)]
     return F, f
