@@ -234,7 +234,7 @@ def _exact_projector(Aq):
 
 
 def _constraint_rows(X: Polytope):
-    can = X._canonical
+    can = X._canon()
     if can.empty:
         return None, None
     F = np.vstack([can.A, can.Ae, -can.Ae])
