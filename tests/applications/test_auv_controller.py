@@ -119,3 +119,24 @@ def test_table_summary_mean_spread_and_fail_verdict_by_hand():
     text = format_table(summ)
     assert "0.4000 ± 0.1000 [0.3000, 0.5000] (D–E 2/3)" in text
     assert "thesis 'fail' at ρ=0.8: reproduced (D–E reached in 2/3 seeds)" in text
+
+
+def test_first_step_optimum_is_the_same_for_sqp_and_a_tight_slsqp():
+    # two independent solvers on the NLP (5.18)-(5.19) from the initial state: the default SQP/DAQP
+    # (G5.16) and scipy's SLSQP at ftol 1e-12 reach the same optimal cost
+    from applications.auv.experiment import SETTINGS, X0
+    from rhsc_nonlinear import NLPSettings
+
+    costs = []
+    for settings in (SETTINGS, NLPSettings(solver="slsqp", tol=1e-12, max_iterations=500)):
+        bank = build_controller(0.6, SCENARIOS["nominal"], settings=settings)
+        res = bank.step(X0, u_prev=np.zeros(2))
+        assert res.status == "optimal" and np.all(np.abs(res.u_pred) <= 25 + 1e-9)
+        costs.append(res.cost)
+    assert costs[0] == pytest.approx(costs[1], rel=1e-8)
+    # bounds by hand: s_{k+1} = e_{k+2} - ρ e_{k+1} does not depend on the plan (relative degree 3),
+    # so its square (from any rollout) is a lower bound; the zero plan's cost an upper bound
+    ctrl = bank.controllers[0]
+    zero = np.zeros((9, 2))
+    e = [float(ctrl.model.output(x)[0]) for x in ctrl.model.rollout(X0, zero)]
+    assert (e[2] - 0.6 * e[1]) ** 2 - 1e-12 <= costs[0] <= ctrl.cost_of(X0, zero)
