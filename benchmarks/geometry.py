@@ -73,7 +73,7 @@ DIMS = (2, 3, 4, 5, 6)
 FACETS = {"facet": (20, 50, 100, 200, 320, 400, 1600), "random-offset": (20, 50, 100, 200, 400, 2000)}
 TOOLKIT_REPS = 5
 BASELINE_REPS = 3
-BASELINE_REPS_LARGE = 1  # rows >= 1000: one naive run takes 10-60 s
+BASELINE_REPS_LARGE = 1  # rows >= 200: one naive run takes 2-60 s on a loaded machine
 
 PROJ_DIMS = (3, 4, 5, 6)
 PROJ_ROWS = (20, 50, 100)
@@ -200,7 +200,7 @@ def bench_redundancy():
                     lambda: Polytope(A, b).minimal(), lambda: daqp.minrep(Ac, bc), TOOLKIT_REPS)
                 t_bl, r_bl, keep, lp_bl, _ = timed(
                     lambda: naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs"),
-                    BASELINE_REPS if A.shape[0] < 1000 else BASELINE_REPS_LARGE,
+                    BASELINE_REPS if A.shape[0] < 200 else BASELINE_REPS_LARGE,
                 )
                 if P.is_empty or P.Ae.shape[0]:
                     raise SystemExit(f"FAIL: {fam} n={n} m={m}: expected a full-dimensional set")
@@ -338,7 +338,7 @@ def write_report(path, red, proj, info, total_s):
     w("- toolkit: `Polytope(A, b).minimal()` on a fresh object per repetition "
       f"(`minimal_hrep` with `DEFAULT_TOL`), {TOOLKIT_REPS} repetitions;")
     w("- baseline: `naive_redundant_rows(A, b, DEFAULT_TOL, backend=\"highs\")`: one scipy HiGHS LP "
-      f"per row on the whole current system, {BASELINE_REPS} repetitions ({BASELINE_REPS_LARGE} from 1000 rows on);")
+      f"per row on the whole current system, {BASELINE_REPS} repetitions ({BASELINE_REPS_LARGE} from 200 rows on);")
     w("- `daqp.minrep` (DAQP's redundancy removal in C, one call on the same rows, 5 repetitions, alternating with the toolkit's so that both see the same load): the speed bar of issue 14 (`minimal()` within 2x of it); `minrep same rows` says whether it keeps exactly the rows of the baseline (not required);")
     w("- both must keep exactly the same rows (checked row by row, the script aborts otherwise): "
       "the `irredundant` column is the common count;")
@@ -390,6 +390,19 @@ def write_report(path, red, proj, info, total_s):
           + "; naive/toolkit on the 400/2000-row rows: "
           + ", ".join(f"n={r['n']} {r['m_rows']} rows {r['ratio']:.0f}x" for r in big) + ".")
     w("")
+    if proj is None:
+        # --redundancy-only: part 2 is carried over from the previous table, marked as such
+        prev = path.read_text(encoding="utf-8") if path.exists() else ""
+        k = prev.find("## 2. Projection")
+        old = prev[k:].split("\n") if k >= 0 else ["## 2. Projection", "", "(not run)"]
+        w(old[0])
+        w("")
+        w("*Not rerun with this table (`--redundancy-only`): the section below is carried over "
+          "unchanged from the previous run, whose header it belonged to.*")
+        L.extend(old[1:])
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("\n".join(L), encoding="utf-8")
+        return
     w("## 2. Projection onto `[x0, x1]`: `project()` vs scipy qhull vertex route")
     w("")
     w("- toolkit: `Polytope(A, b).project([0, 1], method).n_facets` on a fresh object per "
@@ -445,6 +458,8 @@ def write_report(path, red, proj, info, total_s):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "geometry.md"))
+    ap.add_argument("--redundancy-only", action="store_true",
+                    help="run part 1 only; part 2 of the existing table at --out is carried over")
     args = ap.parse_args(argv)
     info = _common.machine("numpy", "scipy", "pycddlib")
     info["code"] = _common.code_state(ROOT, Path(invsets.__file__).parent)
@@ -458,7 +473,7 @@ def main(argv=None):
     naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs")
     qhull_projection(A, b, [0, 1])
     red = bench_redundancy()
-    proj = bench_projection()
+    proj = None if args.redundancy_only else bench_projection()
     total = time.perf_counter() - t0
     write_report(Path(args.out), red, proj, info, total)
     print(f"total {total:.0f} s; wrote {args.out}")

@@ -101,9 +101,11 @@ def _use_highspy(n: int, m: int) -> bool:
 
 
 # DAQP is tried first for LPs up to this many rows (a 200-row LP in 6 variables: 0.1 ms, against
-# 1.3 ms for the highspy path); the cap keeps its dense active-set work off the large LPs of
-# projections, where HiGHS's simplex is the safer choice.
-_DAQP_MAX_ROWS = 1000
+# 1.3 ms for the highspy path; 2000 rows in 4-6 variables: 1.1-1.6 ms against 7.5-14 ms, the
+# Chebyshev and box LPs of minimal() on the 2000-row benchmark rows); the cap keeps its dense
+# active-set work off the very large LPs of projections, where HiGHS's simplex is the safer
+# choice.  Every DAQP answer is certified, and anything unproved goes to the next back end.
+_DAQP_MAX_ROWS = 4000
 # DAQP's settings for LPs.  primal_tol: a row violated by less counts as satisfied, so it must
 # sit below the 1e-9 certificate (_certified); iter_limit: a degenerate LP that cycles stops
 # early and goes to the next back end instead of spending DAQP's default 10 000 iterations.

@@ -64,6 +64,8 @@ _WITNESS_ROUNDS = 4
 # below this many problems per dimension, one LP each is cheaper than the batched dual simplex
 # method (whose cost per pivot is mostly fixed numpy overhead)
 _BATCH_MIN_PER_DIM = 3
+# the box LPs (2 d of them) pay off against d more pivots up to about this many kept rows
+_TIGHT_BOX_MAX_ROWS = 300
 
 
 def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS):
@@ -83,12 +85,12 @@ def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS):
     for _ in range(rounds):
         if todo.size == 0:
             break
-        Q = W @ V.T  # (k, u): inverse hit times
+        Q = V @ W.T  # (u, k): inverse hit times of row i by ray j, one ray per row of Q
         u = np.arange(todo.size)
-        q1 = Q[todo, u].copy()  # own row
-        Q[todo, u] = -np.inf
-        h = np.argmax(Q, axis=0)
-        q2 = Q[h, u]
+        q1 = Q[u, todo].copy()  # own row
+        Q[u, todo] = -np.inf
+        h = np.argmax(Q, axis=1)
+        q2 = Q[u, h]
         av = np.einsum("ij,ij->i", AK[todo], V)
         # own row first and alone; margin (t2 - t1) a_j . v_j with t = 1 / q (t2 = inf if q2 <= 0)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -303,22 +305,28 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance):
     if not keep.all():
         K, AK, bK = K[keep], AK[keep], bK[keep]
     proved = np.zeros(R.size, dtype=bool)
-    if R.size >= batch + 2 * d:
-        # a box around P_K, from 2 d certified LPs: valid rows, so a certificate may use them,
-        # and a start much closer to the optimum than a big box (d pivots fewer, measured)
-        hi = np.empty(d)
-        lo = np.empty(d)
-        for i in range(d):
-            e = np.zeros(d)
-            e[i] = 1.0
-            hi[i], xh = max_linear(e, AK, bK)
-            v, xl = max_linear(-e, AK, bK)
-            lo[i] = -v
-            if xh is None or xl is None:
-                return None
-        pad = _CERT_TOL * (1.0 + np.maximum(np.abs(hi), np.abs(lo)))
-        proved, above, _ = _batched_dual_simplex(AK, bK, A[R], b[R] + thr[R], y0, iters,
-                                                 box_bounds=(hi + pad, lo - pad))
+    if R.size >= batch:
+        box = None
+        if K.size <= _TIGHT_BOX_MAX_ROWS:
+            # a box around P_K, from 2 d certified LPs: valid rows, so a certificate may use
+            # them, and a start closer to the optimum than a big box (d pivots fewer, measured)
+            hi = np.empty(d)
+            lo = np.empty(d)
+            for i in range(d):
+                e = np.zeros(d)
+                e[i] = 1.0
+                hi[i], xh = max_linear(e, AK, bK)
+                v, xl = max_linear(-e, AK, bK)
+                lo[i] = -v
+                if xh is None or xl is None:
+                    return None
+            pad = _CERT_TOL * (1.0 + np.maximum(np.abs(hi), np.abs(lo)))
+            box = (hi + pad, lo - pad)
+            more = 0
+        else:
+            more = d  # the big box's rows leave the basis first
+        proved, above, _ = _batched_dual_simplex(AK, bK, A[R], b[R] + thr[R], y0, iters + more,
+                                                 box_bounds=box)
         if np.any(above):
             return None
     for i in np.flatnonzero(~proved):
