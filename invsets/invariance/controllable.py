@@ -68,7 +68,9 @@ def pre_set(A, B, target: Polytope, X: Polytope | None = None, U: Polytope | Non
     """``Pre(target) = {x : exists u in U, A x + B u in target}``, intersected with ``X`` if given.
 
     ``B=None`` gives the autonomous pre-set ``{x : A x in target}`` (a preimage,
-    no projection).  ``method`` (one of ``"auto"``, ``"vertex"``, ``"fourier"``,
+    no projection) -- unless ``A`` is a discrete-time python-control ``StateSpace``, whose
+    ``B`` is then used (:mod:`invsets.interop`; for the autonomous pre-set of a system pass
+    its matrix, ``pre_set(sys.A, None, target)``).  ``method`` (one of ``"auto"``, ``"vertex"``, ``"fourier"``,
     ``"cdd"``) is passed to :func:`invsets.project`; another value raises
     :class:`~invsets.errors.ParameterError`.
 
