@@ -133,22 +133,21 @@ def timed(fn, reps, budget=None):
 BUMPED: list = []  # (family, n, m, seed) of the seeds skipped by _band_rows
 
 
-def _band_rows(A, b):
-    """Rows that ``minimal()`` keeps although the others imply them to ``DEFAULT_TOL`` (their
-    depth is in the band ``(atol, atol + rtol |b|]``, where the toolkit keeps DAQP's verdict and
-    the naive baseline removes them)."""
+def _band_rows(A, b, keep_naive):
+    """Rows whose verdict the tolerance policy leaves to the route: rows the other rows imply
+    only to within the tolerance band (``max a_j x`` over the naive baseline's rows without ``j``
+    between ``b_j - atol`` and ``b_j + tol.bound(b_j)``).  The toolkit keeps DAQP's verdict there;
+    the naive baseline's depends on the order of its LPs."""
     from invsets.geometry.lp import max_linear
 
-    P = Polytope(A, b).minimal()
-    keep = _match_rows(A, b, P.A, P.b)
     nr = np.linalg.norm(A, axis=1)
-    An, bn = A[keep] / nr[keep, None], b[keep] / nr[keep]
+    Au, bu = A / nr[:, None], b / nr
     out = []
-    for i in range(keep.size):
-        bb = bn.copy()
-        bb[i] += 1.0
-        if max_linear(An[i], An, bb)[0] <= bn[i] + DEFAULT_TOL.bound(bn[i]):
-            out.append(int(keep[i]))
+    for j in range(A.shape[0]):
+        rest = keep_naive[keep_naive != j]
+        v = max_linear(Au[j], Au[rest], bu[rest])[0]
+        if bu[j] - DEFAULT_TOL.atol < v <= bu[j] + DEFAULT_TOL.bound(bu[j]):
+            out.append(j)
     return out
 
 
@@ -186,22 +185,25 @@ def bench_redundancy():
             for m in FACETS[fam]:
                 seed = seed_of(fid, n, m)
                 A, b = make(m, n, seed)
-                while _band_rows(A, b):
-                    # a facet whose depth lies in the tolerance band: the policy leaves its verdict
-                    # to the route (see invsets/geometry/minrep.py), so the rows could not be
-                    # compared; the next seed is drawn (and reported)
+                while True:
+                    # toolkit and daqp.minrep alternate, repetition by repetition, so that both
+                    # see the same load (their ratio is the bar of issue 14)
+                    Ac, bc = np.ascontiguousarray(A), np.ascontiguousarray(b)
+                    t_tk, r_tk, P, lp_tk, hi_tk, t_dq, red_mask = timed_pair(
+                        lambda: Polytope(A, b).minimal(), lambda: daqp.minrep(Ac, bc), TOOLKIT_REPS)
+                    t_bl, r_bl, keep, lp_bl, _ = timed(
+                        lambda: naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs"),
+                        BASELINE_REPS if A.shape[0] < 200 else BASELINE_REPS_LARGE,
+                    )
+                    diff = set(_match_rows(A, b, P.A, P.b).tolist()) ^ set(keep.tolist())
+                    if not diff or not diff <= set(_band_rows(A, b, keep)):
+                        break  # same rows, or a difference outside the band: checked below
+                    # every differing row's verdict lies in the tolerance band, where the policy
+                    # leaves it to the route (see invsets/geometry/minrep.py): the rows cannot be
+                    # compared, and the next seed is drawn (and reported)
                     BUMPED.append((fam, n, m, seed))
                     seed += 7
                     A, b = make(m, n, seed)
-                # toolkit and daqp.minrep alternate, repetition by repetition, so that both see
-                # the same load (their ratio is the bar of issue 14)
-                Ac, bc = np.ascontiguousarray(A), np.ascontiguousarray(b)
-                t_tk, r_tk, P, lp_tk, hi_tk, t_dq, red_mask = timed_pair(
-                    lambda: Polytope(A, b).minimal(), lambda: daqp.minrep(Ac, bc), TOOLKIT_REPS)
-                t_bl, r_bl, keep, lp_bl, _ = timed(
-                    lambda: naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs"),
-                    BASELINE_REPS if A.shape[0] < 200 else BASELINE_REPS_LARGE,
-                )
                 if P.is_empty or P.Ae.shape[0]:
                     raise SystemExit(f"FAIL: {fam} n={n} m={m}: expected a full-dimensional set")
                 tk_rows = _match_rows(A, b, P.A, P.b)
@@ -368,8 +370,10 @@ def write_report(path, red, proj, info, total_s):
               f"{_ms(r['t_dq'])} | {r['t_tk'] / r['t_dq']:.1f} | {'yes' if r['dq_same'] else 'no'} |")
     w("")
     if BUMPED:
-        w("Seeds skipped because a facet's depth fell in the tolerance band (the toolkit keeps "
-          "DAQP's verdict there, the naive baseline removes the row; the next seed, +7, is used): "
+        w("Seeds skipped because a row's verdict fell in the tolerance band, where the policy "
+          "leaves it to the route (a kept row implied to within the tolerance, or a removed row "
+          "reaching within atol of the set: the toolkit keeps DAQP's verdict, the naive baseline's "
+          "depends on the order of its LPs; the next seed, +7, is used): "
           + ", ".join(f"{f} n={n} m={m} seed {sd}" for f, n, m, sd in BUMPED) + ".")
         w("")
     w("### Summary against issue 14")
