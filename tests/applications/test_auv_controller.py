@@ -88,7 +88,8 @@ def test_bank_switches_controller_with_the_closest_segment():
 
 @pytest.mark.slow
 def test_nominal_row_of_table_5_2():
-    # five full runs (about 5 minutes): excluded by addopts' -m 'not slow'; ./test.sh -m slow runs it
+    # five full runs (46 s with the default SQP at load 1.9; ~5 min with SLSQP under load): excluded by
+    # addopts' -m 'not slow'; ./test.sh -m slow runs it
     rms = []
     for rho in (0.975, 0.95, 0.9, 0.8, 0.6):
         r = run(rho, "nominal")
