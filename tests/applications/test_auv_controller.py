@@ -96,7 +96,9 @@ def test_nominal_row_of_table_5_2():
         assert r.reached_DE
         assert abs(r.rms / THESIS_TABLE_5_2["nominal"][rho] - 1) <= 0.25
         rms.append(r.rms)
-    assert rms[0] > rms[1] > rms[2] > rms[3]
+    # strictly decreasing from ρ = 0.975 to 0.6 (issue 11); with the default SQP the last margin is
+    # 0.0096 m, with SLSQP (--solver slsqp) the order of 0.8 / 0.6 reverses by 0.003 m (NOTES.md)
+    assert rms[0] > rms[1] > rms[2] > rms[3] > rms[4]
 
 
 def test_table_summary_mean_spread_and_fail_verdict_by_hand():
