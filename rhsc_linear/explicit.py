@@ -129,11 +129,32 @@ class ExplicitController:
         self._regM = [np.ascontiguousarray(np.vstack([r.A, K])) for r, K in zip(regs, self._Ku)]
         self._regq = [np.concatenate([r.b, -k]) for r, k in zip(regs, self._ku)]
         self._regk = [len(r.b) for r in regs]
-        self._theta = np.zeros(d)
-        self._th_x, self._th_c = self._theta[: self.n], self._theta[self.n :]
+        # the same with the offset as a last column, for evaluate's buffer [θ; 1]: one product
+        self._regMq = [np.ascontiguousarray(np.hstack([M, -q[:, None]]))
+                       for M, q in zip(self._regM, self._regq)]
+        self._bind()
         from .condensed import _scalar_map
 
         self._scalar = _scalar_map(self._Tc, self._bounds)
+
+    def _bind(self):
+        """The buffer ``[θ; 1]`` and its views ``θ = [x; c]`` (rebuilt after unpickling and
+        copying, which would turn the views into copies)."""
+        d = self.problem.d
+        self._theta1 = np.zeros(d + 1)
+        self._theta1[-1] = 1.0
+        self._theta = self._theta1[:d]
+        self._th_x, self._th_c = self._theta[: self.n], self._theta[self.n :]
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        for k in ("_theta1", "_theta", "_th_x", "_th_c"):
+            del state[k]
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._bind()
 
     @property
     def n_regions(self) -> int:
@@ -165,7 +186,7 @@ class ExplicitController:
         i = self._last
         if i < len(self._regM):
             y = self._regM[i] @ theta - self._regq[i]
-            if y[: self._regk[i]].max() <= _LOCATE_TOL:
+            if max(y[: self._regk[i]].tolist(), default=-1.0) <= _LOCATE_TOL:
                 return i
         return self._search(theta)
 
@@ -188,9 +209,9 @@ class ExplicitController:
         th = self.parameter(x, r)
         i = self._last
         if i < len(self._regM):  # the previous region first: residuals and input in one product
-            y = self._regM[i] @ th - self._regq[i]
+            y = self._regMq[i] @ self._theta1  # [A_i θ - b_i; u]; θ is a view of the buffer
             k = self._regk[i]
-            if y[:k].max() <= _LOCATE_TOL:
+            if max(y[:k].tolist(), default=-1.0) <= _LOCATE_TOL:  # Python's max beats .max()
                 return y[k:]
         i = self._search(th)
         if i < 0:

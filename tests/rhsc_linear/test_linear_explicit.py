@@ -145,3 +145,26 @@ def test_plot_slice(siso5):
     plt.close("all")
     with pytest.raises(TypeError):
         explicit("not a controller")
+
+
+def test_evaluate_survives_pickle_and_copy(siso5):
+    """evaluate reads θ through views of one buffer [θ; 1]; a pickled or copied controller must
+    rebuild them.  References: the original controller's evaluate and the online QP."""
+    import copy
+    import pickle
+
+    ctrl, e = siso5
+    # Clarabel at its default tolerances is up to ~3e-5 off the optimum on these states
+    tight = ctrl.with_settings(tol_gap_abs=1e-11, tol_gap_rel=1e-11, tol_feas=1e-11)
+    rng = np.random.default_rng(5)
+    inside = 0
+    for clone in (pickle.loads(pickle.dumps(e)), copy.deepcopy(e)):
+        for _ in range(200):
+            x, r = rng.uniform(-1, 1, 2), rng.uniform(-1.5, 1.5, 1)
+            th = e.parameter(x, r).copy()
+            j = e.solution.locate(th)
+            if j >= 0:
+                inside += 1
+                np.testing.assert_allclose(clone.evaluate(x, r), e.evaluate(x, r), atol=1e-12)
+                np.testing.assert_allclose(clone.evaluate(x, r), tight.step(x, r).u, atol=1e-7)
+    assert inside > 200
