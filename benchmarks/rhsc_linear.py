@@ -209,9 +209,10 @@ def main(argv=None) -> int:
         "--headline",
         action="store_true",
         help="only the issue-15 headline ((4.23), SISO, N = 5: clarabel, daqp, lean compile(), "
-        "explicit evaluate), 15 passes, wall and CPU time; default output "
+        "explicit evaluate), --runs runs of 15 passes, wall and CPU time; default output "
         "benchmarks/results/rhsc_linear_headline.md",
     )
+    ap.add_argument("--runs", type=int, default=5, help="--headline: whole repetitions")
     args = ap.parse_args(argv)
     if args.headline:
         return _headline(args)
@@ -367,26 +368,30 @@ def _headline(args) -> int:
         "compiled": ref.compile(),
         "explicit": _Evaluate(),
     }
-    best = {k: np.full(len(idx), np.inf) for k in ctrls}
+    runs = {k: [] for k in ctrls}
     cpu = {k: [] for k in ctrls}
     inputs, solver = {}, {}
-    for _ in range(HEADLINE_PASSES):
-        for k, c in ctrls.items():  # interleaved: a slow moment of the machine hits all three
-            wall, st, _, us, _ = _time_steps(c, xs, rs, idx)
-            best[k] = np.minimum(best[k], wall)
-            inputs[k], solver[k] = us, st
-            call = c.step if hasattr(c, "step") else c
-            gc.collect()
-            gc.disable()
-            try:
-                c0 = time.process_time()
-                for i in idx:
-                    call(xs[i], rs[i])
-                cpu[k].append((time.process_time() - c0) / len(idx))
-            finally:
-                gc.enable()
+    for _ in range(args.runs):  # whole repetitions: the VM's speed drifts by ~40 % over minutes
+        best = {k: np.full(len(idx), np.inf) for k in ctrls}
+        for _ in range(HEADLINE_PASSES):
+            for k, c in ctrls.items():  # interleaved: a slow moment hits all four
+                wall, st, _, us, _ = _time_steps(c, xs, rs, idx)
+                best[k] = np.minimum(best[k], wall)
+                inputs[k], solver[k] = us, st
+                call = c.step if hasattr(c, "step") else c
+                gc.collect()
+                gc.disable()
+                try:
+                    c0 = time.process_time()
+                    for i in idx:
+                        call(xs[i], rs[i])
+                    cpu[k].append((time.process_time() - c0) / len(idx))
+                finally:
+                    gc.enable()
+        for k in ctrls:
+            runs[k].append(float(np.median(best[k])))
     load1 = os.getloadavg()[0]
-    med = {k: float(np.median(v)) for k, v in best.items()}
+    med = {k: float(np.median(v)) for k, v in runs.items()}
     cpu_med = {k: float(np.median(v)) for k, v in cpu.items()}
     du = {k: float(np.max(np.abs(inputs[k] - inputs["clarabel"])))
           for k in ("daqp", "compiled", "explicit")}
@@ -398,9 +403,11 @@ def _headline(args) -> int:
         "",
         f"Produced by `.venv/bin/python benchmarks/rhsc_linear.py --headline` in "
         f"{time.perf_counter() - t_start:.0f} s: {len(idx)} closed-loop instances (the states "
-        f"of figure 4.3's reference from x = 0, as in the full run), {HEADLINE_PASSES} "
-        "interleaved passes, per instance the fastest pass kept (wall); CPU = "
-        "`time.process_time` of a whole pass / instances, median over the passes.",
+        f"of figure 4.3's reference from x = 0, as in the full run), {args.runs} runs of "
+        f"{HEADLINE_PASSES} interleaved passes; per run and instance the fastest pass is kept "
+        "and the run's value is the median over the instances; the table gives the median of "
+        "the runs (each run below it); CPU = `time.process_time` of a whole pass / instances, "
+        "median over all passes.",
         "",
         "Machine: " + ", ".join(f"{k} {v}" for k, v in _machine().items())
         + f", load average (1 min) at the start {load0:.2f}, at the end {load1:.2f}",
@@ -417,6 +424,9 @@ def _headline(args) -> int:
         _row(f"explicit `evaluate(x, r)` ({e.n_regions} regions, `rhsc_linear.explicit`)",
              us(med["explicit"]), us(cpu_med["explicit"]),
              f"{med['clarabel'] / med['explicit']:.1f}x", f"{du['explicit']:.1e}"),
+        "",
+        "Runs (median wall per call): " + "; ".join(
+            f"{k} " + " / ".join(f"{1e6 * v:.1f}" for v in runs[k]) + " µs" for k in ctrls),
         "",
         f"DAQP's own solve time inside `step()` (median): {us(float(np.nanmedian(solver['daqp'])))}.",
         "",
