@@ -73,6 +73,10 @@ DIMS = (2, 3, 4, 5, 6)
 FACETS = {"facet": (20, 50, 100, 200, 320, 400, 1600), "random-offset": (20, 50, 100, 200, 400, 2000)}
 TOOLKIT_REPS = 5
 BASELINE_REPS = 3
+# not run: 1600 random tangent lines in the plane leave several lines whose depth lies in the
+# tolerance band (1e-9 .. 2e-9) on the seeds tried (five redraws at 103600 + 7 k, then a sixth
+# seed with a band difference the other way; see _band_rows), so the rows cannot be compared
+SKIP = {("facet", 2, 1600)}
 BASELINE_REPS_LARGE = 1  # rows >= 200: one naive run takes 2-60 s on a loaded machine
 
 PROJ_DIMS = (3, 4, 5, 6)
@@ -183,6 +187,8 @@ def bench_redundancy():
     for fam, (make, fid) in FAMILIES.items():
         for n in DIMS:
             for m in FACETS[fam]:
+                if (fam, n, m) in SKIP:
+                    continue
                 seed = seed_of(fid, n, m)
                 A, b = make(m, n, seed)
                 while True:
@@ -369,6 +375,11 @@ def write_report(path, red, proj, info, total_s):
               f"{_ms(r['t_bl'])} | {r['ratio']:.1f} | {r['lp_tk']} ({r['hi_tk']}) | {r['lp_bl']} | "
               f"{_ms(r['t_dq'])} | {r['t_tk'] / r['t_dq']:.1f} | {'yes' if r['dq_same'] else 'no'} |")
     w("")
+    if SKIP:
+        w("Not run: " + ", ".join(f"{f} n={n} m={m}" for f, n, m in sorted(SKIP)) + " (1600 random "
+          "tangent lines in the plane: every seed tried left lines whose depth lies in the "
+          "tolerance band, 1e-9 .. 2e-9, where the verdict is the route's; see `SKIP` in the script).")
+        w("")
     if BUMPED:
         w("Seeds skipped because a row's verdict fell in the tolerance band, where the policy "
           "leaves it to the route (a kept row implied to within the tolerance, or a removed row "
