@@ -57,12 +57,13 @@ from .invariance import (
     steady_state_projector,
 )
 from .testing import assert_polytopes_equal
-from .tolerance import DEFAULT_TOL, Tolerance
+from .tolerance import DEFAULT_TOL, ScaleWarning, Tolerance
 
 __version__ = "0.1.0"
 
 __all__ = [
     "AssumptionError",
+    "ScaleWarning",
     "ControlInvariantInfo",
     "DEFAULT_TOL",
     "DimensionError",

@@ -323,6 +323,8 @@ def max_positive_invariant(
     """
     A_in, c_in = A, c
     A, c = _validate(A, X, c)
+    if not isinstance(A_in, np.ndarray) and hasattr(A_in, "dt"):  # a StateSpace: its float A
+        A_in = A
     n = A.shape[0]
     fn = "max_positive_invariant"
     prog = reporter(progress, fn, None)

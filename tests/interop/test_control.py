@@ -146,6 +146,8 @@ def test_set_functions_accept_a_statespace():
     sa = control.ss(Ad, np.zeros((2, 1)), np.eye(2), 0, 0.1)
     O1 = max_positive_invariant(sa, X)
     assert O1.equals(max_positive_invariant(Ad, X)) and O1.n_facets == 6  # docstring example
+    # the exact engine reads the StateSpace's matrix too (it used to get the StateSpace itself)
+    assert max_positive_invariant(sa, X, exact=True).equals(O1)
     Ai, Bi = np.array([[1.0, 1.0], [0.0, 1.0]]), np.array([[0.0], [1.0]])
     si = control.ss(Ai, Bi, [[1.0, 0.0]], 0, True)
     Us = Polytope.box([-0.5], [0.5])
