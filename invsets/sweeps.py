@@ -374,7 +374,7 @@ def _resolve_executor(executor, n_workers):
 
 def sweep(fn: Callable[..., Any], grid, *, executor=None, seed=None, seed_arg: str = "rng",
           chunksize: int = 1, n_workers: int | None = None, blas_threads: int | None = 1,
-          progress=None) -> SweepResult:
+          progress=None, timeout: float | None = None) -> SweepResult:
     """Run ``fn(**point)`` for every point of ``grid`` on an executor; results in grid order.
 
     Parameters
@@ -414,6 +414,12 @@ def sweep(fn: Callable[..., Any], grid, *, executor=None, seed=None, seed_arg: s
         As in :mod:`invsets.progress`: ``True`` shows a line on stderr, a callable gets a
         :class:`~invsets.progress.ProgressInfo` per finished chunk (``iteration`` = points done,
         ``total`` = points, ``rows`` = failed points so far, ``pending`` = points not done).
+    timeout : float, optional
+        Wall-clock limit in seconds for the whole sweep on an executor (default: none).  When
+        it runs out, the points not finished are cancelled where the executor allows it and
+        reported failed with a ``TimeoutError``; the finished ones keep their values.  In
+        process (``executor=None``) a task cannot be interrupted, so ``timeout`` is refused
+        there.
 
     Returns
     -------
@@ -464,7 +470,14 @@ def sweep(fn: Callable[..., Any], grid, *, executor=None, seed=None, seed_arg: s
         seeds = root.spawn(len(points))
     else:
         seeds = [None] * len(points)
+    if timeout is not None and (isinstance(timeout, bool) or not isinstance(
+            timeout, (int, float, np.integer, np.floating)) or not timeout > 0):
+        raise ParameterError(f"sweep: timeout must be a number of seconds > 0, got {timeout!r}")
     ex, desc = _resolve_executor(executor, n_workers)
+    if timeout is not None:
+        if ex is None:
+            raise ParameterError("sweep: timeout needs an executor (a task running in this process "
+                                 "cannot be interrupted); use executor='loky' or a dask client")
     items = [(i, p, s) for i, (p, s) in enumerate(zip(points, seeds))]
     chunks = [items[j:j + chunksize] for j in range(0, len(items), chunksize)]
     slots: list = [None] * len(points)
@@ -495,12 +508,20 @@ def sweep(fn: Callable[..., Any], grid, *, executor=None, seed=None, seed_arg: s
                         record(_executor_failure(chunk, exc))
                     else:
                         futures[fut] = chunk
-                for fut in as_completed(futures):
-                    try:
-                        rows = fut.result()
-                    except Exception as exc:  # noqa: BLE001 - pickling, a dead worker, a lost cluster
-                        rows = _executor_failure(futures[fut], exc)
-                    record(rows)
+                pending = dict(futures)
+                try:
+                    for fut in as_completed(futures, timeout=timeout):
+                        try:
+                            rows = fut.result()
+                        except Exception as exc:  # noqa: BLE001 - pickling, a dead worker, a lost cluster
+                            rows = _executor_failure(futures[fut], exc)
+                        del pending[fut]
+                        record(rows)
+                except TimeoutError:
+                    late = TimeoutError(f"sweep: not finished within timeout={timeout:g} s")
+                    for fut, chunk in pending.items():
+                        fut.cancel()
+                        record(_executor_failure(chunk, late))
             except BaseException:
                 for fut in futures:
                     fut.cancel()

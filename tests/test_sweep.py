@@ -199,3 +199,26 @@ def test_missing_extras_name_the_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(ImportError, match=r"dask\[distributed\]"):
         sweep(_neg, {"x": [1]}, executor="dask")
+
+
+def _sleep_for(t):
+    import time
+
+    time.sleep(t)
+    return t
+
+
+def test_timeout_fails_the_late_points_and_keeps_the_others():
+    """A task that hangs must not hang the sweep: with timeout= the unfinished points fail with
+    a TimeoutError and the finished ones keep their values; in process the limit is refused."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(2) as pool:
+        res = sweep(_sleep_for, {"t": [0.0, 3.0, 0.01]}, executor=pool, timeout=1.0)
+        assert [p.ok for p in res] == [True, False, True]
+        assert res.values == [0.0, None, 0.01] and res.failed[0].error.type == "TimeoutError"
+        assert res.seconds < 2.9  # returned at the limit, not after the slow task
+    with pytest.raises(ParameterError, match="needs an executor"):
+        sweep(_sleep_for, {"t": [0.0]}, timeout=1.0)
+    with pytest.raises(ParameterError, match="timeout"):
+        sweep(_sleep_for, {"t": [0.0]}, executor="loky", timeout=0)
