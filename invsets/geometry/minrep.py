@@ -253,9 +253,15 @@ def certified_minrep(Ar, br, y0, tol: Tolerance):
         return None
 
 
+#: above this many rows the fast path is skipped: DAQP's minrep grows faster than linearly in the
+#: rows (a Fourier-Motzkin system of 42335 rows in R³ took 32 s, where the vertex route of
+#: ``minimal_hrep`` takes well under a second); the benchmark's 2000-row cases take 3-30 ms
+MAX_ROWS = 4000
+
+
 def _certified_minrep(Ar, br, y0, tol: Tolerance):
     m, d = Ar.shape
-    if _daqp is None or m == 0 or d == 0:
+    if _daqp is None or m == 0 or d == 0 or m > MAX_ROWS:
         return None
     A = np.ascontiguousarray(Ar, dtype=float)
     b = np.ascontiguousarray(br, dtype=float)
