@@ -528,6 +528,10 @@ class Builder:
     # a constant
     def constant(self, qualname, value, level=3):
         self.heading(level, qualname)
+        if inspect.ismodule(value):  # a subpackage in __all__: no repr (it holds a local path)
+            self.w(f"The module `{value.__name__}`, importable as an attribute of its package.", "")
+            self.doc(value)
+            return
         r = _default(value)
         self.w(f"Constant of type `{type(value).__name__}`:", "", "```text", f"{qualname.rsplit('.', 1)[-1]} = {r}", "```", "")
 
