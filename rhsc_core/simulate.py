@@ -25,7 +25,7 @@ import numpy as np
 
 from invsets import _validate as check
 from invsets.errors import ArgumentTypeError, DimensionError, NonFiniteError, ParameterError
-from invsets.interop import discrete_system, is_statespace
+from invsets.interop.control import discrete_system, is_system
 
 from . import validate as V
 from .result import ClosedLoopResult, StepResult
@@ -58,7 +58,7 @@ def linear_plant(A, B, c=None) -> Callable:
 
 
 def _plant(plant, n, m):
-    if is_statespace(plant):  # a discrete-time python-control StateSpace: its (A, B)
+    if is_system(plant):  # a discrete-time python-control StateSpace: its (A, B)
         s = discrete_system(plant, func="simulate", zero_D=False)
         plant = (s.A, s.B)
     if isinstance(plant, tuple) and len(plant) in (2, 3):

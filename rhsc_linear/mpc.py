@@ -27,6 +27,7 @@ import scipy.linalg as sla
 
 from invsets import Polytope, max_positive_invariant
 from invsets.errors import ArgumentTypeError, AssumptionError, DimensionError, EmptySetError
+from invsets.interop.control import is_system
 from rhsc_core import terminal as TC
 from rhsc_core import validate as V
 from rhsc_core.errors import ConfigurationError
@@ -50,7 +51,7 @@ def _system_args(func, A, bound, names, n_replaced, n_matrices):
     """``(A, B[, C], *rest, dt)``: the matrices and the other arguments of ``func``, from
     matrices (``dt = None``) or from a discrete-time StateSpace in ``A``
     (:func:`invsets.interop.bind_statespace_args`; ``D = 0`` required when ``C`` is used)."""
-    if isinstance(A, np.ndarray) or not hasattr(A, "dt"):
+    if not is_system(A):
         missing = [nm for nm, v in zip(["B", "C"][:n_replaced] + list(names), bound) if v is None]
         if missing:
             raise ArgumentTypeError(f"{func}: missing argument(s) {', '.join(missing)}")

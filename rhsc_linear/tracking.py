@@ -34,6 +34,7 @@ from invsets import (
     reduced_invariant_sliding_domain,
 )
 from invsets.errors import AssumptionError, DimensionError, EmptySetError
+from invsets.interop.control import is_system
 from rhsc_core import terminal as TC
 from rhsc_core import validate as V
 from rhsc_core.errors import ConfigurationError
@@ -181,7 +182,7 @@ class TrackingRHSC(RecedingHorizonController):
         fallback_policy: FallbackPolicy | None = None,
         terminal_check: str = "raise",
     ):
-        if not isinstance(design, SlidingDesign) and hasattr(design, "dt"):  # a StateSpace
+        if not isinstance(design, SlidingDesign) and is_system(design):
             from invsets.errors import ArgumentTypeError
 
             raise ArgumentTypeError(

@@ -49,6 +49,7 @@ from ._optional import require
 __all__ = [
     "DiscreteSystem",
     "is_statespace",
+    "is_system",
     "discrete_system",
     "bind_statespace_args",
     "state_matrix",
@@ -80,6 +81,18 @@ def _looks_like_lti(obj) -> bool:
     """A python-control system that is not a StateSpace (a TransferFunction, say)."""
     return (not isinstance(obj, (np.ndarray, list, tuple, numbers.Number, str)) and obj is not None
             and hasattr(obj, "dt") and not is_statespace(obj))
+
+
+def is_system(obj) -> bool:
+    """Whether ``obj`` is a python-control system given where matrices go: a ``StateSpace``
+    (read by :func:`discrete_system`) or another LTI object such as a ``TransferFunction``
+    (refused there with the hint to convert it).  The one test the toolkit's functions use.
+
+    >>> import numpy as np
+    >>> is_system(np.eye(2)), is_system([[1.0]]), is_system(None)
+    (False, False, False)
+    """
+    return is_statespace(obj) or _looks_like_lti(obj)
 
 
 @dataclass(frozen=True)
@@ -232,7 +245,7 @@ def bind_statespace_args(func: str, bound, names, n_replaced: int, required=None
 def state_matrix(A, func: str):
     """``A`` itself, or the ``A`` of a discrete-time StateSpace (``D`` may be nonzero: only the
     state update is read)."""
-    if is_statespace(A) or _looks_like_lti(A):
+    if is_system(A):
         return np.array(discrete_system(A, func=func, zero_D=False).A)
     return A
 
@@ -242,7 +255,7 @@ def input_matrices(A, B, func: str):
 
     Raises :class:`~invsets.errors.ArgumentTypeError` if both a StateSpace and ``B`` are given.
     """
-    if not (is_statespace(A) or _looks_like_lti(A)):
+    if not is_system(A):
         return A, B
     if B is not None:
         raise ArgumentTypeError(

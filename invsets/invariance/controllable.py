@@ -25,6 +25,7 @@ from ..geometry.lp import count_lps
 from ..geometry.polytope import Polytope
 from ..geometry.predicates import inclusion_margin
 from ..geometry.projection import PROJECTION_METHODS, project
+from ..interop.control import input_matrices, is_system
 from ..progress import reporter
 from .mpi import FiniteDeterminationWarning
 
@@ -38,9 +39,7 @@ __all__ = [
 
 
 def _system(A, B, target: Polytope, U):
-    if not isinstance(A, np.ndarray) and hasattr(A, "dt"):  # a StateSpace gives A and B (interop)
-        from ..interop.control import input_matrices
-
+    if is_system(A):  # a StateSpace gives A and B (invsets.interop)
         A, B = input_matrices(A, B, "the controllable-set functions")
     A = np.atleast_2d(np.asarray(A, dtype=float))
     if A.ndim != 2 or A.shape[0] != A.shape[1]:

@@ -64,6 +64,7 @@ from ..geometry.lp import count_lps, max_linear, warm_highspy_preferred
 from ..geometry.polytope import Polytope
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
 from ..geometry.support_oracle import SupportOracle
+from ..interop.control import is_system, state_matrix
 from ..progress import reporter
 from ..tolerance import as_tolerance
 from . import rational as Q
@@ -154,9 +155,7 @@ class InvariantSetInfo:
 
 
 def _validate(A, X, c):
-    if not isinstance(A, np.ndarray) and hasattr(A, "dt"):  # a StateSpace: its A (invsets.interop)
-        from ..interop.control import state_matrix
-
+    if is_system(A):  # a StateSpace: its A (invsets.interop)
         A = state_matrix(A, "max_positive_invariant")
     try:
         A = np.atleast_2d(np.asarray(A, dtype=float))
@@ -323,7 +322,7 @@ def max_positive_invariant(
     """
     A_in, c_in = A, c
     A, c = _validate(A, X, c)
-    if not isinstance(A_in, np.ndarray) and hasattr(A_in, "dt"):  # a StateSpace: its float A
+    if is_system(A_in):  # a StateSpace: its float A
         A_in = A
     n = A.shape[0]
     fn = "max_positive_invariant"

@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import _validate as check
 from ..errors import ArgumentTypeError, AssumptionError, DimensionError, NonFiniteError
+from ..interop.control import is_system
 from .polynomials import is_schur, polynomial_from_roots, polynomial_roots
 
 __all__ = ["SlidingDesign", "relative_degrees", "transmission_zeros"]
@@ -31,11 +32,6 @@ __all__ = ["SlidingDesign", "relative_degrees", "transmission_zeros"]
 
 def _mat(name, M, shape=None):
     return check.as_matrix(name, M, shape)
-
-
-def _is_system(obj) -> bool:
-    """A python-control system (StateSpace, or a TransferFunction to refuse) in place of ``A``."""
-    return not isinstance(obj, (np.ndarray, list, tuple)) and hasattr(obj, "dt")
 
 
 def relative_degrees(A, B, C, atol: float = 1e-10) -> tuple[int, ...]:
@@ -193,7 +189,7 @@ class SlidingDesign:
 
     def __init__(self, A, B=None, C=None, alphas=None):
         dt = None
-        if _is_system(A):  # a discrete-time StateSpace in place of (A, B, C): invsets.interop
+        if is_system(A):  # a discrete-time StateSpace in place of (A, B, C): invsets.interop
             from ..interop.control import bind_statespace_args, discrete_system
 
             (alphas,) = bind_statespace_args("SlidingDesign", [B, C, alphas], ["alphas"], 2)
@@ -271,7 +267,7 @@ class SlidingDesign:
         >>> SlidingDesign.from_poles([[0.7, 0.5], [-0.8, 1.6]], [[0], [0.7]], [[1, 0]], [0.6]).alphas
         ((-0.6, 1.0),)
         """
-        if _is_system(A):
+        if is_system(A):
             from ..interop.control import bind_statespace_args
 
             (poles,) = bind_statespace_args("SlidingDesign.from_poles", [B, C, poles], ["poles"], 2)

@@ -288,3 +288,6 @@ def test_simulate_takes_a_statespace_plant():
     assert a.all_optimal and a.x[1, 1] == pytest.approx(0.4, abs=1e-6)  # B u_0 = 0.7 * 4/7
     with pytest.raises(AssumptionError, match="c2d"):
         simulate(ctrl, siso(0), np.zeros(2), r)
+    # a TransferFunction is callable too: refused with the hint to convert, not called
+    with pytest.raises(ArgumentTypeError, match="control.ss"):
+        simulate(ctrl, control.ss2tf(siso(0.1)), np.zeros(2), r)
