@@ -125,13 +125,13 @@ class ExplicitController:
             self._A, self._b, sizes = np.zeros((0, d)), np.zeros(0), []
         self._starts = np.cumsum([0] + sizes[:-1]).astype(np.intp)
         self._sizes = np.array(sizes, dtype=np.intp)
-        # per region [A_i; Ku_i] θ - [b_i; -ku_i]: the facet residuals and the input in one product
-        self._regM = [np.ascontiguousarray(np.vstack([r.A, K])) for r, K in zip(regs, self._Ku)]
-        self._regq = [np.concatenate([r.b, -k]) for r, k in zip(regs, self._ku)]
+        # per region [A_i, -b_i; Ku_i, ku_i] [θ; 1]: the facet residuals and the input in one
+        # product with the buffer [θ; 1]
+        self._regMq = [
+            np.ascontiguousarray(np.block([[r.A, -r.b[:, None]], [K, k[:, None]]]))
+            for r, K, k in zip(regs, self._Ku, self._ku)
+        ]
         self._regk = [len(r.b) for r in regs]
-        # the same with the offset as a last column, for evaluate's buffer [θ; 1]: one product
-        self._regMq = [np.ascontiguousarray(np.hstack([M, -q[:, None]]))
-                       for M, q in zip(self._regM, self._regq)]
         self._bind()
         from .condensed import _scalar_map
 
@@ -184,8 +184,9 @@ class ExplicitController:
     def locate(self, theta) -> int:
         """Index of the critical region of ``θ`` (``-1``: none within ``1e-8``)."""
         i = self._last
-        if i < len(self._regM):
-            y = self._regM[i] @ theta - self._regq[i]
+        if i < len(self._regMq):
+            self._theta1[:-1] = theta  # θ may be any vector: through the buffer [θ; 1]
+            y = self._regMq[i] @ self._theta1
             if max(y[: self._regk[i]].tolist(), default=-1.0) <= _LOCATE_TOL:
                 return i
         return self._search(theta)
@@ -208,7 +209,7 @@ class ExplicitController:
         """
         th = self.parameter(x, r)
         i = self._last
-        if i < len(self._regM):  # the previous region first: residuals and input in one product
+        if i < len(self._regMq):  # the previous region first: residuals and input in one product
             y = self._regMq[i] @ self._theta1  # [A_i θ - b_i; u]; θ is a view of the buffer
             k = self._regk[i]
             if max(y[:k].tolist(), default=-1.0) <= _LOCATE_TOL:  # Python's max beats .max()
