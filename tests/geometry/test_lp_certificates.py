@@ -53,7 +53,7 @@ def test_cdd_and_highspy_answers_carry_the_hand_solved_optimum(eq):
 def test_an_unproved_cdd_optimum_is_not_taken(monkeypatch):
     # cddlib's dual solution replaced by one that proves nothing: the facade must not return
     # cddlib's answer, and the answer it does return is still the optimum
-    monkeypatch.setattr(lp, "_cdd_dual", lambda lp_, m: np.zeros(m))
+    monkeypatch.setattr(lp._cdd_backend, "_cdd_dual", lambda lp_, m: np.zeros(m))
     res = solve_lp(C, A_UB, B_UB, A_EQ, B_EQ)
     assert res.backend != "cdd"
     assert res.fun == pytest.approx(2.0, abs=1e-9)
@@ -108,8 +108,8 @@ def test_a_stalled_criss_cross_run_is_silent_and_re_solved(monkeypatch, capfd):
         cdd.linprog_solve(raw, solver=cdd.LPSolverType.CRISS_CROSS)
     assert "criss-cross" in capfd.readouterr().err  # the fixture still stalls cddlib
 
-    monkeypatch.setattr(lp, "_use_highspy", lambda n, m: False)  # force the cddlib path
-    monkeypatch.setattr(lp, "_daqp", None)
+    monkeypatch.setattr(lp._choice, "_use_highspy", lambda n, m: False)  # force the cddlib path
+    monkeypatch.setattr(lp._daqp_backend, "_daqp", None)
     with lp.count_lps() as c:
         val, x, y = max_linear_dual(a, G, g)
     os.write(2, b"fd 2 restored\n")

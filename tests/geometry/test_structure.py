@@ -1,6 +1,7 @@
 """Structure of the geometry kernel (issue 14), read from the sources with ``ast`` and ``re``.
 
-* No import circle inside ``invsets/geometry``: among the module-level imports none at all; and
+* No import circle inside ``invsets/geometry`` (a subpackage such as ``lp/`` counts as one unit,
+  and its own modules have no circle either): among the module-level imports none at all; and
   the kernel below :mod:`~invsets.geometry.polytope` (LPs, Chebyshev ball, Qhull, cddlib,
   redundancy removal, DAQP's minrep, the support oracle) has none even counting the imports
   made inside functions.  (``polytope.py`` and the operation modules delegate to each other
@@ -24,13 +25,21 @@ GEOM = ROOT / "invsets" / "geometry"
 KERNEL = {"lp", "chebyshev", "qhull", "cddwrap", "redundancy", "minrep", "support_oracle"}
 
 
-def _imports(path: Path, lazy: bool):
-    """Sibling modules of invsets/geometry imported by ``path`` (module level only unless lazy)."""
+def _units():
+    """The sibling units of invsets/geometry: a module ``name.py`` or a package ``name/``."""
+    mods = {p.stem: [p] for p in GEOM.glob("*.py") if p.stem != "__init__"}
+    pkgs = {p.parent.name: sorted(p.parent.glob("*.py")) for p in GEOM.glob("*/__init__.py")}
+    return {**mods, **pkgs}
+
+
+def _imports(path: Path, lazy: bool, depth: int = 1):
+    """Sibling units of invsets/geometry imported by ``path`` (module level only unless lazy);
+    ``depth`` is the relative level that names invsets/geometry (2 inside a subpackage)."""
     tree = ast.parse(path.read_text())
     nodes = ast.walk(tree) if lazy else tree.body
     out = set()
     for node in nodes:
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
+        if isinstance(node, ast.ImportFrom) and node.level == depth:
             if node.module:
                 out.add(node.module.split(".")[0])
             else:
@@ -38,7 +47,30 @@ def _imports(path: Path, lazy: bool):
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith(
                 "invsets.geometry."):
             out.add(node.module.split(".")[2])
-    return out & {p.stem for p in GEOM.glob("*.py")}
+    return out & set(_units())
+
+
+def _unit_imports(name: str, lazy: bool):
+    """Sibling units imported by a module, or by any module of a package."""
+    files = _units()[name]
+    if files[0].parent == GEOM:
+        return _imports(files[0], lazy)
+    return set().union(*(_imports(f, lazy, depth=2) for f in files))
+
+
+def _package_graph(pkg: str, lazy: bool):
+    """Imports among the modules of the subpackage ``pkg`` (``from .x import``, ``from . import x``)."""
+    names = {f.stem for f in (GEOM / pkg).glob("*.py")}
+    graph = {}
+    for f in (GEOM / pkg).glob("*.py"):
+        tree = ast.parse(f.read_text())
+        deps = set()
+        for node in (ast.walk(tree) if lazy else tree.body):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                deps |= {node.module.split(".")[0]} if node.module else {a.name for a in node.names}
+        graph[f.stem] = (deps & names) - {f.stem}
+    # the package's __init__ only gathers its modules' names: it is the one allowed to import them all
+    return graph
 
 
 def _cycle(graph):
@@ -71,17 +103,36 @@ def test_cycle_finder_finds_a_planted_cycle():
 
 
 def test_no_import_circle_at_module_level():
-    graph = {p.stem: _imports(p, lazy=False) - {p.stem} for p in GEOM.glob("*.py") if p.stem != "__init__"}
+    graph = {u: _unit_imports(u, lazy=False) - {u} for u in _units()}
     assert _cycle(graph) is None, _cycle(graph)
 
 
 def test_kernel_has_no_import_circle_even_inside_functions():
-    graph = {p.stem: (_imports(p, lazy=True) - {p.stem}) & KERNEL for p in GEOM.glob("*.py") if p.stem in KERNEL}
+    graph = {u: (_unit_imports(u, lazy=True) - {u}) & KERNEL for u in _units() if u in KERNEL}
     assert set(graph) == KERNEL
     assert _cycle(graph) is None, _cycle(graph)
     # and the kernel does not reach up to the Polytope class
-    for name, deps in graph.items():
-        assert "polytope" not in _imports(GEOM / f"{name}.py", lazy=True), name
+    for name in graph:
+        assert "polytope" not in _unit_imports(name, lazy=True), name
+
+
+def test_the_lp_package_has_one_module_per_job_and_no_circle_inside():
+    assert (GEOM / "lp" / "__init__.py").is_file()
+    graph = _package_graph("lp", lazy=True)
+    assert {"_choice", "_certify", "_counting", "_quiet", "_result"} <= set(graph)
+    assert {"_daqp_backend", "_cdd_backend", "_highs_backend"} <= set(graph)
+    inner = {k: v for k, v in graph.items() if k != "__init__"}
+    assert _cycle(inner) is None, _cycle(inner)
+    # the back ends do not know of each other, nor of the choice between them
+    for b in ("_daqp_backend", "_cdd_backend", "_highs_backend"):
+        assert not graph[b] & {"_daqp_backend", "_cdd_backend", "_highs_backend", "_choice"}, b
+
+
+def test_the_import_reader_sees_into_a_package(tmp_path):
+    # the subpackage's ``from .. import x`` (level 2) names a sibling of the package
+    f = tmp_path / "m.py"
+    f.write_text("from ..chebyshev import chebyshev_ball\nfrom .. import qhull\nfrom ._x import y\n")
+    assert _imports(f, lazy=False, depth=2) == {"chebyshev", "qhull"}
 
 
 _PRIVATE = re.compile(r"\.(_canonical|_hrep|_H|_Vin)\b(?!\w)")

@@ -113,7 +113,7 @@ def test_support_oracle_falls_back_when_highs_fails(monkeypatch):
 
 
 def test_large_lps_go_to_highspy_and_agree_with_scipy(monkeypatch):
-    monkeypatch.setattr(lp, "_daqp", None)  # the chain behind DAQP (DAQP itself: test_lp_daqp.py)
+    monkeypatch.setattr(lp._daqp_backend, "_daqp", None)  # the chain behind DAQP (DAQP itself: test_lp_daqp.py)
     rng = np.random.default_rng(7)
     d, m = 8, 80
     G = rng.standard_normal((m, d))

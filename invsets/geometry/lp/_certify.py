@@ -1,0 +1,116 @@
+"""Certificates: an LP optimum is accepted only when proved from both sides.
+
+:func:`_certified` (primal point, dual multipliers, both giving the value), :func:`_lp_certified`
+(the same for ``min c . x`` with equality rows), :func:`_feasible` (primal feasibility alone) and
+:func:`_polish` (a few primal simplex pivots that finish a nearly optimal basis)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...tolerance import LP_CERT_REL
+
+_CERT_TOL = LP_CERT_REL  # every accepted LP optimum is certified to this (_certified)
+
+
+def _feasible(x, A_ub, b_ub, A_eq, b_eq) -> bool:
+    """Primal feasibility of an LP answer, to 1e-9 relative to the data's scale."""
+    xs = 1.0 + float(np.abs(x).max(initial=0.0))
+    if A_ub.shape[0]:
+        r = A_ub @ x - b_ub
+        if r.max() > 1e-9 * xs * (1.0 + float(np.abs(b_ub).max())):
+            return False
+    if A_eq.shape[0]:
+        r = np.abs(A_eq @ x - b_eq)
+        if r.max() > 1e-9 * xs * (1.0 + float(np.abs(b_eq).max())):
+            return False
+    return True
+
+
+def _certified(a, G, g, x, y, val, tol) -> bool:
+    """``val = max {a . x : G x <= g}``, proved from both sides to ``tol`` (relative).
+
+    A feasible ``x`` with ``a . x = val`` only bounds the maximum from below; ``y >= 0`` with
+    ``G^T y = a`` bounds it from above by ``g . y`` (LP duality), so ``g . y = val`` closes the
+    gap.  The residual of ``G^T y = a`` is measured against ``a`` alone, not scaled by ``|y|``: a
+    huge ``y`` with a proportionally large residual proves nothing.  Both back ends have been
+    seen to return a feasible, non-optimal point reported as optimal (cddlib's criss-cross method
+    in 9 variables; HiGHS on an ill-conditioned 2-D LP), which made redundancy removal drop a
+    facet.  Every comparison is written so that a NaN anywhere fails it.
+    """
+    m, d = G.shape
+    if x.shape != (d,) or y.shape != (m,):
+        return False
+    tv = tol * (1.0 + abs(val))
+    if not abs(float(a @ x) - val) <= tv or not abs(float(g @ y) - val) <= tv:
+        return False
+    if m == 0:
+        return bool(np.all(a == 0))
+    if not float((G @ x - g).max()) <= tol * (1.0 + float(np.abs(g).max())):
+        return False
+    if not float(y.min()) >= -tol:
+        return False
+    return bool(float(np.abs(y @ G - a).max()) <= tol * (1.0 + float(np.abs(a).max())))
+
+
+def _polish(a, G, g, basis, max_pivots):
+    """Finish a nearly optimal simplex basis of ``max a . x s.t. G x <= g`` with a few pivots.
+
+    cddlib stops as soon as its reduced costs exceed -1e-7 (its floating-point zero), so it can
+    return a vertex whose dual ``y`` has entries around -1e-8: the value is then slightly below
+    the optimum, or right, but not proved (:func:`_certified` rejects it).  From that basis
+    (``basis``: the ``d`` active rows) this runs the primal simplex method -- leave the active row
+    with the most negative multiplier, move along the edge to the first row that blocks -- until
+    every multiplier is ``>= -1e-13`` or ``max_pivots`` pivots are spent.  Returns ``(val, x, y)``
+    when the final vertex passes :func:`_certified`, else None (the caller's fallback decides).
+    """
+    m, d = G.shape
+    B = [int(i) for i in basis]
+    if len(B) != d or len(set(B)) != d:
+        return None
+    try:
+        Binv = np.linalg.inv(G[B])
+    except np.linalg.LinAlgError:
+        return None
+    for _ in range(max_pivots + 1):
+        yB = a @ Binv
+        i = int(yB.argmin())
+        if yB[i] >= -1e-13:
+            x = Binv @ g[B]
+            y = np.zeros(m)
+            y[B] = np.maximum(yB, 0.0)
+            val = float(a @ x)
+            return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+        x = Binv @ g[B]
+        e = -Binv[:, i]  # G_B e = -e_i: row B[i] becomes slack, the others stay active
+        Ge = G @ e
+        Ge[B] = 0.0
+        up = np.flatnonzero(Ge > 1e-12)
+        if up.size == 0:
+            return None  # unbounded along e: not this routine's business
+        t = np.maximum(g[up] - G[up] @ x, 0.0) / Ge[up]
+        k = int(up[t.argmin()])
+        # row i of G_B becomes G_k: rank-one update of the inverse (Sherman-Morrison)
+        u = G[k] - G[B[i]]
+        col = Binv[:, i]
+        den = 1.0 + u @ col
+        if abs(den) < 1e-10:
+            return None
+        Binv = Binv - np.outer(col, u @ Binv) / den
+        B[i] = k
+    return None
+
+
+def _lp_certified(c, A_ub, b_ub, A_eq, b_eq, x, u, v, fun, tol=_CERT_TOL) -> bool:
+    """``fun = min {c . x : A_ub x <= b_ub, A_eq x = b_eq}`` proved by :func:`_certified`: ``u >= 0``
+    and ``v`` with ``A_ub^T u + A_eq^T v = -c`` and ``-b_ub . u - b_eq . v = fun`` (each equality is
+    taken as two inequalities, with the positive and negative parts of ``v``)."""
+    if u.shape != b_ub.shape or v.shape != b_eq.shape:
+        return False
+    if b_eq.size:
+        G = np.vstack([A_ub, A_eq, -A_eq])
+        g = np.concatenate([b_ub, b_eq, -b_eq])
+        y = np.concatenate([u, np.maximum(v, 0.0), np.maximum(-v, 0.0)])
+    else:
+        G, g, y = A_ub, b_ub, u
+    return _certified(-c, G, g, x, y, -fun, tol)

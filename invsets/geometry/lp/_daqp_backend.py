@@ -1,0 +1,93 @@
+"""The DAQP back end: a dual active-set solver for small dense LPs (MIT licence, a dependency).
+
+30-90 us per LP of 12-100 rows in 2-8 variables from Python, certificate included.  Only an
+optimum certified from both sides (DAQP's multipliers as the dual certificate) is returned;
+anything else -- an infeasibility or unboundedness verdict, cycling, the iteration limit, a
+certificate that fails -- returns None, and the caller's next back end decides."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...tolerance import DAQP_PRIMAL_TOL
+from ._certify import _CERT_TOL, _certified, _lp_certified
+from ._counting import _tick
+from ._result import LPResult
+
+try:  # DAQP: a dual active-set solver for small dense LPs/QPs (a dependency; see _daqp_max)
+    import daqp as _daqp
+except ImportError:  # pragma: no cover
+    _daqp = None
+
+# DAQP is tried first for LPs up to this many rows (a 200-row LP in 6 variables: 0.1 ms, against
+# 1.3 ms for the highspy path; 2000 rows in 4-6 variables: 1.1-1.6 ms against 7.5-14 ms, the
+# Chebyshev and box LPs of minimal() on the 2000-row benchmark rows); the cap keeps its dense
+# active-set work off the very large LPs of projections, where HiGHS's simplex is the safer
+# choice.  Every DAQP answer is certified, and anything unproved goes to the next back end.
+_DAQP_MAX_ROWS = 4000
+# DAQP's settings for LPs.  primal_tol: a row violated by less counts as satisfied, so it must
+# sit below the 1e-9 certificate (_certified); iter_limit: a degenerate LP that cycles stops
+# early and goes to the next back end instead of spending DAQP's default 10 000 iterations.
+_DAQP_LP_SETTINGS = {"primal_tol": DAQP_PRIMAL_TOL, "iter_limit": 2000}
+_DAQP_INF = 1e30  # DAQP reads bounds at or beyond +-1e30 as absent
+
+
+def available() -> bool:
+    """Whether DAQP can be imported (it is a dependency; tests switch it off)."""
+    return _daqp is not None
+
+
+def _daqp_lp(c, A, bu, bl, sense):
+    """``min c . x  s.t.  bl <= A x <= bu`` by DAQP: ``(x, lam)`` when it reports an optimum, else None.
+
+    ``lam`` are DAQP's multipliers (``c + A^T lam = 0``; positive on rows at their upper bound,
+    negative at the lower, free on equalities).  The caller certifies the answer."""
+    if _daqp is None:
+        return None
+    try:
+        x, _, flag, info = _daqp.solve(None, c, A, bu, bl, sense, **_DAQP_LP_SETTINGS)
+    except Exception:  # noqa: BLE001 - any failure is settled by the caller's next back end
+        return None
+    _tick("daqp")
+    if flag != 1:  # 1: optimal; -1 infeasible, -3 unbounded, -2/-4 cycling/iteration limit: unproved
+        return None
+    x = np.asarray(x, dtype=float)
+    lam = np.asarray(info["lam"], dtype=float)
+    if x.shape != c.shape or lam.shape != (A.shape[0],):
+        return None
+    return x, lam
+
+
+def _daqp_max(a, G, g):
+    """``max a . x  s.t.  G x <= g`` by DAQP, certified (:func:`_certified`): ``(value, x, y)`` or None."""
+    m = G.shape[0]
+    if _daqp is None or m == 0 or m > _DAQP_MAX_ROWS:
+        return None
+    G = np.ascontiguousarray(G, dtype=float)
+    g = np.ascontiguousarray(g, dtype=float)
+    out = _daqp_lp(np.ascontiguousarray(-a, dtype=float), G, g, np.full(m, -_DAQP_INF),
+                   np.zeros(m, dtype=np.int32))
+    if out is None:
+        return None
+    x, y = out
+    val = float(a @ x)
+    return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+
+
+def _solve_daqp(c, A_ub, b_ub, A_eq, b_eq):
+    """:func:`solve_lp` by DAQP: a certified optimum (:func:`_lp_certified`) or None."""
+    m, p = A_ub.shape[0], A_eq.shape[0]
+    if _daqp is None or m + p == 0 or m + p > _DAQP_MAX_ROWS:
+        return None
+    A = np.ascontiguousarray(np.vstack([A_ub, A_eq]) if p else A_ub, dtype=float)
+    bu = np.concatenate([b_ub, b_eq]).astype(float)
+    bl = np.concatenate([np.full(m, -_DAQP_INF), b_eq]).astype(float)
+    sense = np.concatenate([np.zeros(m, dtype=np.int32), np.full(p, 5, dtype=np.int32)])
+    out = _daqp_lp(np.ascontiguousarray(c, dtype=float), A, bu, bl, sense)
+    if out is None:
+        return None
+    x, lam = out
+    fun = float(c @ x)
+    if not _lp_certified(c, A_ub, b_ub, A_eq, b_eq, x, lam[:m], lam[m:], fun):
+        return None
+    return LPResult("optimal", x, fun, "daqp")
