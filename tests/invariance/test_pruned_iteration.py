@@ -150,6 +150,7 @@ def test_symmetric_iterations_match_brute_force_and_the_unsymmetric_route(n, see
     # X symmetric about the fixed point s of x+ = A x + c: every iterate is symmetric about s, and
     # the iteration decides one row of each mirror pair.  References: the brute-force intersection
     # and the same iteration with the symmetry switched off.
+    import invsets.invariance._mpi_float as engine
     import invsets.invariance.mpi as mpi
 
     rng = np.random.default_rng(seed)
@@ -164,7 +165,7 @@ def test_symmetric_iterations_match_brute_force_and_the_unsymmetric_route(n, see
     with count_lps() as sym:
         O, inf = max_positive_invariant(A, X, c, info=True, warn=False)
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(mpi, "_symmetry", lambda *a: (None, None))
+        mp.setattr(engine, "_symmetry", lambda *a: (None, None))  # the float engine's own name
         with count_lps() as plain:
             O2, inf2 = max_positive_invariant(A, X, c, info=True, warn=False)
     assert inf.converged and inf2.converged
@@ -191,9 +192,9 @@ def test_redundancy_removal_inside_the_iteration_does_not_change_the_set(monkeyp
     """The iteration drops redundant rows once the iterate holds more than ``_REDUCE_ROWS`` rows
     (and 4x the rows after the last removal).  Forced at every chance (0) or never (10**9), the
     set equals the brute-force intersection of preimages and the rows kept grow as expected."""
-    import invsets.invariance.mpi as mpi
+    import invsets.invariance._mpi_float as engine
 
-    monkeypatch.setattr(mpi, "_REDUCE_ROWS", reduce_rows)
+    monkeypatch.setattr(engine, "_REDUCE_ROWS", reduce_rows)
     n = 5
     Q, _ = np.linalg.qr(np.random.default_rng(7).standard_normal((n, n)))
     A = Q @ (0.9 * np.eye(n) + 0.3 * np.eye(n, k=1)) @ Q.T  # slow, non-normal: ~50 steps, ~200 facets
