@@ -107,6 +107,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
     Mk = np.eye(n)
     ck = np.zeros(n)
     history = []
+    final = None  # the last iterate as a Polytope, when the exactness check below built it
     last_reduced = G.shape[0]
     reason, k = "max_iter", 0
     pruned_viol = -np.inf  # largest violation of a row dropped as redundant: the invariance defect
@@ -221,14 +222,17 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                 exact_possible |= pruned_viol < -max(tol, 1e-9)
                 if pruned_viol <= 1e-10 and not exact_possible and n <= 4:
                     # the set may still be exactly invariant (e.g. X itself): check its vertices
-                    exact_possible = _vertex_violation(A, c, G, g) <= 1e-12
+                    final = Polytope._from_h(G, g)
+                    exact_possible = _vertex_violation(A, c, G, g, final) <= 1e-12
                 reason = "finitely determined" if pruned_viol <= 1e-10 and exact_possible else "tolerance"
                 break
         n_lps = counter.total
     if reason == "empty":
         _check_not_spuriously_empty(A, c, F, f, G, g, k)
         return empty(k, n_lps, history)
-    O = Polytope._from_h(G, g).minimal()
+    # one Polytope for the vertex check and the minimal form: its canonical rows and vertices are
+    # computed once and carried over to the result
+    O = (final if final is not None else Polytope._from_h(G, g)).minimal()
     maxviol = step_cut if reason == "max_iter" else pruned_viol
     inf = InvariantSetInfo(reason != "max_iter", reason, k, float(maxviol), unit, n_lps, tuple(history),
                            tol, contraction, unstable_eigenvalues=unstable)
@@ -245,10 +249,13 @@ _POOL = 200  # earlier LP maximisers kept as witnesses
 _REDUCE_ROWS = 800
 
 
-def _vertex_violation(A, c, G, g) -> float:
-    """Largest ``G (A v + c) - g`` over the vertices ``v`` of ``{G x <= g}`` (inf if unbounded)."""
+def _vertex_violation(A, c, G, g, P=None) -> float:
+    """Largest ``G (A v + c) - g`` over the vertices ``v`` of ``{G x <= g}`` (inf if unbounded);
+    ``P``: that set as a Polytope, when the caller has one (its vertices are then cached on it)."""
+    if P is None:
+        P = Polytope._from_h(G, g)
     try:
-        V = Polytope._from_h(G, g).vertices
+        V = P.vertices
     except Exception:  # noqa: BLE001 - unbounded or enumeration failure: no exactness claim
         return np.inf
     if V.shape[0] == 0:

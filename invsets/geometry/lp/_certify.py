@@ -41,16 +41,21 @@ def _certified(a, G, g, x, y, val, tol) -> bool:
     m, d = G.shape
     if x.shape != (d,) or y.shape != (m,):
         return False
+    # ufunc reductions called directly (ndarray.max() costs a wrapper call each): this runs once
+    # per accepted LP, and it cost more than DAQP's solve of a 40 x 5 LP in the plain spelling
     tv = tol * (1.0 + abs(val))
-    if not abs(float(a @ x) - val) <= tv or not abs(float(g @ y) - val) <= tv:
+    if not abs(a.dot(x) - val) <= tv or not abs(g.dot(y) - val) <= tv:
         return False
     if m == 0:
         return bool(np.all(a == 0))
-    if not float((G @ x - g).max()) <= tol * (1.0 + float(np.abs(g).max())):
+    if not _max(G.dot(x) - g) <= tol * (1.0 + _max(_abs(g))):
         return False
-    if not float(y.min()) >= -tol:
+    if not _min(y) >= -tol:
         return False
-    return bool(float(np.abs(y @ G - a).max()) <= tol * (1.0 + float(np.abs(a).max())))
+    return bool(_max(_abs(y.dot(G) - a)) <= tol * (1.0 + _max(_abs(a))))
+
+
+_max, _min, _abs = np.maximum.reduce, np.minimum.reduce, np.absolute
 
 
 def _polish(a, G, g, basis, max_pivots):

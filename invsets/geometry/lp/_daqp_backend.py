@@ -65,13 +65,27 @@ def _daqp_max(a, G, g):
         return None
     G = np.ascontiguousarray(G, dtype=float)
     g = np.ascontiguousarray(g, dtype=float)
-    out = _daqp_lp(np.ascontiguousarray(-a, dtype=float), G, g, np.full(m, -_DAQP_INF),
-                   np.zeros(m, dtype=np.int32))
+    lower, sense = _one_sided(m)
+    out = _daqp_lp(np.ascontiguousarray(-a, dtype=float), G, g, lower, sense)
     if out is None:
         return None
     x, y = out
     val = float(a @ x)
     return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+
+
+_ONE_SIDED: dict = {}  # m -> (lower bounds -inf, senses 0) of an LP with m one-sided rows
+
+
+def _one_sided(m: int):
+    """DAQP's lower bounds and senses for ``m`` rows ``G x <= g`` (built once per row count; DAQP
+    does not write to its inputs, and the arrays are never handed out)."""
+    out = _ONE_SIDED.get(m)
+    if out is None:
+        if len(_ONE_SIDED) > 4096:
+            _ONE_SIDED.clear()
+        out = _ONE_SIDED[m] = (np.full(m, -_DAQP_INF), np.zeros(m, dtype=np.int32))
+    return out
 
 
 def _solve_daqp(c, A_ub, b_ub, A_eq, b_eq):
