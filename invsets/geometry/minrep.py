@@ -41,16 +41,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..tolerance import LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
-from .lp import max_linear, max_linear_dual
+from ..tolerance import DAQP_PRIMAL_TOL, LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
+from .lp import _tick, max_linear, max_linear_dual
 
 try:
     import daqp as _daqp
+    import daqp as _daqp_lps  # the LP solver of _row_lps (a name of its own: tests replace _daqp)
 except ImportError:  # pragma: no cover - DAQP is a dependency
-    _daqp = None
+    _daqp = _daqp_lps = None
 
 __all__ = ["certified_minrep"]
 
+_DAQP_INF = 1e30  # DAQP reads bounds at or beyond +-1e30 as absent
+# DAQP's LP settings, as in invsets.geometry.lp: primal_tol below the 1e-9 certificate, and a
+# degenerate LP that cycles stops early (the problem is then left to the LP route)
+_DAQP_SETTINGS = {"primal_tol": DAQP_PRIMAL_TOL, "iter_limit": 2000}
 # the kernel's named thresholds (meanings in invsets/tolerance.py)
 _CERT_TOL = LP_CERT_REL
 _PIVOT_TOL = PIVOT_TOL
@@ -59,13 +64,21 @@ _SINGULAR = SINGULAR_DET
 # pivots of the batched dual simplex method: 2 d + _DUAL_ITERS_EXTRA (rows still open after that
 # many get one LP each; on the benchmark families 1-3 % of the rows are left, measured)
 _DUAL_ITERS_EXTRA = 2
+# _removed_by_lps tries an LP's basis on the rows still open only when at least this many are (a
+# try costs a d x d solve and its checks, about two LPs' worth of numpy calls)
+_TRANSFER_MIN_OPEN = 6
 # rounds of witness rays per kept row (_kept_witnessed)
-_WITNESS_ROUNDS = 4
-# below this many problems per dimension, one LP each is cheaper than the batched dual simplex
-# method (whose cost per pivot is mostly fixed numpy overhead)
-_BATCH_MIN_PER_DIM = 3
-# the box LPs (2 d of them) pay off against d more pivots up to about this many kept rows
-_TIGHT_BOX_MAX_ROWS = 300
+_WITNESS_ROUNDS = 1
+
+
+def _batch_pays(r: int, k: int, d: int) -> bool:
+    """Whether ``r`` problems over ``k`` rows in ``d`` variables go to the batched dual simplex
+    method rather than one DAQP call each (:func:`_row_lps`, checked together).  A model of the
+    costs fitted to timings of both on the benchmark families (2-6 variables, 12-1762 problems,
+    38-1600 rows; one process, 2026-12-17): a DAQP call costs about ``40 + 0.3 k`` us, the batch
+    about ``1000 d`` us (its 2 d box LPs and fixed numpy work per pivot) plus ``5 d + 0.01 k d``
+    us per problem; within ~30 % of the measured times, and the crossover lies near 100 problems."""
+    return 1000.0 * d + r * (5.0 * d + 0.01 * k * d) < r * (40.0 + 0.3 * k)
 
 
 def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS):
@@ -76,31 +89,39 @@ def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS):
     and the next row only at ``t2``, the point at ``t2`` satisfies every other row and exceeds
     row ``j`` by ``(t2 - t1) a_j . v_j``: if that is more than ``thr_j``, row ``j`` is a facet.
     A ray blocked by row ``h`` is turned parallel to ``h`` (``v_j -= (a_h . v_j) a_h``) and tried
-    again, up to ``rounds`` times.  Returns a boolean mask."""
+    again, up to ``rounds`` times (on the benchmark families a second to fourth round proves
+    almost no further row, measured: one LP per row left is cheaper).  Returns a boolean mask."""
     k = AK.shape[0]
     W = AK / sK[:, None]  # row i scaled by 1 / s_i: (W v)_i = 1 / (hit time of row i)
     wit = np.zeros(k, dtype=bool)
     todo = np.arange(k)
-    V = AK.copy()  # ray directions, one row per candidate
-    for _ in range(rounds):
+    V = AK  # ray directions, one row per candidate (never written in place)
+    for rnd in range(rounds):
         if todo.size == 0:
             break
         Q = V @ W.T  # (u, k): inverse hit times of row i by ray j, one ray per row of Q
         u = np.arange(todo.size)
-        q1 = Q[u, todo].copy()  # own row
+        q1 = Q[u, todo]  # own row (a copy: fancy indexing)
         Q[u, todo] = -np.inf
         h = np.argmax(Q, axis=1)
         q2 = Q[u, h]
-        av = np.einsum("ij,ij->i", AK[todo], V)
         # own row first and alone; margin (t2 - t1) a_j . v_j with t = 1 / q (t2 = inf if q2 <= 0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            gap = np.where(q2 > 0.0, 1.0 / q2, np.inf) - 1.0 / q1  # NaN (q1 <= 0) fails below
-            ok = (q1 > 0.0) & (q1 > q2 * (1 + 1e-9)) & (gap * av > thr[todo])
+        if rnd == 0:  # v_j = a_j, a unit row: a_j . v_j = 1 (no NaN, no warning context needed)
+            t2 = np.divide(1.0, q2, out=np.full(q2.shape, np.inf), where=q2 > 0.0)
+            t1 = np.divide(1.0, q1, out=np.zeros(q1.shape), where=q1 > 0.0)  # q1 <= 0 fails below
+            ok = (q1 > 0.0) & (q1 > q2 * (1 + 1e-9)) & (t2 - t1 > thr[todo] / (V * V).sum(axis=1))
+        else:
+            av = (AK[todo] * V).sum(axis=1)
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                gap = np.where(q2 > 0.0, 1.0 / q2, np.inf) - 1.0 / q1  # NaN (q1 <= 0) fails below
+                ok = (q1 > 0.0) & (q1 > q2 * (1 + 1e-9)) & (gap * av > thr[todo])
         wit[todo[ok]] = True
+        if rnd + 1 == rounds:
+            break
         keep = ~ok & (q1 > 0.0)
         todo, V, h = todo[keep], V[keep], h[keep]
         Ah = AK[h]
-        V = V - np.einsum("ij,ij->i", Ah, V)[:, None] * Ah
+        V = V - (Ah * V).sum(axis=1)[:, None] * Ah
     return wit
 
 
@@ -239,16 +260,138 @@ def _batched_dual_simplex(G, g, AR, bound, y0, max_iter, own=None, box_bounds=No
     return proved, above, X
 
 
-def certified_minrep(Ar, br, y0, tol: Tolerance):
+def _row_lps(G, g, AR, own=None):
+    """``max AR[r] . y  s.t.  G y <= g`` (row ``own[r]`` of ``G`` raised by 1 when given), one DAQP
+    call per problem in a plain loop: ``(X, Y, ok)`` with the maximisers ``X``, DAQP's multipliers
+    ``Y`` (rows of ``G``) and ``ok`` where DAQP reported an optimum.  Nothing is trusted: the
+    callers check ``X`` as witness points (:func:`_witness_ok`) or ``Y`` as Farkas certificates
+    (:func:`_farkas_ok`), all problems at once; each call is counted as one LP."""
+    k, d = AR.shape
+    m = G.shape[0]
+    X = np.zeros((k, d))
+    Y = np.zeros((k, m))
+    ok = np.zeros(k, dtype=bool)
+    if _daqp_lps is None or k == 0 or m == 0:
+        return X, Y, ok
+    G = np.ascontiguousarray(G, dtype=float)
+    g = np.ascontiguousarray(g, dtype=float)
+    C = np.ascontiguousarray(-AR, dtype=float)
+    bl = np.full(m, -_DAQP_INF)
+    sense = np.zeros(m, dtype=np.int32)
+    solve = _daqp_lps.solve
+    for r in range(k):
+        if own is None:
+            gr = g
+        else:
+            gr = g.copy()
+            gr[own[r]] += 1.0
+        try:
+            x, _, flag, info = solve(None, C[r], G, gr, bl, sense, **_DAQP_SETTINGS)
+        except Exception:  # noqa: BLE001 - any failure: the problem is left to the LP route
+            continue
+        _tick("daqp")
+        if flag == 1:
+            X[r] = x
+            Y[r] = info["lam"]
+            ok[r] = True
+    return X, Y, ok
+
+
+def _removed_by_lps(G, g, AR, bound):
+    """Rows ``r`` proved ``max AR[r] . y <= bound[r]`` over ``G y <= g``: one DAQP LP for a row,
+    whose multipliers are checked as a Farkas certificate (:func:`_farkas_ok`), and its optimal
+    basis ``B`` (``d`` rows) tried at once on every row still open: ``y = G_B^-T a_r >= 0`` with
+    ``g_B . y <= bound[r]`` proves row ``r`` without an LP (rows with nearby normals, such as the
+    families of nearly parallel rows an invariant-set iteration leaves, share the basis).  The
+    transfer stops paying when most tries fail (random normals), and is then left off."""
+    r, d = AR.shape
+    proved = np.zeros(r, dtype=bool)
+    if _daqp_lps is None or r == 0 or G.shape[0] == 0:
+        return proved
+    m = G.shape[0]
+    G = np.ascontiguousarray(G, dtype=float)
+    g = np.ascontiguousarray(g, dtype=float)
+    C = np.ascontiguousarray(-AR, dtype=float)
+    bl = np.full(m, -_DAQP_INF)
+    sense = np.zeros(m, dtype=np.int32)
+    solve = _daqp_lps.solve
+    opened = np.ones(r, dtype=bool)
+    lp_rows, lams = [], []
+    tries = wins = 0
+    tol_a = _CERT_TOL * (1.0 + np.abs(AR).max(axis=1))
+    for j in range(r):
+        if not opened[j]:
+            continue
+        opened[j] = False
+        try:
+            _, _, flag, info = solve(None, C[j], G, g, bl, sense, **_DAQP_SETTINGS)
+        except Exception:  # noqa: BLE001 - the row is left to the LP route
+            continue
+        _tick("daqp")
+        if flag != 1:
+            continue
+        lam = info["lam"]
+        lp_rows.append(j)
+        lams.append(lam)
+        if tries >= 4 and 4 * wins < tries:
+            continue  # the bases do not carry over here: one LP per row is cheaper
+        S = (lam > 0.0).nonzero()[0]
+        if S.size != d:
+            continue
+        rest = opened.nonzero()[0]
+        if rest.size < _TRANSFER_MIN_OPEN:
+            continue
+        tries += 1
+        GS = G[S]
+        try:
+            Yt = np.linalg.solve(GS.T, AR[rest].T)  # (d, |rest|)
+        except np.linalg.LinAlgError:
+            continue
+        Yp = np.maximum(Yt, 0.0)
+        ok = ((Yt.min(axis=0) >= -_CERT_TOL) & (g[S] @ Yp <= bound[rest])
+              & (np.abs(GS.T @ Yp - AR[rest].T).max(axis=0) <= tol_a[rest]))
+        if ok.any():
+            wins += 1
+            done = rest[ok]
+            proved[done] = True
+            opened[done] = False
+    if lp_rows:
+        idx = np.array(lp_rows)
+        proved[idx] = _farkas_ok(G, g, AR[idx], bound[idx], np.array(lams))
+    return proved
+
+
+def _farkas_ok(G, g, AR, bound, Y):
+    """Rows ``r`` whose ``Y[r]`` proves ``max AR[r] . y <= bound[r]`` over ``G y <= g`` (Farkas:
+    ``y >= -tol``, ``|G^T y - a| <= tol (1 + |a|)``, ``g . y+ <= bound``), all rows at once."""
+    Yp = np.maximum(Y, 0.0)
+    res = np.abs(Yp @ G - AR).max(axis=1)
+    return ((Y.min(axis=1, initial=0.0) >= -_CERT_TOL) & (res <= _CERT_TOL * (1.0 + np.abs(AR).max(axis=1)))
+            & (Yp @ g <= bound))
+
+
+def _witness_ok(G, g, own, X, thr):
+    """Rows ``r`` whose point ``X[r]`` satisfies every row of ``G y <= g`` but ``own[r]`` (to the
+    certificate tolerance) and exceeds row ``own[r]`` by more than ``thr[r]``, all at once."""
+    k = own.size
+    V = X @ G.T - g  # (k, m)
+    u = np.arange(k)
+    above = V[u, own] > thr
+    V[u, own] = -np.inf
+    return above & (V.max(axis=1) <= _CERT_TOL * (1.0 + float(np.abs(g).max())))
+
+
+def certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
     """Irredundant rows of the full-dimensional ``{y : Ar y <= br}`` (unit rows, ``y0`` interior).
 
     DAQP's ``minrep`` classifies the rows; every kept row is proved a facet (or at least not
     implied outright by the others) and every removed row proved redundant to the tolerance
     (module docstring).  Returns the sorted indices of the irredundant rows, or ``None`` when
     DAQP is missing, fails, or contradicts a certificate (the caller's own route decides then).
+    ``slack = br - Ar @ y0`` may be passed when the caller has it.
     """
     try:
-        return _certified_minrep(Ar, br, y0, tol)
+        return _certified_minrep(Ar, br, y0, tol, slack)
     except np.linalg.LinAlgError:  # a singular basis somewhere: the LP route decides
         return None
 
@@ -259,7 +402,7 @@ def certified_minrep(Ar, br, y0, tol: Tolerance):
 MAX_ROWS = 4000
 
 
-def _certified_minrep(Ar, br, y0, tol: Tolerance):
+def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
     m, d = Ar.shape
     if _daqp is None or m == 0 or d == 0 or m > MAX_ROWS:
         return None
@@ -271,73 +414,86 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance):
         return None
     if red.shape != (m,):
         return None
-    K = np.flatnonzero(red == 0)
-    R = np.flatnonzero(red != 0)
+    kept = red == 0
+    K = kept.nonzero()[0]
+    R = (~kept).nonzero()[0]
     if K.size == 0:
         return None
-    thr = tol.bound(br)
-    slack = br - Ar @ y0
-    if np.any(slack <= 0.0):
+    if slack is None:
+        slack = b - A @ y0
+    if slack.min() <= 0.0:
         return None  # y0 is not interior
     AK, bK, sK = A[K], b[K], slack[K]
     iters = 2 * d + _DUAL_ITERS_EXTRA
-    batch = _BATCH_MIN_PER_DIM * d
-    keep = np.ones(K.size, dtype=bool)
     # a kept row goes only when the others imply it to the absolute tolerance (value <= b_j +
     # tol.atol, and at least to rounding); in the rest of the band DAQP's verdict stands
-    tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bK)))
+    if _ROUND_TOL * (1.0 + float(np.abs(bK).max())) <= tol.atol:
+        tK = np.full(K.size, float(tol.atol))  # the usual case: the same threshold for every row
+    else:
+        tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bK)))
     wit = _kept_witnessed(AK, sK, tK)
-    todo = np.flatnonzero(~wit)
-    if todo.size >= batch:
-        # max a_j y over K with row j raised by 1: an optimum above b_j + thr is a witness
-        proved, above, X = _batched_dual_simplex(AK, bK, AK[todo], bK[todo] + tK[todo], y0, iters, own=todo)
-        wit[todo[proved]] = False  # implied by the rest: decided one by one below
+    if not wit.all():
+        todo = (~wit).nonzero()[0]
+        implied = np.zeros(K.size, dtype=bool)  # DAQP's verdict in doubt: decided one by one below
+        if _batch_pays(todo.size, K.size, d):
+            # max a_j y over K with row j raised by 1: an optimum above b_j + thr is a witness
+            proved, above, X = _batched_dual_simplex(AK, bK, AK[todo], bK[todo] + tK[todo], y0, iters, own=todo)
+            implied[todo[proved]] = True
+            if np.any(above):
+                ja = todo[above]
+                wit[ja[_witness_ok(AK, bK, ja, X[above], tK[ja])]] = True
+            todo = (~wit & ~implied).nonzero()[0]
+        if todo.size:
+            # the same LP for each row left, one DAQP call each; the optima are checked as witnesses
+            X, _, ok = _row_lps(AK, bK, AK[todo], own=todo)
+            jo = todo[ok]
+            wit[jo[_witness_ok(AK, bK, jo, X[ok], tK[jo])]] = True
+    if not wit.all():
+        # one certified LP each, against the rows still kept: of two (nearly) equal rows only one
+        # may go
+        keep = np.ones(K.size, dtype=bool)
+        for i in (~wit).nonzero()[0]:
+            bb = bK.copy()
+            bb[i] += 1.0
+            value, x, _ = max_linear_dual(AK[i], AK[keep], bb[keep])
+            if x is None:
+                return None
+            if value <= bK[i] + tK[i]:
+                keep[i] = False  # DAQP kept a row that the rest implies
+        if not keep.all():
+            K, AK, bK = K[keep], AK[keep], bK[keep]
+    if R.size == 0:
+        return K
+    AR = A[R]
+    bR = b[R] + tol.bound(b[R])  # the rule of the LP route: redundant to tol.bound(b_j)
+    proved = None
+    if _batch_pays(R.size, K.size, d):
+        # a box around P_K, from 2 d certified LPs: valid rows, so a certificate may use them,
+        # and a start closer to the optimum than a big box (d pivots fewer; 1.4-3x faster than
+        # the big box on the 2000-row benchmark rows, measured, also with 1600 kept rows)
+        hi = np.empty(d)
+        lo = np.empty(d)
+        for i in range(d):
+            e = np.zeros(d)
+            e[i] = 1.0
+            hi[i], xh = max_linear(e, AK, bK)
+            v, xl = max_linear(-e, AK, bK)
+            lo[i] = -v
+            if xh is None or xl is None:
+                return None
+        pad = _CERT_TOL * (1.0 + np.maximum(np.abs(hi), np.abs(lo)))
+        proved, above, _ = _batched_dual_simplex(AK, bK, AR, bR, y0, iters, box_bounds=(hi + pad, lo - pad))
         if np.any(above):
-            Xa, ja = X[above], todo[above]
-            r = Xa @ AK.T - bK  # (k, |K|)
-            r[np.arange(ja.size), ja] = -np.inf
-            ok = (r.max(axis=1) <= _CERT_TOL * (1.0 + np.abs(bK).max())) & (
-                np.einsum("ij,ij->i", Xa, AK[ja]) > bK[ja] + tK[ja])
-            wit[ja[ok]] = True
-    # one LP each, against the rows still kept: of two (nearly) equal rows only one may go
-    for i in np.flatnonzero(~wit):
-        bb = bK.copy()
-        bb[i] += 1.0
-        value, x, _ = max_linear_dual(AK[i], AK[keep], bb[keep])
-        if x is None:
             return None
-        if value <= bK[i] + tK[i]:
-            keep[i] = False  # DAQP kept a row that the rest implies
-    if not keep.all():
-        K, AK, bK = K[keep], AK[keep], bK[keep]
-    proved = np.zeros(R.size, dtype=bool)
-    if R.size >= batch:
-        box = None
-        if K.size <= _TIGHT_BOX_MAX_ROWS:
-            # a box around P_K, from 2 d certified LPs: valid rows, so a certificate may use
-            # them, and a start closer to the optimum than a big box (d pivots fewer, measured)
-            hi = np.empty(d)
-            lo = np.empty(d)
-            for i in range(d):
-                e = np.zeros(d)
-                e[i] = 1.0
-                hi[i], xh = max_linear(e, AK, bK)
-                v, xl = max_linear(-e, AK, bK)
-                lo[i] = -v
-                if xh is None or xl is None:
-                    return None
-            pad = _CERT_TOL * (1.0 + np.maximum(np.abs(hi), np.abs(lo)))
-            box = (hi + pad, lo - pad)
-            more = 0
-        else:
-            more = d  # the big box's rows leave the basis first
-        proved, above, _ = _batched_dual_simplex(AK, bK, A[R], b[R] + thr[R], y0, iters + more,
-                                                 box_bounds=box)
-        if np.any(above):
-            return None
-    for i in np.flatnonzero(~proved):
-        j = R[i]
-        value, x, _ = max_linear_dual(A[j], AK, bK)
-        if x is None or value > b[j] + thr[j]:
-            return None  # DAQP removed a row that cuts the set (or the LP failed)
-    return np.sort(K)
+        rest = (~proved).nonzero()[0]
+        if rest.size:
+            # one DAQP LP each; its multipliers are checked as Farkas certificates
+            proved[rest[_removed_by_lps(AK, bK, AR[rest], bR[rest])]] = True
+    else:
+        proved = _removed_by_lps(AK, bK, AR, bR)
+    if not proved.all():
+        for i in (~proved).nonzero()[0]:
+            value, x, _ = max_linear_dual(AR[i], AK, bK)
+            if x is None or value > bR[i]:
+                return None  # DAQP removed a row that cuts the set (or the LP failed)
+    return K  # increasing: K is a subsequence of the sorted nonzero() indices

@@ -40,6 +40,12 @@ __all__ = ["Polytope"]
 _ro = check.readonly
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a`` itself, made read-only (for arrays created here, which nobody else holds)."""
+    a.setflags(write=False)
+    return a
+
+
 def _matrix(name: str, M, cols: int | None = None) -> np.ndarray:
     try:
         M = np.asarray(M, dtype=float)
@@ -123,6 +129,17 @@ class Polytope:
     __array_priority__ = 1000  # so that ``M @ P`` reaches ``__rmatmul__``
 
     def __init__(self, A, b, Ae=None, be=None):
+        if (Ae is None and be is None and type(A) is np.ndarray and type(b) is np.ndarray
+                and A.dtype == np.float64 and b.dtype == np.float64 and A.ndim == 2 and b.ndim == 1
+                and A.shape[0] == b.shape[0] and A.shape[1] and check._finite(A) and check._finite(b)):
+            # the common case, float arrays of matching shapes: validated in one pass, copied once
+            n = A.shape[1]
+            d = self.__dict__
+            d["_n"] = n
+            d["_H"] = (_ro(A), _ro(b), _frozen(np.zeros((0, n))), _frozen(np.zeros(0)))
+            d["_Vin"] = None
+            d["_is_minimal"] = False
+            return
         if Ae is not None and A is not None and np.asarray(A).size == 0:
             Ae_ = _matrix("Ae", Ae)
             A_ = _matrix("A", np.asarray(A, dtype=float).reshape(0, Ae_.shape[1]))

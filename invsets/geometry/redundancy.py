@@ -452,20 +452,34 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     orthonormal.  Emptiness is reported in ``.empty`` (not raised).
     """
     n = A.shape[1]
-    E, e, x0, Z, consistent = affine_hull(Ae, be, n, tol)
-    if not consistent:
-        return _empty(n)
-    d = Z.shape[1]
-    Ar = A @ Z
-    br = b - A @ x0
-    norms = np.linalg.norm(Ar, axis=1)
-    # a row is constant on the affine hull when its part along the hull is negligible *relative
-    # to the row itself*; comparing with the largest entry of A dropped genuine rows such as
-    # 1e-6 x <= 1e-6 next to a row scaled by 1e6
-    const = norms <= 1e-12 * np.linalg.norm(A, axis=1)
-    if np.any(br[const] < -tol.bound(br[const]) * np.maximum(np.linalg.norm(A[const], axis=1), 1)):
-        return _empty(n)
-    Ar, br, rows = Ar[~const] / norms[~const, None], br[~const] / norms[~const], np.flatnonzero(~const)
+    if Ae.shape[0] == 0 and A.shape[0]:
+        # no equalities: the affine hull is R^n (Z = I, x0 = 0), so the rows need no projection;
+        # a row is constant exactly when it is zero (the same verdict as the test below)
+        E, e, x0, Z = np.zeros((0, n)), np.zeros(0), np.zeros(n), None
+        d = n
+        norms = np.sqrt((A * A).sum(axis=1))
+        if norms.min() > 0.0:
+            Ar, br = A / norms[:, None], b / norms
+        else:
+            const = norms == 0.0
+            if np.any(b[const] < -tol.bound(b[const])):
+                return _empty(n)
+            Ar, br = A[~const] / norms[~const, None], b[~const] / norms[~const]
+    else:
+        E, e, x0, Z, consistent = affine_hull(Ae, be, n, tol)
+        if not consistent:
+            return _empty(n)
+        d = Z.shape[1]
+        Ar = A @ Z
+        br = b - A @ x0
+        norms = np.linalg.norm(Ar, axis=1)
+        # a row is constant on the affine hull when its part along the hull is negligible
+        # *relative to the row itself*; comparing with the largest entry of A dropped genuine
+        # rows such as 1e-6 x <= 1e-6 next to a row scaled by 1e6
+        const = norms <= 1e-12 * np.linalg.norm(A, axis=1)
+        if np.any(br[const] < -tol.bound(br[const]) * np.maximum(np.linalg.norm(A[const], axis=1), 1)):
+            return _empty(n)
+        Ar, br = Ar[~const] / norms[~const, None], br[~const] / norms[~const]
     # merge duplicate rows (same normal up to rounding): keep the tightest offset
     if Ar.shape[0] > 1:
         key = np.round(Ar, 10)
@@ -473,8 +487,11 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
         key = key[order]
         first = np.ones(order.size, dtype=bool)
         first[1:] = np.any(key[1:] != key[:-1], axis=1)
-        sel = order[first]
-        Ar, br, rows = Ar[sel], br[sel], rows[sel]
+        if not first.all():
+            sel = order[first]
+            Ar, br = Ar[sel], br[sel]
+        else:
+            Ar, br = Ar[order], br[order]
     if d == 0:
         center = x0
         if np.any(br < -tol.bound(br)):
@@ -501,16 +518,22 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     # needle 1e-5 wide and 1e3 long is not flat).  The floor is the rounding of the centre.
     # The centre is not unique (in a needle it can sit next to the far end), so the smallest
     # tolerance among the touching rows is used.
-    touch = br - Ar @ y0 <= radius + 1e-9 * (1.0 + abs(radius))
-    b_touch = float(np.abs(br[touch]).min()) if np.any(touch) else 0.0
-    flat_tol = max(FLAT_FACTOR * tol.bound(b_touch),
-                   ROUNDING_REL * (1.0 + float(np.abs(y0).max(initial=0.0))))
-    if radius <= flat_tol:
+    slack = br - Ar @ y0
+    floor = ROUNDING_REL * (1.0 + float(np.abs(y0).max(initial=0.0)))
+    # the threshold below is at most this (|b_touch| <= max |br|): a wider ball is not flat
+    flat = radius <= max(FLAT_FACTOR * tol.bound(float(np.abs(br).max())), floor)
+    if flat:
+        touch = slack <= radius + 1e-9 * (1.0 + abs(radius))
+        b_touch = float(np.abs(br[touch]).min()) if np.any(touch) else 0.0
+        flat_tol = max(FLAT_FACTOR * tol.bound(b_touch), floor)
+        flat = radius <= flat_tol
+    if flat:
         # flat set: find the implicit equalities and start again in a smaller space
+        if Z is None:
+            Z = np.eye(n)
         if _depth > n:
             raise SolverError("minimal_hrep: could not isolate the affine hull of a flat set "
                               f"(Chebyshev radius {radius:.3g}); the data may be badly scaled")
-        slack = br - Ar @ y0
         imp = implicit_equalities(Ar, br)
         thin = _thin_directions(Ar, br, imp, flat_tol) if imp else np.zeros((0, d + 2))
         if thin.shape[0] == 0:
@@ -532,13 +555,15 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
                     return minimal_hrep(Ax, by + Ax @ x0, A_eq, b_eq, tol, _depth + 1)
             return minimal_hrep(A, b, A_eq, b_eq, tol, _depth + 1)
         # no direction of the candidate rows is thin after all: treat the set as full-dimensional
-    keep = certified_minrep(Ar, br, y0, tol)
+    keep = certified_minrep(Ar, br, y0, tol, slack)
     if keep is None and d <= 3:
         keep = _irredundant_by_vertices(Ar, br, tol, y0)
     if keep is None:
         rng = np.random.default_rng(12345)
         pairs = central_partners(Ar, br)
         keep = np.sort(_irredundant(Ar, br, y0, tol, rng, None if pairs is None else pairs[0]))
+    if Z is None:  # no equalities: the rows are already in x coordinates
+        return MinimalHRep(Ar[keep], br[keep], E, e, False, y0, radius)
     Ak = Ar[keep] @ Z.T  # back to x coordinates, orthogonal to the equality normals
     bk = br[keep] + Ak @ x0
     return MinimalHRep(Ak, bk, E, e, False, x0 + Z @ y0, radius)
