@@ -62,8 +62,8 @@ def _ray_points(G, g, x0, D):
     """Points where the rays ``x0 + t d`` (columns of ``D``) leave ``{G x <= g}`` (rows of the result)."""
     GD = G @ D
     slack = np.maximum(g - G @ x0, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        T = np.where(GD > 1e-12, slack[:, None] / GD, np.inf)
+    # slack / GD where GD > 1e-12, inf elsewhere (divided only where it is kept: no warnings)
+    T = np.divide(slack[:, None], GD, out=np.full(GD.shape, np.inf), where=GD > 1e-12)
     t = T.min(axis=0)
     ok = np.isfinite(t)
     return x0 + (D[:, ok] * t[ok]).T
@@ -100,7 +100,9 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
     mirror, centre = _symmetry(A, c, F, G, g)
     Ainv = np.linalg.pinv(A)
     rng = np.random.default_rng(20171)
-    oracle = SupportOracle(G, g)  # warm-started HiGHS models, for LPs DAQP does not take (lp.warm_highspy_preferred)
+    # warm-started HiGHS models, for LPs DAQP does not take (lp.warm_highspy_preferred); built on
+    # first use from the rows of that moment (the same rows it would have gained step by step)
+    oracle = None
     alive = np.arange(F.shape[0])  # rows j of F whose successors F A^k are still candidates
     wit = None  # per alive row: the point of the previous iterate that its last row cut off
     pool = np.zeros((0, n))  # maximisers of earlier LPs that lie in the current iterate
@@ -121,12 +123,13 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             off = f[alive] - Fa @ ck
             cn = np.linalg.norm(cand, axis=1)
             zero = cn <= 1e-14
-            if np.any(off[zero] < -tol):
-                reason = "empty"
-                break
-            if np.any(zero):  # constant rows 0 <= off: satisfied (within tol), never cut again
+            if zero.any():
+                if np.any(off[zero] < -tol):
+                    reason = "empty"
+                    break
+                # constant rows 0 <= off: satisfied (within tol), never cut again
                 pruned_viol = max(pruned_viol, float(np.max(-off[zero])))
-            cn[zero] = 1.0
+                cn[zero] = 1.0
             cand, off = cand / cn[:, None], off / cn
             if not fixed_origin and (x0 is None or np.any(G @ x0 > g)):
                 x0, _ = _chebyshev(G, g)
@@ -160,14 +163,16 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                 mate = pos[mirror[alive]]  # position of each candidate's mirror (-1: not a candidate)
                 add |= (mate >= 0) & add[np.maximum(mate, 0)]
                 by_lp = {}
+            warm = warm_highspy_preferred(n, G.shape[0])  # G is fixed during the step's LPs
+            if warm and oracle is None:
+                oracle = SupportOracle(G, g)
             for i in np.flatnonzero(~add & ~zero):
                 key = int(alive[i])
                 if mirror is not None and int(mirror[key]) in by_lp:
                     val, xm = by_lp[int(mirror[key])]
                     val, x = val - off[int(mate[i])] + off[i], (None if xm is None else 2 * centre - xm)
                 else:
-                    val, x = (oracle.max(cand[i], key) if warm_highspy_preferred(n, G.shape[0])
-                              else max_linear(cand[i], G, g))
+                    val, x = oracle.max(cand[i], key) if warm else max_linear(cand[i], G, g)
                     if mirror is not None:
                         by_lp[key] = (val, x)
                 if val == -np.inf:
@@ -180,7 +185,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                         new_wit[i] = x
                 else:
                     pruned_viol = max(pruned_viol, float(cut[i]))  # redundant for good (see docstring)
-                    oracle.drop(key)
+                    if oracle is not None:
+                        oracle.drop(key)
                 if x is not None:
                     new_pts.append(x)
             if reason == "empty":
@@ -191,7 +197,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             Gn, gn = cand[add], off[add]
             G = np.vstack([G, Gn])
             g = np.concatenate([g, gn])
-            oracle.add_rows(Gn, gn)
+            if oracle is not None:
+                oracle.add_rows(Gn, gn)
             if pool.shape[0] and Gn.shape[0]:
                 pool = pool[np.all(pool @ Gn.T <= gn + 1e-9, axis=1)][-_POOL:]
             alive, wit = alive[add], new_wit[add]
@@ -206,7 +213,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     G = np.vstack([G, red.Ae, -red.Ae])
                     g = np.concatenate([g, red.be, -red.be])
                 last_reduced = G.shape[0]
-                oracle = SupportOracle(G, g)
+                oracle = None  # rebuilt from the reduced rows on its next use
             history.append(G.shape[0])
             if prog is not None:
                 prog.step(k, G.shape[0], alive.size)
