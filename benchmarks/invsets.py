@@ -345,6 +345,62 @@ def draw_case(kind, n, base_seed, asym=False):
 
 
 # -- timing -----------------------------------------------------------------------------------
+class SolverClock:
+    """Time spent inside the LP solvers' own calls: ``daqp.solve`` / ``daqp.minrep``, cddlib's
+    ``linprog_solve``, HiGHS's ``run`` (highspy) and scipy's ``linprog``, while active.
+
+    Used for one extra, untimed call per case (the wrappers cost a little themselves): the
+    *solver time per LP* of the table is this time over the LPs counted in that call; the rest
+    of the call (certificates, witness points, vertex enumeration, redundancy bookkeeping,
+    Python) is the difference to the whole call."""
+
+    def __init__(self):
+        self.seconds = 0.0
+        self._saved = []
+
+    def _wrap(self, owner, name):
+        fn = getattr(owner, name)
+        own = name in vars(owner)  # False for a method a class inherits (highspy.Highs.run)
+
+        def timed(*a, **k):
+            t0 = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                self.seconds += time.perf_counter() - t0
+
+        self._saved.append((owner, name, fn, own))
+        setattr(owner, name, timed)
+
+    def __enter__(self):
+        import cdd
+
+        import invsets.geometry.lp._highs_backend as hb
+
+        try:
+            import daqp
+        except ImportError:  # pragma: no cover
+            daqp = None
+        if daqp is not None:
+            self._wrap(daqp, "solve")
+            if hasattr(daqp, "minrep"):
+                self._wrap(daqp, "minrep")
+        self._wrap(cdd, "linprog_solve")
+        self._wrap(hb, "_scipy_linprog")
+        if hb._hs is not None:
+            self._wrap(hb._hs.Highs, "run")
+        return self
+
+    def __exit__(self, *exc):
+        for owner, name, fn, own in reversed(self._saved):
+            if own:
+                setattr(owner, name, fn)
+            else:
+                delattr(owner, name)
+        self._saved.clear()
+        return False
+
+
 def time_toolkit(fn, design, X, U, reps):
     times = []
     for _ in range(reps):
@@ -352,7 +408,12 @@ def time_toolkit(fn, design, X, U, reps):
             t0 = time.perf_counter()
             P, inf = fn(design, X, U, tol=TOL, max_iter=MAX_ITER, warn=False, info=True)
             times.append(time.perf_counter() - t0)
-    return statistics.median(times), len(times), P, inf, c.total, (c.by_backend["highs"], c.by_backend["highspy"])
+    # one more call, untimed, with the solver calls clocked (SolverClock)
+    with count_lps() as c2, SolverClock() as clock:
+        fn(design, X, U, tol=TOL, max_iter=MAX_ITER, warn=False, info=True)
+    solver_per_lp = clock.seconds / c2.total if c2.total else float("nan")
+    return (statistics.median(times), len(times), P, inf, c.total, (c.by_backend["highs"], c.by_backend["highspy"]),
+            solver_per_lp)
 
 
 def time_plain(fn, design, X, U, reps, budget):
@@ -383,7 +444,7 @@ def _invariance_violation(P, A_cl):
 def run_case(label, n, m, design, X, U, seed, tk_reps, pl_reps):
     rows = []
     for key, (tk_fn, pl_fn) in SETS.items():
-        t_tk, r_tk, P, inf, lps_tk, highs_tk = time_toolkit(tk_fn, design, X, U, tk_reps)
+        t_tk, r_tk, P, inf, lps_tk, highs_tk, solver_lp = time_toolkit(tk_fn, design, X, U, tk_reps)
         t_pl, r_pl, G, g, st = time_plain(pl_fn, design, X, U, pl_reps, PLAIN_BUDGET_S)
         Qp = Polytope(G, g).minimal()
         where = f"{label} {SET_LABEL[key]} (n={n}, seed={seed})"
@@ -402,12 +463,13 @@ def run_case(label, n, m, design, X, U, seed, tk_reps, pl_reps):
         row = dict(case=label, set=SET_LABEL[key], n=n, m=m, dim=P.n, seed=seed, facets=P.n_facets,
                    facets_pl=Qp.n_facets, gap=gap, iterations=inf.iterations, iterations_pl=st.iterations, t_tk=t_tk, r_tk=r_tk, t_pl=t_pl, r_pl=r_pl,
                    ratio=t_pl / t_tk, lps_iter=inf.n_lps, lps_tk=lps_tk, highs_tk=highs_tk, lps_pl=st.lps,
+                   solver_lp=solver_lp,
                    note=note)
         rows.append(row)
         print(f"{label:>12} {SET_LABEL[key]:>3} n={n} dim={P.n} facets={P.n_facets:4d}/{Qp.n_facets:<4d} "
               f"it={inf.iterations:3d}/{st.iterations:<3d} gap={gap:.1e} "
               f"toolkit {1e3 * t_tk:8.1f} ms ({lps_tk} LPs)  plain {1e3 * t_pl:9.1f} ms ({st.lps} LPs)  "
-              f"ratio {t_pl / t_tk:6.1f}" + (f"  [{note}]" if note else ""), flush=True)
+              f"ratio {t_pl / t_tk:6.1f}  solver {1e6 * solver_lp:.0f} us/LP" + (f"  [{note}]" if note else ""), flush=True)
     return rows
 
 
@@ -442,12 +504,16 @@ def write_report(path, rows, rejected, info, total_s, quick):
     w("- **toolkit**: `invariant_sliding_domain` / `reduced_invariant_sliding_domain` with "
       "`tol=1e-6, warn=False, info=True`: a constraint row whose successor stopped cutting is dropped "
       "for good, cuts are proved by witness points where possible, centrally symmetric iterates (X and U "
-      "are symmetric boxes here) need one LP per mirror pair of rows, and the remaining LPs go to cddlib "
-      "(small LPs) or to HiGHS through highspy (large LPs, warm-started per constraint row); see "
-      "`docs/theory.md`, section 2.  *LPs*: all LPs counted by `invsets.geometry.lp.count_lps` during "
+      "are symmetric boxes here) need one LP per mirror pair of rows, and the remaining LPs go to DAQP "
+      "(every answer certified from both sides), and what DAQP does not settle to cddlib (small LPs) or "
+      "to HiGHS through highspy (large LPs); see `docs/theory.md`, section 2 and `invsets/geometry/lp/`.  *LPs*: all LPs counted by `invsets.geometry.lp.count_lps` during "
       "the call, including the final redundancy removal (in brackets: `InvariantSetInfo.n_lps`, the "
       "LPs of the iteration itself; then how many of all went to highspy, and scipy-HiGHS fallbacks "
-      "when there were any).")
+      "when there were any).  *ms/LP*: the whole call over all its LPs; *solver µs/LP*: the time "
+      "inside the solvers' own calls (`daqp.solve` / `daqp.minrep`, cddlib's `linprog_solve`, HiGHS's "
+      "`run`, scipy's `linprog`) over the LPs, from one extra call with those calls clocked (`SolverClock` "
+      "in the script); the difference is the toolkit's own work (certificates, witness points, vertex "
+      "enumeration, redundancy bookkeeping, Python).")
     w("- **plain**: Gilbert & Tan with one scipy `linprog(method=\"highs\")` LP per candidate row against "
       "all rows kept so far, stop when a step adds no row, then one HiGHS LP per row to drop redundant "
       "rows (`plain_mpi` in the script).  *LPs*: its own counter.")
@@ -464,8 +530,8 @@ def write_report(path, rows, rejected, info, total_s, quick):
       "show the speed-up without the mirror-pair saving.")
     w("")
     w("| case | set | n | m | dim | seed | facets | it | gap | toolkit [ms] | plain [ms] | ratio "
-      "| LPs toolkit | LPs plain | note |")
-    w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+      "| LPs toolkit | LPs plain | ms/LP | solver µs/LP | note |")
+    w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for r in rows:
         fb, hp = r["highs_tk"]
         lps = f"{r['lps_tk']} ({r['lps_iter']})" + (f", {hp} highspy" if hp else "") + \
@@ -475,7 +541,8 @@ def write_report(path, rows, rejected, info, total_s, quick):
             f"{r['iterations']} / {r['iterations_pl']}"
         seed = r["seed"] if r["seed"] is not None else "–"
         w(f"| {r['case']} | {r['set']} | {r['n']} | {r['m']} | {r['dim']} | {seed} | {fac} | {it} "
-          f"| {r['gap']:.0e} | {_ms(r['t_tk'])} | {_ms(r['t_pl'])} | {r['ratio']:.1f}x | {lps} | {r['lps_pl']} | {r.get('note', '')} |")
+          f"| {r['gap']:.0e} | {_ms(r['t_tk'])} | {_ms(r['t_pl'])} | {r['ratio']:.1f}x | {lps} | {r['lps_pl']} "
+          f"| {1e3 * r['t_tk'] / r['lps_tk']:.2f} | {1e6 * r['solver_lp']:.0f} | {r.get('note', '')} |")
     w("")
     if rejected:
         w("Random draws skipped (the next seed was used):")
@@ -507,9 +574,20 @@ def write_report(path, rows, rejected, info, total_s, quick):
       f"{1e3 * pl_per:.2f} ms ({pl_per / tk_per:.0f}x); LPs solved: toolkit / plain = {lp_ratio:.1f} "
       "(median).  The toolkit solves fewer LPs (rows that stopped cutting are not tested again, "
       "mirror rows of symmetric sets share one LP, "
-      "witness points decide most cuts) and cheaper ones (no scipy wrapper; cddlib for small LPs, "
-      "warm-started highspy models for large ones).")
-    w(f"- the issue's bar (toolkit ≥ 20x faster on the thesis examples and on n = 6) is met in "
+      "witness points decide most cuts) and cheaper ones (no scipy wrapper; DAQP for small LPs, "
+      "certified).")
+    solver_per = statistics.median(r["solver_lp"] for r in rows)
+    w(f"- solver time per LP (median over the rows; time inside the solver calls / LPs, see above): "
+      f"{1e6 * solver_per:.0f} µs; the toolkit's own work is the rest of the {1e3 * tk_per:.2f} ms.")
+    worst = sorted(rows, key=lambda r: r["ratio"])[:5]
+    w("- lowest ratios: " + ", ".join(f"{r['case']} n={r['n']} {r['set']} {r['ratio']:.1f}x" for r in worst) + ".")
+    med = statistics.median(allr)
+    below = [r for r in rows if r["ratio"] < 20.0]
+    w(f"- issue 14's bars: median ratio ≥ 50x: {med:.1f}x, **{'met' if med >= 50 else 'not met'}**; no row "
+      f"below 20x: {len(below)} rows below, **{'met' if not below else 'not met'}**; median cost per LP "
+      f"≤ 0.1 ms: whole call / LPs {1e3 * tk_per:.2f} ms, **{'met' if tk_per <= 1e-4 else 'not met'}** "
+      f"(solver time alone {1e3 * solver_per:.3f} ms).")
+    w(f"- the earlier bar (toolkit ≥ 20x faster on the thesis examples and on n = 6) is met in "
       f"{len(met)} of {len(thesis + n6)} of those rows: " + ("**met**." if len(met) == len(thesis + n6)
                                                                else "**not met**."))
     if rejected:
