@@ -67,6 +67,26 @@ def _study_row(label: str, pattern: str, scenario: str = "nominal", solver: str 
                 "* = D–E missed; ±25 %, 'fail' = some seed misses D–E)", th, comp, ok, claim=True)]
 
 
+def _de_rate_row(by: dict, rho: float = 0.975, *, label: str = "table set-up",
+                 patterns=("perturbed_*seeds*_sqp.json",), variant: dict | None = None) -> list[Row]:
+    """How often the perturbed ``ρ`` loop reaches D–E over every cached noise seed: the runs
+    ``by`` (the table's seeds 0-4, or a study's) and the extra seeds of ``results/variants/``
+    files ``patterns`` with ``variant``.  The thesis' runs all reach it."""
+    runs = {r["seed"]: r for r in by.get(("perturbed", rho), [])}
+    for pattern in patterns:
+        for r in load_runs(VARIANTS, SOLVER, pattern=pattern, variant=variant):
+            if r["scenario"] == "perturbed" and r["rho"] == rho:
+                runs.setdefault(r["seed"], r)
+    if not runs:
+        return []
+    missed = sorted(s for s, r in runs.items() if not r["reached_DE"])
+    n = len(runs)
+    return [Row(f"5.2 perturbed ρ={rho}: D–E reached over every cached seed ({min(runs)}-{max(runs)}, "
+                f"{label}, {SOLVER})", "every seed",
+                f"{n - len(missed)}/{n}" + (f" (missed: seed {','.join(map(str, missed))})" if missed else ""),
+                not missed, claim=True)]
+
+
 def _slsqp_rows() -> list[Row]:
     """Table 5.2 with scipy's SLSQP (the runs of sessions 1-2, ``results/slsqp/``) beside the
     thesis: nominal per ρ, perturbed mean over seeds 0-4 (``*`` = a seed misses D–E)."""
@@ -151,6 +171,16 @@ def thesis_rows(figdir) -> list[Row]:
                        variant={"roll": "tilt"})
     rows += _study_row("with b = 25 (scenario B of G5.4)", "perturbed_bound25_*.json",
                        scenario="perturbed", variant={"bound": 25.0})
+    rows += _study_row("with b = 37.5 (G5.4 read as realistic 15, x2.5)", "nominal_bound37.5_*.json",
+                       variant={"bound": 37.5})
+    rows += _study_row("with b = 15 (G5.4 read as realistic 15)", "perturbed_bound15_*.json",
+                       scenario="perturbed", variant={"bound": 15.0})
+    rows += _study_row("with the roll loop on cos θ·φ ('tilt', not (5.11))", "roll_tilt_perturbed*.json",
+                       scenario="perturbed", variant={"roll": "tilt"})
+    rows += _de_rate_row(by)
+    rows += _de_rate_row({}, label="b = 15", patterns=("*bound15_*.json",), variant={"bound": 15.0})
+    rows += _de_rate_row({}, label="roll loop on cos θ·φ", patterns=("roll_tilt_perturbed*.json",),
+                         variant={"roll": "tilt"})
     every = [r for f in sorted(RESULTS.rglob("*.json")) for r in json.loads(f.read_text())["runs"]]
     umax_ok = all(np.max(np.abs(r["u"])) <= r["bound"] + 1e-9 for r in every)
     qdev = max(r["quaternion_norm_max_dev"] for r in every)
