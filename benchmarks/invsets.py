@@ -346,8 +346,9 @@ def draw_case(kind, n, base_seed, asym=False):
 
 # -- timing -----------------------------------------------------------------------------------
 class SolverClock:
-    """Time spent inside the LP solvers' own calls: ``daqp.solve`` / ``daqp.minrep``, cddlib's
-    ``linprog_solve``, HiGHS's ``run`` (highspy) and scipy's ``linprog``, while active.
+    """Time spent inside the LP solvers' own calls: ``daqp.solve``, cddlib's ``linprog_solve``,
+    HiGHS's ``run`` (highspy) and scipy's ``linprog``, while active (not ``daqp.minrep``, which
+    is a whole redundancy removal whose LPs ``count_lps`` does not count).
 
     Used for one extra, untimed call per case (the wrappers cost a little themselves): the
     *solver time per LP* of the table is this time over the LPs counted in that call; the rest
@@ -381,10 +382,8 @@ class SolverClock:
             import daqp
         except ImportError:  # pragma: no cover
             daqp = None
-        if daqp is not None:
+        if daqp is not None:  # not daqp.minrep: a whole redundancy removal whose LPs count_lps does not see
             self._wrap(daqp, "solve")
-            if hasattr(daqp, "minrep"):
-                self._wrap(daqp, "minrep")
         self._wrap(cdd, "linprog_solve")
         self._wrap(hb, "_scipy_linprog")
         if hb._hs is not None:
@@ -510,8 +509,8 @@ def write_report(path, rows, rejected, info, total_s, quick):
       "the call, including the final redundancy removal (in brackets: `InvariantSetInfo.n_lps`, the "
       "LPs of the iteration itself; then how many of all went to highspy, and scipy-HiGHS fallbacks "
       "when there were any).  *ms/LP*: the whole call over all its LPs; *solver µs/LP*: the time "
-      "inside the solvers' own calls (`daqp.solve` / `daqp.minrep`, cddlib's `linprog_solve`, HiGHS's "
-      "`run`, scipy's `linprog`) over the LPs, from one extra call with those calls clocked (`SolverClock` "
+      "inside the solvers' own calls (`daqp.solve`, cddlib's `linprog_solve`, HiGHS's `run`, scipy's "
+      "`linprog`; not `daqp.minrep`, whose LPs are not counted) over the LPs, from one extra call with those calls clocked (`SolverClock` "
       "in the script); the difference is the toolkit's own work (certificates, witness points, vertex "
       "enumeration, redundancy bookkeeping, Python).")
     w("- **plain**: Gilbert & Tan with one scipy `linprog(method=\"highs\")` LP per candidate row against "
