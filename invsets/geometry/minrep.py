@@ -39,10 +39,13 @@ route decides.
 
 from __future__ import annotations
 
+import contextlib
+import threading
+
 import numpy as np
 
 from ..tolerance import DAQP_PRIMAL_TOL, LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
-from .lp import _tick, max_linear, max_linear_dual
+from .lp import _tick, max_linear_dual
 
 try:
     import daqp as _daqp
@@ -64,9 +67,20 @@ _SINGULAR = SINGULAR_DET
 # pivots of the batched dual simplex method: 2 d + _DUAL_ITERS_EXTRA (rows still open after that
 # many get one LP each; on the benchmark families 1-3 % of the rows are left, measured)
 _DUAL_ITERS_EXTRA = 2
+# the local LPs of _removed_by_lps: the rows with the nearest normals, this many per dimension
+# (+ 2), when there are at least three times as many rows and _LOCAL_MIN_ROWS (below that a
+# DAQP call costs about the same on 26 rows as on all of them: 30-37 us at 80 rows, measured)
+_LOCAL_PER_DIM = 4
+_LOCAL_MIN_ROWS = 250
 # _removed_by_lps tries an LP's basis on the rows still open only when at least this many are (a
 # try costs a d x d solve and its checks, about two LPs' worth of numpy calls)
 _TRANSFER_MIN_OPEN = 6
+# rays walked along the blocking rows (_walked_witnesses): rounds, and the step towards the
+# blocking row (a fraction of its hit time); 3 rounds at 0.999 left 13 of 39, 26 of 56 and 88
+# of 199 rows without a witness on the random-offset rows n = 6, 100/200/2000 rows (1 round at
+# 0.99: 20, 35, 110; a step of 0.5 hardly helps), measured
+_WALK_ROUNDS = 3
+_WALK_STEP = 0.999
 # rounds of witness rays per kept row (_kept_witnessed)
 _WITNESS_ROUNDS = 1
 
@@ -81,7 +95,7 @@ def _batch_pays(r: int, k: int, d: int) -> bool:
     return 1000.0 * d + r * (5.0 * d + 0.01 * k * d) < r * (40.0 + 0.3 * k)
 
 
-def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS):
+def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS, blocks=False):
     """Rows of ``P_K = {y : AK y <= bK}`` proved facets by a witness ray (module docstring).
 
     ``sK > 0`` are the slacks at the interior point ``y0``.  The ray ``y0 + t v_j`` along
@@ -90,7 +104,9 @@ def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS):
     row ``j`` by ``(t2 - t1) a_j . v_j``: if that is more than ``thr_j``, row ``j`` is a facet.
     A ray blocked by row ``h`` is turned parallel to ``h`` (``v_j -= (a_h . v_j) a_h``) and tried
     again, up to ``rounds`` times (on the benchmark families a second to fourth round proves
-    almost no further row, measured: one LP per row left is cheaper).  Returns a boolean mask."""
+    almost no further row, measured: one LP per row left is cheaper).  Returns a boolean mask;
+    with ``blocks``, after the first round, also the row that met each ray first (other than its
+    own) and its hit time (``inf`` if none), for :func:`_walked_witnesses`."""
     k = AK.shape[0]
     W = AK / sK[:, None]  # row i scaled by 1 / s_i: (W v)_i = 1 / (hit time of row i)
     wit = np.zeros(k, dtype=bool)
@@ -116,12 +132,65 @@ def _kept_witnessed(AK, sK, thr, rounds=_WITNESS_ROUNDS):
                 gap = np.where(q2 > 0.0, 1.0 / q2, np.inf) - 1.0 / q1  # NaN (q1 <= 0) fails below
                 ok = (q1 > 0.0) & (q1 > q2 * (1 + 1e-9)) & (gap * av > thr[todo])
         wit[todo[ok]] = True
+        if blocks and rnd == 0:
+            # the rows that met each failed ray first: where _walked_witnesses goes on
+            return wit, h, np.divide(1.0, q2, out=np.full(q2.shape, np.inf), where=q2 > 0.0)
         if rnd + 1 == rounds:
             break
         keep = ~ok & (q1 > 0.0)
         todo, V, h = todo[keep], V[keep], h[keep]
         Ah = AK[h]
         V = V - (Ah * V).sum(axis=1)[:, None] * Ah
+    return wit
+
+
+def _walked_witnesses(AK, bK, y0, thr, todo, h, th, rounds=_WALK_ROUNDS, step=_WALK_STEP):
+    """Rows of ``todo`` proved facets of ``P_K`` by rays that walk along the rows blocking them.
+
+    A kept row ``j`` without a witness ray from ``y0`` (:func:`_kept_witnessed`) is usually a
+    small facet off to the side; its ray along ``a_j`` is blocked by row ``h[j]`` at time
+    ``th[j]``.  The ray starts again from ``o' = o + step t_h v`` (inside, just short of ``h``)
+    along ``v`` turned parallel to ``h`` (normalised), i.e. it slides along the blocking facet
+    towards ``j``; each ray is tested as in :func:`_kept_witnessed`, with the slacks taken at its
+    own origin (a ray from a point inside ``P_K`` that meets row ``j`` first, alone, and the next
+    row only at ``t2``: the point at ``t2`` satisfies every other row and exceeds row ``j`` by
+    ``(t2 - t1) a_j . v > thr_j``).  Origins that are not strictly inside are never used.  On
+    the random-offset family this proves 55-95 % of the rows left by the plain rays (measured),
+    each of which would cost an LP.  Returns a boolean mask over the rows of ``AK``."""
+    k = AK.shape[0]
+    wit = np.zeros(k, dtype=bool)
+    go = np.isfinite(th)
+    todo, h, t2 = todo[go], h[go], th[go]
+    O = np.broadcast_to(y0, (todo.size, y0.size))
+    V = AK[todo]
+    AKT = AK.T
+    for _ in range(rounds):
+        if todo.size == 0:
+            break
+        # the next origin, just short of the blocking row, and the direction turned along it
+        O = O + (step * t2)[:, None] * V
+        Ah = AK[h]
+        V = V - (Ah * V).sum(axis=1)[:, None] * Ah
+        nv = np.sqrt((V * V).sum(axis=1))
+        good = nv > 1e-9
+        if not good.all():
+            todo, O, V, nv = todo[good], O[good], V[good], nv[good]
+        V = V / nv[:, None]
+        S = bK - O @ AKT  # (u, k) slacks at the origins
+        P = V @ AKT  # a_i . v
+        u = np.arange(todo.size)
+        T = np.full(S.shape, np.inf)
+        np.divide(S, P, out=T, where=P > _PIVOT_TOL)  # hit times (inf: never met)
+        t1 = T[u, todo]
+        av = P[u, todo]
+        T[u, todo] = np.inf
+        h = np.argmin(T, axis=1)
+        t2 = T[u, h]
+        inside = S.min(axis=1) > 0.0
+        ok = inside & (t1 < t2 * (1 - 1e-9)) & ((t2 - t1) * av > thr[todo])
+        wit[todo[ok]] = True
+        go = ~ok & inside & np.isfinite(t2)
+        todo, O, V, h, t2 = todo[go], O[go], V[go], h[go], t2[go]
     return wit
 
 
@@ -303,7 +372,12 @@ def _removed_by_lps(G, g, AR, bound):
     basis ``B`` (``d`` rows) tried at once on every row still open: ``y = G_B^-T a_r >= 0`` with
     ``g_B . y <= bound[r]`` proves row ``r`` without an LP (rows with nearby normals, such as the
     families of nearly parallel rows an invariant-set iteration leaves, share the basis).  The
-    transfer stops paying when most tries fail (random normals), and is then left off."""
+    transfer stops paying when most tries fail (random normals), and is then left off.
+
+    With many rows, a row's LP first runs on the ``_LOCAL_PER_DIM d + 2`` rows of ``G`` whose
+    normals are nearest to its own (a certificate over a subset of the rows is one over all of
+    them; DAQP's cost grows with the rows: about 12 us at 25 rows, 55 us at 80, 230 us at 560),
+    and on all rows only when that does not prove it."""
     r, d = AR.shape
     proved = np.zeros(r, dtype=bool)
     if _daqp_lps is None or r == 0 or G.shape[0] == 0:
@@ -314,28 +388,46 @@ def _removed_by_lps(G, g, AR, bound):
     C = np.ascontiguousarray(-AR, dtype=float)
     bl = np.full(m, -_DAQP_INF)
     sense = np.zeros(m, dtype=np.int32)
+    s_loc = _LOCAL_PER_DIM * d + 2
+    near = None
+    if m >= max(3 * s_loc, _LOCAL_MIN_ROWS):
+        near = np.argpartition(-(AR @ G.T), s_loc - 1, axis=1)[:, :s_loc]  # (r, s_loc)
+        bl_loc, sense_loc = bl[:s_loc], sense[:s_loc]
     solve = _daqp_lps.solve
     opened = np.ones(r, dtype=bool)
-    lp_rows, lams = [], []
+    Y = np.zeros((r, m))
+    lp_done = np.zeros(r, dtype=bool)
     tries = wins = 0
     tol_a = _CERT_TOL * (1.0 + np.abs(AR).max(axis=1))
     for j in range(r):
         if not opened[j]:
             continue
         opened[j] = False
-        try:
-            _, _, flag, info = solve(None, C[j], G, g, bl, sense, **_DAQP_SETTINGS)
-        except Exception:  # noqa: BLE001 - the row is left to the LP route
-            continue
-        _tick("daqp")
-        if flag != 1:
-            continue
-        lam = info["lam"]
-        lp_rows.append(j)
-        lams.append(lam)
-        if tries >= 4 and 4 * wins < tries:
+        lam = None
+        if near is not None:
+            nj = near[j]
+            gj = g[nj]
+            try:
+                _, _, flag, info = solve(None, C[j], G[nj], gj, bl_loc, sense_loc, **_DAQP_SETTINGS)
+            except Exception:  # noqa: BLE001 - the full LP below decides
+                flag = 0
+            _tick("daqp")
+            if flag == 1 and float(np.maximum(info["lam"], 0.0) @ gj) <= bound[j]:
+                lam = info["lam"]
+                Y[j, nj] = lam
+        if lam is None:
+            try:
+                _, _, flag, info = solve(None, C[j], G, g, bl, sense, **_DAQP_SETTINGS)
+            except Exception:  # noqa: BLE001 - the row is left to the LP route
+                continue
+            _tick("daqp")
+            if flag != 1:
+                continue
+            Y[j] = info["lam"]
+        lp_done[j] = True
+        if tries >= 2 and 2 * wins < tries:
             continue  # the bases do not carry over here: one LP per row is cheaper
-        S = (lam > 0.0).nonzero()[0]
+        S = (Y[j] > 0.0).nonzero()[0]
         if S.size != d:
             continue
         rest = opened.nonzero()[0]
@@ -355,9 +447,8 @@ def _removed_by_lps(G, g, AR, bound):
             done = rest[ok]
             proved[done] = True
             opened[done] = False
-    if lp_rows:
-        idx = np.array(lp_rows)
-        proved[idx] = _farkas_ok(G, g, AR[idx], bound[idx], np.array(lams))
+    if lp_done.any():
+        proved[lp_done] = _farkas_ok(G, g, AR[lp_done], bound[lp_done], Y[lp_done])
     return proved
 
 
@@ -391,9 +482,56 @@ def certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
     ``slack = br - Ar @ y0`` may be passed when the caller has it.
     """
     try:
-        return _certified_minrep(Ar, br, y0, tol, slack)
+        if Ar.shape[0] < _ONE_THREAD_MIN_ROWS:
+            return _certified_minrep(Ar, br, y0, tol, slack)
+        with _one_blas_thread():
+            return _certified_minrep(Ar, br, y0, tol, slack)
     except np.linalg.LinAlgError:  # a singular basis somewhere: the LP route decides
         return None
+
+
+# from this many rows on, the certificates run with one BLAS thread: their matrix products are
+# thin (inner dimension d <= ~10), and OpenBLAS's two threads turn them into waits on a shared
+# machine (a 322 x 6 by 6 x 322 product: 0.14 ms on one thread, 0.8-30 ms on two at load 4-5;
+# 1439 x 6 by 6 x 573: 3.7 ms against 11-15 ms; measured 2026-12-17 on the 2-core benchmark VM)
+_ONE_THREAD_MIN_ROWS = 64
+_BLAS = {"lock": threading.Lock(), "depth": 0, "saved": None, "libs": None}
+
+
+def _blas_libs():
+    """threadpoolctl's controllers of the loaded BLAS libraries (``[]`` without threadpoolctl)."""
+    if _BLAS["libs"] is None:
+        try:
+            from threadpoolctl import ThreadpoolController
+
+            _BLAS["libs"] = [c for c in ThreadpoolController().lib_controllers if c.user_api == "blas"]
+        except Exception:  # noqa: BLE001 - threadpoolctl is optional (the ``sweep`` extra)
+            _BLAS["libs"] = []
+    return _BLAS["libs"]
+
+
+@contextlib.contextmanager
+def _one_blas_thread():
+    """BLAS limited to one thread inside the block (with threadpoolctl installed; else a no-op).
+    Nested and concurrent blocks share one limit, restored when the last one leaves."""
+    libs = _blas_libs()
+    if not libs:
+        yield
+        return
+    with _BLAS["lock"]:
+        if _BLAS["depth"] == 0:
+            _BLAS["saved"] = [c.get_num_threads() for c in libs]
+            for c in libs:
+                c.set_num_threads(1)
+        _BLAS["depth"] += 1
+    try:
+        yield
+    finally:
+        with _BLAS["lock"]:
+            _BLAS["depth"] -= 1
+            if _BLAS["depth"] == 0:
+                for c, k in zip(libs, _BLAS["saved"]):
+                    c.set_num_threads(k)
 
 
 #: above this many rows the fast path is skipped: DAQP's minrep grows faster than linearly in the
@@ -431,7 +569,10 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
         tK = np.full(K.size, float(tol.atol))  # the usual case: the same threshold for every row
     else:
         tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bK)))
-    wit = _kept_witnessed(AK, sK, tK)
+    wit, hb, tb = _kept_witnessed(AK, sK, tK, blocks=True)
+    if not wit.all():
+        todo = (~wit).nonzero()[0]
+        wit |= _walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo])
     if not wit.all():
         todo = (~wit).nonzero()[0]
         implied = np.zeros(K.size, dtype=bool)  # DAQP's verdict in doubt: decided one by one below
@@ -471,16 +612,15 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
         # a box around P_K, from 2 d certified LPs: valid rows, so a certificate may use them,
         # and a start closer to the optimum than a big box (d pivots fewer; 1.4-3x faster than
         # the big box on the 2000-row benchmark rows, measured, also with 1600 kept rows)
-        hi = np.empty(d)
-        lo = np.empty(d)
-        for i in range(d):
-            e = np.zeros(d)
-            e[i] = 1.0
-            hi[i], xh = max_linear(e, AK, bK)
-            v, xl = max_linear(-e, AK, bK)
-            lo[i] = -v
-            if xh is None or xl is None:
-                return None
+        # (one DAQP call per direction; each bound is the dual bound b_K . y of a checked
+        # Farkas certificate, so it holds whatever DAQP's primal answer)
+        E = np.vstack([np.eye(d), -np.eye(d)])
+        _, Y, ok = _row_lps(AK, bK, E)
+        ok[ok] = _farkas_ok(AK, bK, E[ok], np.full(int(ok.sum()), np.inf), Y[ok])
+        if not ok.all():
+            return None
+        ub = np.maximum(Y, 0.0) @ bK
+        hi, lo = ub[:d], -ub[d:]
         pad = _CERT_TOL * (1.0 + np.maximum(np.abs(hi), np.abs(lo)))
         proved, above, _ = _batched_dual_simplex(AK, bK, AR, bR, y0, iters, box_bounds=(hi + pad, lo - pad))
         if np.any(above):
