@@ -400,32 +400,40 @@ class SolverClock:
         return False
 
 
-def time_toolkit(fn, design, X, U, reps):
-    times = []
-    for _ in range(reps):
-        with count_lps() as c:
+def time_both(tk_fn, pl_fn, design, X, U, tk_reps, pl_reps, budget):
+    """Toolkit and plain runs interleaved: a block of toolkit runs before each plain run and after
+    the last one, so that a change of the machine's speed during the case hits both methods
+    alike (the load of a shared 2-core machine drifts within seconds).  Plain runs stop once
+    ``budget`` seconds were spent on them (at least one); the toolkit always gets ``tk_reps``."""
+    tk_times, pl_times, spent = [], [], 0.0
+    blocks = pl_reps + 1
+    per_block = [tk_reps // blocks + (1 if b < tk_reps % blocks else 0) for b in range(blocks)]
+    P = inf = G = g = st = c = None
+
+    def toolkit(k):
+        nonlocal P, inf, c
+        for _ in range(k):
+            with count_lps() as c:
+                t0 = time.perf_counter()
+                P, inf = tk_fn(design, X, U, tol=TOL, max_iter=MAX_ITER, warn=False, info=True)
+                tk_times.append(time.perf_counter() - t0)
+
+    for b in range(pl_reps):
+        toolkit(per_block[b])
+        if b == 0 or spent <= budget:
             t0 = time.perf_counter()
-            P, inf = fn(design, X, U, tol=TOL, max_iter=MAX_ITER, warn=False, info=True)
-            times.append(time.perf_counter() - t0)
-    # one more call, untimed, with the solver calls clocked (SolverClock)
+            G, g, st = pl_fn(design, X, U)
+            dt = time.perf_counter() - t0
+            pl_times.append(dt)
+            spent += dt
+    toolkit(per_block[-1])
+    # one more toolkit call, untimed, with the solver calls clocked (SolverClock)
     with count_lps() as c2, SolverClock() as clock:
-        fn(design, X, U, tol=TOL, max_iter=MAX_ITER, warn=False, info=True)
+        tk_fn(design, X, U, tol=TOL, max_iter=MAX_ITER, warn=False, info=True)
     solver_per_lp = clock.seconds / c2.total if c2.total else float("nan")
-    return (statistics.median(times), len(times), P, inf, c.total, (c.by_backend["highs"], c.by_backend["highspy"]),
-            solver_per_lp)
-
-
-def time_plain(fn, design, X, U, reps, budget):
-    times, spent = [], 0.0
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        G, g, st = fn(design, X, U)
-        dt = time.perf_counter() - t0
-        times.append(dt)
-        spent += dt
-        if spent > budget:
-            break
-    return statistics.median(times), len(times), G, g, st
+    tk = (statistics.median(tk_times), len(tk_times), P, inf, c.total,
+          (c.by_backend["highs"], c.by_backend["highspy"]), solver_per_lp)
+    return tk, (statistics.median(pl_times), len(pl_times), G, g, st)
 
 
 def _invariance_violation(P, A_cl):
@@ -443,8 +451,9 @@ def _invariance_violation(P, A_cl):
 def run_case(label, n, m, design, X, U, seed, tk_reps, pl_reps):
     rows = []
     for key, (tk_fn, pl_fn) in SETS.items():
-        t_tk, r_tk, P, inf, lps_tk, highs_tk, solver_lp = time_toolkit(tk_fn, design, X, U, tk_reps)
-        t_pl, r_pl, G, g, st = time_plain(pl_fn, design, X, U, pl_reps, PLAIN_BUDGET_S)
+        tk, pl = time_both(tk_fn, pl_fn, design, X, U, tk_reps, pl_reps, PLAIN_BUDGET_S)
+        t_tk, r_tk, P, inf, lps_tk, highs_tk, solver_lp = tk
+        t_pl, r_pl, G, g, st = pl
         Qp = Polytope(G, g).minimal()
         where = f"{label} {SET_LABEL[key]} (n={n}, seed={seed})"
         if st.reason != "converged" or not inf.converged:
@@ -494,7 +503,8 @@ def write_report(path, rows, rejected, info, total_s, quick):
     w(f"- total run time of the script: {total_s:.0f} s")
     w("")
     w(f"Timings are medians of {TOOLKIT_REPS} (toolkit) and up to {PLAIN_REPS} (plain; fewer once "
-      f"{PLAIN_BUDGET_S:.0f} s were spent on a case) runs on a noisy 2-core machine: read ratios to "
+      f"{PLAIN_BUDGET_S:.0f} s were spent on a case) runs, interleaved (a block of toolkit runs before "
+      "each plain run and after the last), on a noisy 2-core machine: read ratios to "
       "about ±20 % "
       f"(the load average was {info['load']} when the run started).  Both methods use "
       "`tol = 1e-6` and unit-normalised rows; the script checks that they return the same set "
