@@ -85,6 +85,14 @@ _WALK_STEP = 0.999
 _WITNESS_ROUNDS = 1
 
 
+def _walk_pays(r: int, k: int) -> bool:
+    """Whether the walked rays (:func:`_walked_witnesses`) are worth trying on ``r`` kept rows of
+    ``k``: they prove about 60 % of them (measured on the random-offset rows), each saving a DAQP
+    call of about ``40 + 0.3 k`` us, at about ``250 + 0.05 r k`` us per round (fixed numpy work
+    and two ``r x k`` products); a handful of rows is cheaper by LP."""
+    return 0.6 * r * (40.0 + 0.3 * k) > _WALK_ROUNDS * (250.0 + 0.05 * r * k)
+
+
 def _batch_pays(r: int, k: int, d: int) -> bool:
     """Whether ``r`` problems over ``k`` rows in ``d`` variables go to the batched dual simplex
     method rather than one DAQP call each (:func:`_row_lps`, checked together).  A model of the
@@ -572,7 +580,8 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
     wit, hb, tb = _kept_witnessed(AK, sK, tK, blocks=True)
     if not wit.all():
         todo = (~wit).nonzero()[0]
-        wit |= _walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo])
+        if _walk_pays(todo.size, K.size):
+            wit |= _walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo])
     if not wit.all():
         todo = (~wit).nonzero()[0]
         implied = np.zeros(K.size, dtype=bool)  # DAQP's verdict in doubt: decided one by one below

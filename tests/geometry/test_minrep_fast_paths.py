@@ -1,0 +1,215 @@
+"""The lean certificate paths of :mod:`invsets.geometry.minrep` and their neighbours.
+
+Every certificate the fast paths accept is checked here by an independent route (scipy's HiGHS
+on the same rows): a row proved a facet by a walked witness ray is not implied by the other kept
+rows, a row proved redundant by a DAQP multiplier vector or a transferred basis is implied.  Wrong
+classifications fed in place of ``daqp.minrep`` must be caught on the per-row LP path and on the
+batched path.  Also: the direct DAQP Chebyshev ball against HiGHS, the fast ``Polytope(A, b)``
+constructor against the validating one, and the BLAS thread count after ``minimal()``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from geom_helpers import assert_same_rows, rng_for
+from scipy.optimize import linprog
+
+from invsets import DEFAULT_TOL, Polytope
+from invsets.errors import DimensionError, NonFiniteError
+from invsets.geometry import minrep
+from invsets.geometry.chebyshev import chebyshev_ball
+from invsets.geometry.redundancy import naive_redundant_rows
+
+
+def _unit(A, b):
+    nr = np.linalg.norm(A, axis=1)
+    return A / nr[:, None], b / nr
+
+
+def _random_offset(seed, m, d):
+    rng = rng_for(seed)
+    return _unit(rng.standard_normal((m, d)), rng.uniform(1.0, 2.0, m))
+
+
+def _highs_max(a, G, g):
+    res = linprog(-a, A_ub=G, b_ub=g, bounds=(None, None), method="highs")
+    assert res.status in (0, 3)
+    return np.inf if res.status == 3 else -res.fun
+
+
+def _kept(A, b):
+    import daqp
+
+    red = np.asarray(daqp.minrep(np.ascontiguousarray(A), np.ascontiguousarray(b)))
+    return np.flatnonzero(red == 0), np.flatnonzero(red != 0)
+
+
+@pytest.mark.parametrize("d, m", [(3, 120), (4, 150), (5, 200), (6, 200)])
+def test_walked_witness_rays_prove_facets(d, m):
+    A, b = _random_offset(7100 + d, m, d)
+    y0, _ = chebyshev_ball(A, b)
+    K, _ = _kept(A, b)
+    AK, bK = A[K], b[K]
+    tK = np.full(K.size, DEFAULT_TOL.atol)
+    wit, h, th = minrep._kept_witnessed(AK, bK - AK @ y0, tK, blocks=True)
+    todo = np.flatnonzero(~wit)
+    assert todo.size > 5  # the random-offset family leaves small facets the plain rays miss
+    walked = minrep._walked_witnesses(AK, bK, y0, tK, todo, h[todo], th[todo])
+    assert not np.any(walked & wit)
+    assert walked.sum() >= todo.size // 3  # the walk proves a good part of them
+    for j in np.flatnonzero(walked | wit):
+        others = np.delete(np.arange(K.size), j)
+        # a facet: over the other kept rows, a_j x exceeds b_j by more than the threshold
+        assert _highs_max(AK[j], AK[others], bK[others]) > bK[j] + tK[j]
+
+
+@pytest.mark.parametrize("d, m", [(2, 80), (4, 100), (4, 400), (6, 300)])
+def test_removed_row_certificates_prove_redundancy(d, m):
+    A, b = _random_offset(7200 + d + m, m, d)
+    K, R = _kept(A, b)
+    bound = b[R] + DEFAULT_TOL.bound(b[R])
+    proved = minrep._removed_by_lps(A[K], b[K], A[R], bound)
+    assert proved.sum() >= 0.9 * R.size
+    for i in np.flatnonzero(proved):
+        assert _highs_max(A[R[i]], A[K], b[K]) <= bound[i] + 1e-9
+
+
+def test_transferred_bases_prove_families_of_nearly_parallel_rows():
+    # three rows turned slightly away from each facet normal of a cube, each redundant: one LP's
+    # basis proves its neighbours (fewer LPs than rows), and every proof holds by HiGHS
+    from invsets.geometry.lp import count_lps
+
+    d = 4
+    rng = rng_for(7301)
+    G = np.vstack([np.eye(d), -np.eye(d)])
+    g = np.ones(2 * d)
+    rows, offs = [], []
+    for i in range(2 * d):
+        for k in range(1, 4):
+            a = G[i] + 1e-3 * k * rng.standard_normal(d)
+            a /= np.linalg.norm(a)
+            rows.append(a)
+            offs.append(_highs_max(a, G, g) + 1e-4)
+    AR, bR = np.array(rows), np.array(offs)
+    with count_lps() as c:
+        proved = minrep._removed_by_lps(G, g, AR, bR)
+    assert proved.all()
+    assert c.total < AR.shape[0]
+    for a, bd in zip(AR, bR):
+        assert _highs_max(a, G, g) <= bd
+
+
+def _fake_minrep(monkeypatch, mask):
+    class Fake:
+        @staticmethod
+        def minrep(A, b):
+            return np.asarray(mask, dtype=np.int32)
+
+    monkeypatch.setattr(minrep, "_daqp", Fake)
+
+
+@pytest.mark.parametrize("m", [40, 400])
+def test_a_removed_facet_is_caught_on_both_paths(monkeypatch, m):
+    # DAQP's true classification with one facet flipped to "redundant": the per-row LPs (40 rows)
+    # and the batched dual simplex (400 rows) must both refuse it
+    A, b = _random_offset(7400 + m, m, 4)
+    K, _ = _kept(A, b)
+    mask = np.ones(m, dtype=int)
+    mask[K] = 0
+    mask[K[0]] = 1
+    _fake_minrep(monkeypatch, mask)
+    y0, _ = chebyshev_ball(A, b)
+    assert minrep.certified_minrep(A, b, y0, DEFAULT_TOL) is None
+
+
+@pytest.mark.parametrize("m", [40, 400])
+def test_kept_redundant_rows_are_dropped_on_both_paths(monkeypatch, m):
+    # five redundant rows claimed as kept: they get no witness, their LPs show them implied, and
+    # the rows left are the naive baseline's
+    A, b = _random_offset(7500 + m, m, 4)
+    K, R = _kept(A, b)
+    mask = np.ones(m, dtype=int)
+    mask[K] = 0
+    mask[R[:5]] = 0
+    _fake_minrep(monkeypatch, mask)
+    y0, _ = chebyshev_ball(A, b)
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_chebyshev_ball_against_highs(seed):
+    rng = rng_for(7600 + seed)
+    d = 2 + seed % 5
+    A, b = _unit(rng.standard_normal((30, d)), rng.uniform(-0.3, 2.0, 30))
+    y, r = chebyshev_ball(A, b)
+    c = np.zeros(d + 1)
+    c[-1] = -1.0
+    res = linprog(c, A_ub=np.hstack([A, np.ones((30, 1))]), b_ub=b,
+                  bounds=[(None, None)] * d + [(0, None)], method="highs")
+    if res.status == 2:
+        assert y is None
+        return
+    assert res.status == 0
+    assert r == pytest.approx(-res.fun, rel=1e-7, abs=1e-9)
+    assert np.all(A @ y + r <= b + 1e-8)
+
+
+def test_chebyshev_ball_of_an_empty_set_and_an_unbounded_one():
+    A = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    assert chebyshev_ball(A, np.array([-1.0, -1.0]))[0] is None  # x <= -1 and x >= 1
+    y, r = chebyshev_ball(np.array([[1.0, 0.0]]), np.array([1.0]))
+    assert r == np.inf
+
+
+def test_fast_constructor_equals_the_validating_path():
+    rng = rng_for(7700)
+    A, b = rng.standard_normal((7, 3)), rng.standard_normal(7)
+    P = Polytope(A, b)
+    Q = Polytope(A.tolist(), b.tolist())  # lists: the validating path
+    assert P == Q
+    assert P.A is not A and not P.A.flags.writeable and not P.Ae.flags.writeable
+    A[0, 0] = 99.0  # the set keeps its own copy
+    assert P.A[0, 0] != 99.0
+    assert P.Ae.shape == (0, 3) and P.be.shape == (0,)
+    bad = np.ones((2, 2))
+    bad[1, 1] = np.nan
+    with pytest.raises(NonFiniteError):
+        Polytope(bad, np.ones(2))
+    with pytest.raises(NonFiniteError):
+        Polytope(np.ones((2, 2)), np.array([1.0, np.inf]))
+    with pytest.raises(DimensionError):
+        Polytope(np.ones((2, 2)), np.ones(3))
+    with pytest.raises(DimensionError):
+        Polytope(np.ones((2, 0)), np.ones(2))
+
+
+def test_minimal_leaves_the_blas_thread_count_as_it_was():
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    before = [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+    A, b = _random_offset(7800, 300, 5)
+    keep = Polytope(A, b).minimal()
+    after = [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+    assert after == before
+    assert keep.A.shape[0] == naive_redundant_rows(A, b, DEFAULT_TOL).size
+    with minrep._one_blas_thread():
+        with minrep._one_blas_thread():  # nested: one limit
+            inner = [c.get_num_threads() for c in minrep._blas_libs()]
+        assert all(k == 1 for k in inner)
+        assert all(c.get_num_threads() == 1 for c in minrep._blas_libs())
+    assert [c.get_num_threads() for c in minrep._blas_libs()] == before
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 6])
+def test_same_rows_as_the_naive_baseline_on_the_benchmark_families(n):
+    # the two families of benchmarks/geometry.py, small sizes, fresh seeds
+    for m, seed in ((20, 7900 + n), (60, 7950 + n)):
+        rng = rng_for(seed)
+        A = rng.standard_normal((m, n))
+        A /= np.linalg.norm(A, axis=1)[:, None]
+        for b in (np.ones(m), rng.uniform(1.0, 2.0, m)):
+            P = Polytope(A, b).minimal()
+            keep = naive_redundant_rows(A, b, DEFAULT_TOL)
+            assert P.A.shape[0] == keep.size
+            assert_same_rows(np.hstack([P.A, P.b[:, None]]), np.hstack([A[keep], b[keep, None]]), atol=1e-12)
