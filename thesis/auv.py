@@ -177,6 +177,8 @@ def thesis_rows(figdir) -> list[Row]:
                        scenario="perturbed", variant={"bound": 15.0})
     rows += _study_row("with the roll loop on cos θ·φ ('tilt', not (5.11))", "roll_tilt_perturbed*.json",
                        scenario="perturbed", variant={"roll": "tilt"})
+    rows += _study_row("with the D_A error read as 0.5 D_A (G5.6 variant)", "perturbed_da0.5_*.json",
+                       scenario="perturbed", variant={"da_scale": 0.5})
     rows += _de_rate_row(by)
     rows += _de_rate_row({}, label="b = 15", patterns=("*bound15_*.json",), variant={"bound": 15.0})
     rows += _de_rate_row({}, label="roll loop on cos θ·φ", patterns=("roll_tilt_perturbed*.json",),
