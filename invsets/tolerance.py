@@ -125,3 +125,46 @@ def as_tolerance(tol: Tolerance | float | None) -> Tolerance:
     if isinstance(tol, (int, float)) and not isinstance(tol, bool):
         return Tolerance(atol=float(tol), rtol=float(tol))
     raise ArgumentTypeError(f"tol must be a Tolerance, a float or None, got {type(tol).__name__}")
+
+
+# -- named thresholds of the mpQP solver (invsets.parametric.mpqp) --------------------------
+# Relative ones multiply max(1, the size of the compared data) or Θ's smallest extent (``scale``).
+
+#: H is symmetric / positive semi-definite to this relative level (input checks of MPQP).
+MPQP_MATRIX_REL = 1e-9
+#: H's smallest eigenvalue below this fraction of its largest: H is singular and DAQP gets a
+#: proximal term.
+MPQP_SINGULAR_REL = 1e-10
+#: DAQP's primal tolerance for the mpQP's QPs and LPs, and its proximal stopping tolerance.
+MPQP_DAQP_PRIMAL_TOL = 1e-10
+MPQP_DAQP_ETA_PROX = 1e-12
+#: KKT certificate of a DAQP LP optimum: primal rows to this relative level, multipliers'
+#: signs and complementarity to MPQP_KKT_DUAL_TOL, stationarity to MPQP_KKT_STATIONARITY_REL
+#: (loose: DAQP's LP mode perturbs the problem proximally by about 1e-6).
+MPQP_KKT_PRIMAL_REL = 1e-8
+MPQP_KKT_DUAL_TOL = 1e-7
+MPQP_KKT_STATIONARITY_REL = 1e-5
+#: A multiplier above this (relative to the largest) makes a row strongly active; a slack below
+#: MPQP_ACTIVE_SLACK_REL makes it weakly active; a KKT law of a candidate basis must give
+#: multipliers >= -MPQP_ACTIVE_LAM_REL and reproduce the QP solution to MPQP_LAW_MATCH_REL.
+MPQP_ACTIVE_LAM_REL = 1e-9
+MPQP_ACTIVE_SLACK_REL = 1e-8
+MPQP_LAW_MATCH_REL = 1e-7
+#: Pivoted QR: a diagonal entry below this fraction of the largest ends the rank (LICQ test).
+MPQP_RANK_REL = 1e-9
+#: A region row of norm below MPQP_ZERO_ROW is a constant: infeasible when its offset is below
+#: -MPQP_ZERO_ROW_SLACK; two unit rows with cosine above 1 - MPQP_PARALLEL_COS are duplicates.
+MPQP_ZERO_ROW = 1e-12
+MPQP_ZERO_ROW_SLACK = 1e-10
+MPQP_PARALLEL_COS = 1e-12
+#: A row that the bounding box of a region keeps below its offset by this (relative to Θ's
+#: extent) cannot be a facet.
+MPQP_REACH_REL = 1e-9
+#: A region found from a point must contain it to this (relative to Θ's extent); a point is
+#: covered by a known region when it lies inside it by MPQP_COVER_MARGIN (a margin, so ≤ 0).
+MPQP_CONTAINS_REL = 1e-7
+MPQP_COVER_MARGIN = -1e-12
+#: Proximal weight DAQP adds when H is singular; Θ's smallest extent is floored at
+#: MPQP_MIN_EXTENT (a flat Θ is refused earlier; the floor only avoids a division by zero).
+MPQP_PROX = 1e-6
+MPQP_MIN_EXTENT = 1e-12

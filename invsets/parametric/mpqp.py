@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DimensionError, EmptySetError, ParameterError, SolverError, UnboundedSetError
+from .. import tolerance as tl
 from ..geometry import Polytope
 
 __all__ = ["MPQP", "CriticalRegion", "MPQPSolution", "solve_mpqp", "MPQP_STATUSES"]
@@ -114,12 +115,12 @@ class MPQP:
             raise DimensionError("theta_set must be an invsets.Polytope (Θ)")
         d = theta_set.n
         self.H = 0.5 * (H + H.T)
-        if np.abs(H - H.T).max(initial=0.0) > 1e-9 * max(1.0, np.abs(H).max(initial=0.0)):
+        if np.abs(H - H.T).max(initial=0.0) > tl.MPQP_MATRIX_REL * max(1.0, np.abs(H).max(initial=0.0)):
             raise ParameterError("H must be symmetric")
         ev = np.linalg.eigvalsh(self.H)
-        if ev[0] < -1e-9 * max(1.0, ev[-1]):
+        if ev[0] < -tl.MPQP_MATRIX_REL * max(1.0, ev[-1]):
             raise ParameterError(f"H must be positive semi-definite (smallest eigenvalue {ev[0]:.3g})")
-        self.singular = bool(ev[0] <= 1e-10 * max(ev[-1], 1e-300))
+        self.singular = bool(ev[0] <= tl.MPQP_SINGULAR_REL * max(ev[-1], 1e-300))
         self.F = _arr("F", F, (nz, d))
         self.f = _arr("f", f, (nz,))
         G = _arr("G", G)
@@ -144,8 +145,8 @@ class MPQP:
         hi = np.array([T.support(e) for e in np.eye(d)])
         # the smallest extent of Θ: steps and interior thresholds are relative to it (a large
         # extent in one coordinate must not make them coarse in the others)
-        self.scale = float(max(np.min(hi - lo), 1e-12))
-        self._eps_prox = 1e-6 if self.singular else 0.0
+        self.scale = float(max(np.min(hi - lo), tl.MPQP_MIN_EXTENT))
+        self._eps_prox = tl.MPQP_PROX if self.singular else 0.0
 
     def solve_qp(self, theta):
         """The QP at one ``θ`` by DAQP: ``(z, λ, exitflag)`` (``z`` and ``λ`` ``None`` unless
@@ -160,9 +161,9 @@ class MPQP:
             self.w + self.E @ theta,
             np.full(self.nc, -_INF),
             np.zeros(self.nc, dtype=np.int32),
-            primal_tol=1e-10,
+            primal_tol=tl.MPQP_DAQP_PRIMAL_TOL,
             eps_prox=self._eps_prox,
-            eta_prox=1e-12,
+            eta_prox=tl.MPQP_DAQP_ETA_PROX,
             iter_limit=10000,
         )
         if flag != 1:
@@ -300,7 +301,7 @@ class _Explorer:
         self.n_lp += 1
         d1 = M.shape[1]
         x, _f, flag, info = daqp.solve(
-            np.zeros((d1, d1)), c, M, bu, bl, sense, primal_tol=1e-10, iter_limit=5000
+            np.zeros((d1, d1)), c, M, bu, bl, sense, primal_tol=tl.MPQP_DAQP_PRIMAL_TOL, iter_limit=5000
         )
         if flag == 1 and self._certified(M, bu, bl, sense, c, x, info["lam"]):
             return x, flag
@@ -316,15 +317,15 @@ class _Explorer:
         lam = np.asarray(lam, dtype=float)
         Mx = M @ x
         scale = 1.0 + float(np.abs(bu[np.abs(bu) < 1e29]).max(initial=0.0))
-        if np.any(Mx > bu + 1e-8 * scale):
+        if np.any(Mx > bu + tl.MPQP_KKT_PRIMAL_REL * scale):
             return False
-        if np.abs(c + M.T @ lam).max() > 1e-5 * (1.0 + np.abs(c).max()):
+        if np.abs(c + M.T @ lam).max() > tl.MPQP_KKT_STATIONARITY_REL * (1.0 + np.abs(c).max()):
             return False
         ineq = sense != 5
         li = lam[ineq]
-        if np.any(li < -1e-7):
+        if np.any(li < -tl.MPQP_KKT_DUAL_TOL):
             return False
-        return bool(np.all(li * (bu[ineq] - Mx[ineq]) <= 1e-7 * scale))
+        return bool(np.all(li * (bu[ineq] - Mx[ineq]) <= tl.MPQP_KKT_DUAL_TOL * scale))
 
     def _highs(self, M, bu, bl, sense, c):
         from scipy.optimize import linprog
@@ -377,7 +378,7 @@ class _Explorer:
                 out[k] = x[k] if flag == 1 else (np.inf if sgn > 0 else -np.inf)
         if np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)):
             reach = np.maximum(A * lo, A * hi).sum(axis=1)
-            cand = np.flatnonzero(~(reach < b - 1e-9 * p.scale))
+            cand = np.flatnonzero(~(reach < b - tl.MPQP_REACH_REL * p.scale))
         else:  # a box LP failed: test every row
             cand = np.arange(len(b))
         M = np.zeros((A.shape[0] + 1, d + 1))
@@ -428,8 +429,8 @@ class _Explorer:
         b = np.concatenate([bi, kl, p._Tb])
         kind = ["primal"] * len(bi) + ["dual"] * len(kl) + ["theta"] * len(p._Tb)
         nrm = np.linalg.norm(A, axis=1)
-        zero = nrm <= 1e-12
-        if np.any(b[zero] < -1e-10):
+        zero = nrm <= tl.MPQP_ZERO_ROW
+        if np.any(b[zero] < -tl.MPQP_ZERO_ROW_SLACK):
             return None
         keep = ~zero
         A, b, nrm = A[keep], b[keep], nrm[keep]
@@ -441,7 +442,7 @@ class _Explorer:
         cos = A[order] @ A[order].T
         kept = []
         for a_idx in range(len(order)):
-            if not kept or cos[a_idx, kept].max() < 1.0 - 1e-12:
+            if not kept or cos[a_idx, kept].max() < 1.0 - tl.MPQP_PARALLEL_COS:
                 kept.append(a_idx)
         uniq = np.sort(order[kept])
         A, b = A[uniq], b[uniq]
@@ -469,9 +470,9 @@ class _Explorer:
         weakly active rows added one by one."""
         p = self.p
         slack = p.w + p.E @ theta - p.G @ z
-        lam_tol = 1e-9 * max(1.0, float(np.abs(lam).max(initial=0.0)))
+        lam_tol = tl.MPQP_ACTIVE_LAM_REL * max(1.0, float(np.abs(lam).max(initial=0.0)))
         strong = np.flatnonzero(lam > lam_tol)
-        weak = np.setdiff1d(np.flatnonzero(np.abs(slack) <= 1e-8 * max(1.0, p.scale)), strong)
+        weak = np.setdiff1d(np.flatnonzero(np.abs(slack) <= tl.MPQP_ACTIVE_SLACK_REL * max(1.0, p.scale)), strong)
         strong = self._independent(strong)
         tried = {tuple(strong)}
         yield tuple(strong)
@@ -489,7 +490,7 @@ class _Explorer:
         from itertools import combinations
 
         rows = np.concatenate([np.sort(strong), weak]) if weak.size else np.sort(strong)
-        allrows = np.union1d(rows, np.flatnonzero(np.abs(slack) <= 1e-8 * max(1.0, p.scale)))
+        allrows = np.union1d(rows, np.flatnonzero(np.abs(slack) <= tl.MPQP_ACTIVE_SLACK_REL * max(1.0, p.scale)))
         if allrows.size > len(strong):
             r = len(self._independent(allrows))
             count = 0
@@ -504,9 +505,9 @@ class _Explorer:
                     if law is None:
                         continue
                     Kz, kz, Kl, kl = law
-                    if (Kl @ theta + kl).min(initial=0.0) < -1e-9 * max(1.0, p.scale):
+                    if (Kl @ theta + kl).min(initial=0.0) < -tl.MPQP_ACTIVE_LAM_REL * max(1.0, p.scale):
                         continue
-                    if np.abs(Kz @ theta + kz - z).max() > 1e-7 * max(1.0, np.abs(z).max()):
+                    if np.abs(Kz @ theta + kz - z).max() > tl.MPQP_LAW_MATCH_REL * max(1.0, np.abs(z).max()):
                         continue
                     tried.add(sub)
                     yield sub
@@ -520,7 +521,7 @@ class _Explorer:
         M = self.p.G[rows]
         _q, r, piv = sla.qr(M.T, pivoting=True, mode="economic")
         diag = np.abs(np.diag(r)) if r.size else np.zeros(0)
-        rank = int(np.sum(diag > 1e-9 * max(1.0, diag.max(initial=0.0))))
+        rank = int(np.sum(diag > tl.MPQP_RANK_REL * max(1.0, diag.max(initial=0.0))))
         if rank == rows.size:
             return np.sort(rows)
         return np.sort(rows[piv[:rank]])
@@ -536,7 +537,7 @@ class _Explorer:
             return None
         for act in self.candidates(z, lam, theta):
             got = self.region(act)
-            if got is not None and got[0].contains(theta, 1e-7 * self.p.scale):
+            if got is not None and got[0].contains(theta, tl.MPQP_CONTAINS_REL * self.p.scale):
                 return got
         return None
 
@@ -608,7 +609,7 @@ def solve_mpqp(
             status = "region_limit"
             break
         theta, normal = queue.pop()
-        if sol.locate(theta, -1e-12) >= 0:
+        if sol.locate(theta, tl.MPQP_COVER_MARGIN) >= 0:
             continue
         got = None
         for attempt in range(6):
@@ -619,7 +620,7 @@ def solve_mpqp(
                 th = theta + (4.0**attempt) * delta * (kick + (normal if normal is not None else 0))
                 if np.max(problem._TA @ th - problem._Tb) > 0:
                     continue
-                if sol.locate(th, -1e-12) >= 0:
+                if sol.locate(th, tl.MPQP_COVER_MARGIN) >= 0:
                     got = "covered"
                     break
             got = ex.region_at(th)
