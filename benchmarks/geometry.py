@@ -239,6 +239,83 @@ def bench_redundancy():
     return rows
 
 
+BREAKDOWN: list = []
+BREAKDOWN_REPS = 300
+BREAKDOWN_CASES = (("facet", 2, 20), ("facet", 6, 20), ("random-offset", 4, 20), ("facet", 4, 50),
+                   ("random-offset", 6, 50), ("facet", 6, 100), ("random-offset", 6, 100))
+
+
+def _best_us(fn, reps):
+    best = float("inf")
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best * 1e6
+
+
+def bench_breakdown(reps=BREAKDOWN_REPS):
+    """The steps of ``minimal()`` timed one by one on small systems (see the report)."""
+    from invsets.geometry import minrep as M
+    from invsets.geometry.chebyshev import chebyshev_ball
+    from invsets.geometry.redundancy import MinimalHRep
+
+    for fam, n, m in BREAKDOWN_CASES:
+        make, fid = FAMILIES[fam]
+        A, b = make(m, n, seed_of(fid, n, m))
+        st = {}
+        st["`Polytope(A, b)` (validation, copies)"] = _best_us(lambda: Polytope(A, b), reps)
+
+        def pre():
+            norms = np.sqrt((A * A).sum(axis=1))
+            Ar, br = A / norms[:, None], b / norms
+            key = np.round(Ar, 10)
+            order = np.lexsort(np.vstack([br, key.T[::-1]]))
+            key = key[order]
+            first = np.ones(order.size, dtype=bool)
+            first[1:] = np.any(key[1:] != key[:-1], axis=1)
+            return Ar[order], br[order]
+
+        st["unit rows, duplicate merge"] = _best_us(pre, reps)
+        Ar, br = pre()
+        st["Chebyshev ball (one DAQP LP, certified)"] = _best_us(lambda: chebyshev_ball(Ar, br), reps)
+        y0, rad = chebyshev_ball(Ar, br)
+        st["daqp.minrep"] = _best_us(lambda: daqp.minrep(Ar, br), reps)
+        kept = np.asarray(daqp.minrep(Ar, br)) == 0
+        K, R = kept.nonzero()[0], (~kept).nonzero()[0]
+        AK, bK = Ar[K], br[K]
+        sK = (br - Ar @ y0)[K]
+        tK = np.full(K.size, DEFAULT_TOL.atol)
+        st["witness rays from the centre"] = _best_us(lambda: M._kept_witnessed(AK, sK, tK, blocks=True), reps)
+        wit, hb, tb = M._kept_witnessed(AK, sK, tK, blocks=True)
+        todo = (~wit).nonzero()[0]
+        walk = todo.size > 0 and M._walk_pays(todo.size, K.size)
+        st["walked rays"] = (_best_us(lambda: M._walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo]), reps)
+                             if walk else 0.0)
+        if walk:
+            wit = wit | M._walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo])
+        left = (~wit).nonzero()[0]
+
+        def kept_lps():
+            X, _, ok = M._row_lps(AK, bK, AK[left], own=left)
+            jo = left[ok]
+            M._witness_ok(AK, bK, jo, X[ok], tK[jo])
+
+        st["LPs of the kept rows left, witness check"] = _best_us(kept_lps, reps) if left.size else 0.0
+        bR = br[R] + DEFAULT_TOL.bound(br[R])
+        st["LPs of the removed rows, Farkas check"] = (_best_us(lambda: M._removed_by_lps(AK, bK, Ar[R], bR), reps)
+                                                       if R.size else 0.0)
+        def result():
+            can = MinimalHRep(AK, bK, np.zeros((0, n)), np.zeros(0), False, y0, rad)
+            return Polytope._from_h(can.A, can.b, can.Ae, can.be, minimal=True)
+
+        st["result (`MinimalHRep`, `Polytope`)"] = _best_us(result, reps)
+        whole = _best_us(lambda: Polytope(A, b).minimal(), reps)
+        label = f"{fam} n={n}, {A.shape[0]} rows ({K.size} kept, {left.size} kept-row LPs, {R.size} removed)"
+        BREAKDOWN.append(dict(label=label, steps=st, whole=whole))
+        print(f"breakdown {label}: whole {whole:.0f} us, minrep {st['daqp.minrep']:.0f} us", flush=True)
+
+
 # -- part 2 --------------------------------------------------------------------------------
 def qhull_projection(A, b, dims):
     """Baseline: vertices by scipy's qhull, projected, 2-D hull.  Returns the facet count."""
@@ -353,9 +430,11 @@ def write_report(path, red, proj, info, total_s):
     w("- LPs: LPs solved in one run, counted with `invsets.geometry.lp.count_lps` (toolkit: total, "
       "in brackets the ones answered by the HiGHS fallback).  The toolkit "
       "classifies the rows with `daqp.minrep` and certifies the result (`invsets.geometry.minrep`): "
-      "witness rays for kept rows, Farkas certificates from a batched dual simplex method for "
-      "removed rows; the counted LPs are the Chebyshev centre, the 2 n box LPs and the rows the "
-      "batch left open.")
+      "witness rays for kept rows (from the Chebyshev centre, then walked along the rows that "
+      "block them), Farkas certificates for removed rows (DAQP's multipliers, one LP per row "
+      "with bases passed on to nearby rows, or a batched dual simplex method from a box when a "
+      "cost model says it is cheaper); the counted LPs are the Chebyshev centre, the box LPs, "
+      "and one per row that the rays or the batch leave open.")
     w("")
     w("Families (unit normals uniform on the sphere): **facet**: `m` rows tangent to the unit sphere "
       "(`b = 1`, each a facet) plus `m/4` rows with `b` uniform in `[1.2, 2.2]` (redundant unless "
@@ -386,6 +465,27 @@ def write_report(path, red, proj, info, total_s):
           "reaching within atol of the set: the toolkit keeps DAQP's verdict, the naive baseline's "
           "depends on the order of its LPs; the next seed, +7, is used): "
           + ", ".join(f"{f} n={n} m={m} seed {sd}" for f, n, m, sd in BUMPED) + ".")
+        w("")
+    if BREAKDOWN:
+        w("### Where the time of `minimal()` goes (small systems)")
+        w("")
+        w("Each step of `Polytope(A, b).minimal()` timed alone on the same system (microseconds, "
+          f"minimum of {BREAKDOWN_REPS} runs, so that the load of the machine matters less than in "
+          "the medians above; the steps follow the decisions of `invsets.geometry.minrep`: rays "
+          "walked only where its cost model says so, one DAQP LP per row left).  `daqp.minrep` is "
+          "one C call for all rows; each DAQP LP called from Python costs about as much as that "
+          "whole call at 25 rows, and each numpy call a few microseconds.")
+        w("")
+        names = list(BREAKDOWN[0]["steps"])
+        w("| step | " + " | ".join(f"{r['label']}" for r in BREAKDOWN) + " |")
+        w("|:--|" + "--:|" * len(BREAKDOWN))
+        for k in names:
+            w(f"| {k} | " + " | ".join(f"{r['steps'][k]:.0f}" for r in BREAKDOWN) + " |")
+        w("| sum of the steps | " + " | ".join(f"{sum(r['steps'].values()):.0f}" for r in BREAKDOWN) + " |")
+        w("| rest (the calls between the steps: flatness test, thresholds, index sets, result checks) | "
+          + " | ".join(f"{max(r['whole'] - sum(r['steps'].values()), 0.0):.0f}" for r in BREAKDOWN) + " |")
+        w("| `Polytope(A, b).minimal()`, whole | " + " | ".join(f"{r['whole']:.0f}" for r in BREAKDOWN) + " |")
+        w("| whole / `daqp.minrep` | " + " | ".join(f"{r['whole'] / r['steps']['daqp.minrep']:.1f}x" for r in BREAKDOWN) + " |")
         w("")
     w("### Summary against issue 14")
     w("")
@@ -488,6 +588,7 @@ def main(argv=None):
     naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs")
     qhull_projection(A, b, [0, 1])
     red = bench_redundancy()
+    bench_breakdown()
     proj = None if args.redundancy_only else bench_projection()
     total = time.perf_counter() - t0
     write_report(Path(args.out), red, proj, info, total)

@@ -1,4 +1,4 @@
-"""Redundancy removal classified by DAQP's ``minrep`` and certified in batch.
+"""Redundancy removal classified by DAQP's ``minrep`` and certified row by row.
 
 :func:`certified_minrep` is the fast path of
 :func:`invsets.geometry.redundancy.minimal_hrep` for a full-dimensional set
@@ -9,22 +9,33 @@ redundancy removal runs the same solver in C, one call for all rows) proposes
 the irredundant rows ``K``; nothing it says is taken on trust:
 
 * a **kept** row ``j`` is shown not to be implied by the other kept rows by a
-  witness point: a ray from ``y0`` (along ``a_j``, then turned parallel to the
-  rows that block it, :func:`_kept_witnessed`) leaves ``P_K = {y : A_K y <= b_K}``
-  through row ``j`` alone, and at the next row it meets, the point satisfies
-  every other row and exceeds row ``j``.  Rows without such a ray go to a
-  batched dual simplex method (:func:`_batched_dual_simplex`, row ``j`` raised
-  by 1: an optimum above ``b_j`` is a witness) and then to one LP each
-  (:func:`invsets.geometry.lp.max_linear_dual`, against the rows still kept, so
-  that of two nearly equal rows one stays).  A kept row is dropped only when the
-  others imply it to the absolute tolerance (``max a_j y <= b_j + tol.atol``).
+  witness point: a ray from ``y0`` along ``a_j`` (:func:`_kept_witnessed`) leaves
+  ``P_K = {y : A_K y <= b_K}`` through row ``j`` alone, and at the next row it
+  meets, the point satisfies every other row and exceeds row ``j``.  A ray
+  blocked by another row walks along it (:func:`_walked_witnesses`: a new origin
+  just short of the blocking row, the direction turned parallel to it), which
+  finds most of the small facets the first rays miss.  Rows without such a ray
+  get one DAQP LP each (row ``j`` raised by 1; with many of them the batched dual
+  simplex method of :func:`_batched_dual_simplex` first), and the optima are
+  checked as witness points, all at once (:func:`_witness_ok`); what is left
+  gets one certified LP each (:func:`invsets.geometry.lp.max_linear_dual`,
+  against the rows still kept, so that of two nearly equal rows one stays).  A
+  kept row is dropped only when the others imply it to the absolute tolerance
+  (``max a_j y <= b_j + tol.atol``).
 * a **removed** row ``j`` is proved redundant for ``P_K`` by a Farkas
   certificate ``y >= 0``, ``A_K^T y = a_j``, ``b_K . y <= b_j + tol.bound(b_j)``
-  (then ``a_j y <= b_j + tol`` on ``P_K``, hence ``P = P_K``): the dual simplex
-  method run for all removed rows at once in numpy, from a box around ``P_K``
-  (``2 d`` certified LPs: valid rows that the certificate may use) and stopped
-  for a row as soon as its dual bound is below its offset; every certificate is
-  recomputed from its basis and checked.  A row it does not settle gets one LP.
+  (then ``a_j y <= b_j + tol`` on ``P_K``, hence ``P = P_K``): DAQP's multipliers
+  of the LP ``max a_j y`` over ``P_K`` (over the rows with the nearest normals
+  first when ``P_K`` has many), one call per row, checked together
+  (:func:`_farkas_ok`); an LP's optimal basis is tried on all rows still open
+  (rows with nearby normals share it, :func:`_removed_by_lps`).  With many
+  removed rows the batched dual simplex method goes first, from a box around
+  ``P_K`` (``2 d`` LPs, whose bounds are checked Farkas bounds: valid rows that
+  the certificate may use), stopped for a row as soon as its dual bound is below
+  its offset; every certificate is recomputed from its basis and checked.
+  Whether the batch or one DAQP call per row is cheaper is decided by a cost
+  model fitted to timings of both (:func:`_batch_pays`).  A row nothing settles
+  gets one certified LP.
 
 Within the rest of the tolerance band (``max a_j y`` between ``b_j + tol.atol``
 and ``b_j + tol.bound(b_j)``) DAQP's verdict stands, either way (a line 1.1e-9
@@ -35,6 +46,13 @@ redundant when ``max a_j y`` over the other rows is at most
 ``b_j + tol.bound(b_j)``).  If a certificate contradicts DAQP (a removed row
 cuts ``P_K``) or a basis is singular, ``None`` is returned and the caller's own
 route decides.
+
+Cost: each DAQP call from Python costs 12-60 us (its setup, not its pivots: 30-37 us at 80
+rows, 230 us at 560), about what ``minrep`` needs for all rows of a 25-row system, so the
+certificates cannot be as cheap as the classification on small systems (measured breakdown in
+``benchmarks/results/geometry.md``).  From 64 rows on the certificates run with one BLAS thread
+(:func:`_one_blas_thread`, with threadpoolctl installed): their thin matrix products lose
+5-200x to OpenBLAS's thread hand-offs on a loaded 2-core machine.
 """
 
 from __future__ import annotations
