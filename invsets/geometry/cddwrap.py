@@ -26,6 +26,7 @@ from .qhull import (  # noqa: F401 - qhull_facets, QHULL_MAX_DIM: part of this m
     _on_vertices,
     _qhull_hrep,
     _qhull_vertices,
+    _runs_for,
     qhull_facets,
 )
 
@@ -109,13 +110,15 @@ def vertices_complete(
         return bool(np.all(np.any(onV[ends], axis=1)))
     from scipy.spatial import QhullError
 
-    try:
-        hull = _convex_hull(V)
-    except (QhullError, ValueError):
-        try:  # clustered vertices stop Qhull's merging; its joggle only errs on the safe side here
-            hull = _convex_hull(V, joggle=True)
+    hull = None
+    for run in _runs_for(n):  # clustered vertices stop Qhull's default merging; its joggle only
+        try:                  # errs on the safe side here
+            hull = _convex_hull(V, run)
+            break
         except (QhullError, ValueError):
-            return False
+            continue
+    if hull is None:
+        return False
     simplices, normals = hull.simplices, hull.equations[:, :n]
     for k in range(0, simplices.shape[0], 256):  # chunks keep the (chunk, n, m) mask small
         on = np.all(onV[simplices[k:k + 256]], axis=1)  # rows through all points of a facet simplex
@@ -226,10 +229,14 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
             # conv(V) = P); Qhull's list is taken when it passes the full check itself:
             # milliseconds where the exact run takes seconds or minutes (a 4-D zonotope with 1120
             # facets: 0.09 s against >35 s)
-            if vertices_complete(V, A, b, Ae, be):
-                return extreme_points(V), R, L  # cddlib's (more accurate) points, spurious ones out
-            if vertices_complete(Vq, A, b, Ae, be):
-                return Vq, R, L
+            # The longer list is checked first: when Qhull's is longer, cddlib has usually lost
+            # vertices (P ⊖ Q in 5-D: 527 against 597 points), and the check of its list would
+            # only fail (0.7 s in that case)
+            first_cdd = V.shape[0] >= Vq.shape[0]
+            for W in ((V, Vq) if first_cdd else (Vq, V)):
+                if vertices_complete(W, A, b, Ae, be):
+                    # cddlib's (more accurate) points with spurious ones out, or Qhull's list
+                    return (extreme_points(W) if W is V else W), R, L
         elif vertices_complete(V, A, b, Ae, be):
             return V, R, L
     if verify and (bounded and V.shape[0] or not bounded and not _recession_directions_valid(A, Ae, R, L)):
@@ -411,10 +418,10 @@ def extreme_points(V):
         return V[[int(np.argmin(Y[:, 0])), int(np.argmax(Y[:, 0]))]]
     if k <= QHULL_MAX_DIM:
         try:
-            return V[np.sort(_convex_hull(Y).vertices)]
+            return V[np.sort(_convex_hull(Y, _runs_for(k)[0]).vertices)]
         except Exception:  # noqa: BLE001 - QhullError, ValueError: the facets decide, else cddlib
             pass
-        H = qhull_facets(V, joggles=(True,))  # the default run just failed
+        H = qhull_facets(V)  # the other runs (the failure of the first is remembered)
         if H is not None:
             return V[_on_vertices(V, H[0], H[1], k)]
     arr = np.hstack([np.ones((V.shape[0], 1)), V])

@@ -244,12 +244,27 @@ def convex_hull(P: Polytope, *others: Polytope) -> Polytope:
     sets = [S for S in sets if not S.is_empty]
     if not sets:
         return Polytope.empty(P.n)
-    V = np.vstack([S.generators()[0] for S in sets])
-    R = np.vstack([S.generators()[1] for S in sets])
-    L = np.vstack([S.generators()[2] for S in sets])
+    gens = [_hull_generators(S) for S in sets]
+    V = np.vstack([g[0] for g in gens])
+    R = np.vstack([g[1] for g in gens])
+    L = np.vstack([g[2] for g in gens])
     if R.shape[0] == 0 and L.shape[0] == 0:
         return Polytope.from_vertices(V)
     from . import cddwrap
 
     A, b, Ae, be = cddwrap.v_to_h(V, R, L)
     return Polytope._from_h(A, b, Ae, be)
+
+
+def _hull_generators(S: Polytope):
+    """Generators of ``S`` for a convex hull: its vertices, rays and lines when known; the points
+    it was given by otherwise (interior ones are dropped by the hull itself, so there is no need
+    to enumerate the vertices first: for 3600 points in 5-D that was a second Qhull run)."""
+    gens = S._cached_gens()
+    if gens is not None:
+        return gens
+    kind, data = S._given()
+    if kind == "V":
+        z = np.zeros((0, S.n))
+        return data, z, z
+    return S.generators()

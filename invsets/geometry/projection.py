@@ -19,7 +19,8 @@ Three algorithms, chosen automatically or by ``method=``:
     wrong projections once observed with it came from reading cddlib's output
     with the eliminated columns still assumed present (fixed).
 
-``"auto"`` uses ``"fourier"`` for unbounded sets, when one variable is eliminated,
+``"auto"`` projects the points of a set given by points, or whose vertices are already
+known; otherwise it uses ``"fourier"`` for unbounded sets, when one variable is eliminated,
 and when two are eliminated from a set of more than 6 dimensions; otherwise
 ``"vertex"``, and ``"fourier"`` if the vertex enumeration fails.  Measured on random
 polytopes (``benchmarks/results/geometry.md``): in 4 to 6 dimensions the vertex route
@@ -73,6 +74,11 @@ def project(P: Polytope, dims, method: str = "auto") -> Polytope:
     if P.is_empty:
         return Polytope.empty(len(dims))
     if method == "auto":
+        known = _known_points(P)
+        if known is not None:
+            # the points are at hand: their projection's hull, whatever the dimensions (a 4-D
+            # Minkowski sum of 970 points onto 3 coordinates: 0.05 s, by elimination 3 s)
+            return Polytope.from_vertices(known[:, dims])
         gone = P.n - len(dims)
         if not P.is_bounded or gone <= 1 or (gone <= 2 and P.n > QHULL_MAX_DIM):
             # one or two eliminations keep Fourier-Motzkin small, while the vertices of a set in
@@ -88,6 +94,17 @@ def project(P: Polytope, dims, method: str = "auto") -> Polytope:
     if method == "cdd":
         return _project_cdd(P, dims)
     return _project_fourier(P, dims)
+
+
+def _known_points(P: Polytope):
+    """Points whose hull is ``P`` when they cost nothing: the points a set was given by, or its
+    vertices when already computed (bounded sets only); else None."""
+    gens = P._cached_gens()
+    if gens is not None:
+        V, R, L = gens
+        return V if R.shape[0] == 0 and L.shape[0] == 0 and V.shape[0] else None
+    kind, data = P._given()
+    return data if kind == "V" and data.shape[0] else None
 
 
 def _project_fourier(P: Polytope, dims) -> Polytope:
