@@ -168,3 +168,56 @@ MPQP_COVER_MARGIN = -1e-12
 #: MPQP_MIN_EXTENT (a flat Θ is refused earlier; the floor only avoids a division by zero).
 MPQP_PROX = 1e-6
 MPQP_MIN_EXTENT = 1e-12
+
+
+# -- named thresholds of the Qhull and cddlib wrappers (invsets.geometry.qhull, cddwrap) ------
+# "Relative" ones multiply 1 + the largest coordinate (or offset) of the data they compare.
+
+#: Affine rank of a point set: singular values of the centred points above this (times
+#: max(1, max|V|)) count; the same test as Polytope.dim.
+AFFINE_RANK_REL = 1e-9
+#: Qhull's pre-merging run ('C-n'): facets whose centrums lie within this (relative) of each
+#: other are merged; about 20 times Qhull's own roundoff, far below the checks that follow.
+QHULL_PREMERGE_REL = 1e-13
+#: Entries of a unit facet normal below this are the SVD's rounding noise and are set to 0 (an
+#: axis normal then stays exact).
+NORMAL_NOISE = 1e-14
+#: A group of hull points lies on one facet when all are within this (relative) of their
+#: least-squares plane; a point set or simplex whose (k-1)-dimensional spread (its (k-1)-th
+#: singular value) is below it is too thin to determine a facet.
+FACET_PLANE_REL = 1e-10
+#: Every given point satisfies every facet row computed from Qhull's hull to this (relative),
+#: and a point lies on a row within it (vertices of conv(V) from the facets).
+HULL_FEAS_REL = 1e-9
+#: Distances within which a row is refitted to the points near it (relative), widest first.
+REFIT_WIDTHS = (1e-6, 1e-7, 1e-8)
+#: The rows active at a point have rank k when the k-th eigenvalue of their Gram matrix exceeds
+#: this (a k-th singular value above 1e-6): below, the point is on a lower-dimensional face.
+ACTIVE_RANK_EIG = 1e-12
+#: Copies of one vertex from Qhull's halfspace intersection closer than this (per-coordinate
+#: relative distance) are merged.
+HALFSPACE_MERGE_REL = 1e-10
+#: Qhull's halfspace intersection needs an interior point: a Chebyshev radius above this
+#: (relative to the offsets); and each of its vertices must lie on n rows within it.
+HALFSPACE_INTERIOR_REL = 1e-9
+#: A generator whose homogenising coordinate is below this times its norm is a ray (cddlib's
+#: float arithmetic leaves about 1e-17 there).
+CDD_RAY_REL = 1e-12
+#: Rows of norm below this are ignored as zero rows.
+ZERO_ROW_NORM = 1e-12
+#: Computed vertices satisfy their rows to this (relative to 1 + |b|): looser than the facets'
+#: HULL_FEAS_REL because cddlib's float vertices of ill-conditioned vertices are only that
+#: accurate; also how far a point may be from a row and count as on it (vertices_complete).
+VERTEX_FEAS_REL = 1e-8
+#: Facets computed from given points (cddlib's V -> H) must hold every point to this (half the
+#: default tolerance, so that contains() accepts each point).
+FACET_FEAS_REL = 0.5e-9
+#: Vertex polish: a vertex violating a row by more than POLISH_TRIGGER_REL is moved to the
+#: least-squares solution of its rows active within POLISH_ACTIVE_REL (both relative).
+POLISH_TRIGGER_REL = 1e-13
+POLISH_ACTIVE_REL = 1e-7
+#: Two vertex lists agree when each point is within this (relative) of a point of the other.
+SAME_POINTS_REL = 1e-7
+#: A ray or line of cddlib's output is a recession direction when no unit row exceeds this on it
+#: (a "ray" along a thin sliver of a bounded set violates some rows by much more).
+RAY_VALID_TOL = 1e-10

@@ -18,6 +18,17 @@ import cdd.gmp
 import numpy as np
 
 from ..errors import SolverError
+from ..tolerance import (
+    CDD_RAY_REL,
+    FACET_FEAS_REL,
+    HALFSPACE_INTERIOR_REL,
+    POLISH_ACTIVE_REL,
+    POLISH_TRIGGER_REL,
+    RAY_VALID_TOL,
+    SAME_POINTS_REL,
+    VERTEX_FEAS_REL,
+    ZERO_ROW_NORM,
+)
 from .chebyshev import chebyshev_ball
 from .qhull import (  # noqa: F401 - qhull_facets, QHULL_MAX_DIM: part of this module's interface
     QHULL_MAX_DIM,
@@ -51,7 +62,7 @@ def _split_generators(gen, n):
     # cddlib's float arithmetic can leave rounding noise (e.g. -3.9e-17) in the homogenising
     # coordinate of a ray; dividing by it would turn the ray into a "vertex" at 1e16
     norms = np.linalg.norm(arr, axis=1)
-    is_ray = (np.abs(arr[:, 0]) <= 1e-12 * norms) & ~is_line
+    is_ray = (np.abs(arr[:, 0]) <= CDD_RAY_REL * norms) & ~is_line
     is_vertex = ~is_ray & ~is_line
     V = arr[is_vertex, 1:] / arr[is_vertex, :1]
     R = arr[is_ray, 1:]
@@ -60,7 +71,7 @@ def _split_generators(gen, n):
 
 
 def vertices_complete(
-    V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM, feas: float = 1e-8
+    V, A, b, Ae=None, be=None, max_dim: int = QHULL_MAX_DIM, feas: float = VERTEX_FEAS_REL
 ) -> bool:
     """Whether ``conv(V)`` is the polytope ``P = {x : A x <= b, Ae x = be}``.
 
@@ -101,9 +112,9 @@ def vertices_complete(
     if n > max_dim:
         return True
     norms = np.linalg.norm(A, axis=1)
-    live = norms > 1e-12
+    live = norms > ZERO_ROW_NORM
     A, b = A[live] / norms[live, None], b[live] / norms[live]
-    eps = 1e-8 * (1.0 + np.abs(V).max())
+    eps = VERTEX_FEAS_REL * (1.0 + np.abs(V).max())
     onV = np.abs(V @ A.T - b) <= eps  # (nv, m): which rows pass through which points
     if n == 1:
         ends = [int(np.argmin(V[:, 0])), int(np.argmax(V[:, 0]))]
@@ -149,9 +160,9 @@ def _polish_vertices(V, A, b, Ae, be):
     En, en = (Ae / ne[:, None], be / ne) if Ae.shape[0] else (Ae, be)
     R = V @ An.T - bn
     out = V.copy()
-    for k in np.flatnonzero(np.max(R, axis=1) > 1e-13 * (1.0 + np.abs(bn).max())):
+    for k in np.flatnonzero(np.max(R, axis=1) > POLISH_TRIGGER_REL * (1.0 + np.abs(bn).max())):
         v = V[k]
-        act = np.abs(R[k]) <= 1e-7 * (1.0 + np.abs(v).max())
+        act = np.abs(R[k]) <= POLISH_ACTIVE_REL * (1.0 + np.abs(v).max())
         M = np.vstack([An[act], En])
         rhs = np.concatenate([bn[act] - An[act] @ v, en - En @ v])
         if M.shape[0] < V.shape[1]:
@@ -220,7 +231,7 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         # seconds in 6-D (3592 vertices: 356 000 simplices, 3.9 s).
         Vq = _qhull_h_to_v(A, b, Ae, be)
         if Vq is not None:
-            if _same_points(V, Vq) and _rows_hold(V, A, b, True, 1e-8):
+            if _same_points(V, Vq) and _rows_hold(V, A, b, True, VERTEX_FEAS_REL):
                 # the same points from two codes: the more accurate list (cddlib's float vertices
                 # of nearly degenerate vertices can be 1e-9 off, Qhull's polished ones 1e-14)
                 return (Vq if _vertex_residual(Vq, A, b) < _vertex_residual(V, A, b) else V), R, L
@@ -270,7 +281,7 @@ def _vertex_residual(V, A, b) -> float:
     return float(np.partition(R, d - 1, axis=1)[:, d - 1].max())
 
 
-def _same_points(V, W, rel: float = 1e-7) -> bool:
+def _same_points(V, W, rel: float = SAME_POINTS_REL) -> bool:
     """Whether the point sets ``V`` and ``W`` (rows) agree: every point of each within
     ``rel * (1 + max|V|)`` of a point of the other."""
     from scipy.spatial import cKDTree
@@ -297,19 +308,19 @@ def _qhull_h_to_v(A, b, Ae, be):
         return None
     An, bn = A[ok] / nm[ok, None], b[ok] / nm[ok]
     y0, r = chebyshev_ball(An, bn)
-    if y0 is None or not r > 1e-9 * (1.0 + float(np.abs(bn).max(initial=0.0))):
+    if y0 is None or not r > HALFSPACE_INTERIOR_REL * (1.0 + float(np.abs(bn).max(initial=0.0))):
         return None
     V = _qhull_vertices(An, bn, y0)
     if V is None or V.shape[0] == 0:
         return None
     # a vertex lies on at least d rows; Qhull "vertices" on fewer are rounding artefacts
-    on = np.abs(V @ An.T - bn) <= 1e-9 * (1.0 + np.abs(bn))
+    on = np.abs(V @ An.T - bn) <= HALFSPACE_INTERIOR_REL * (1.0 + np.abs(bn))
     if on.sum(axis=1).min() < n:
         return None
     return _polish_vertices(V, A, b, Ae, be)
 
 
-def _recession_directions_valid(A, Ae, R, L, eps: float = 1e-10) -> bool:
+def _recession_directions_valid(A, Ae, R, L, eps: float = RAY_VALID_TOL) -> bool:
     """Whether cddlib's rays ``R`` and lines ``L`` are recession directions (up to rounding) of
     ``{A x <= b, Ae x = be}``.
 
@@ -388,9 +399,9 @@ def v_to_h_proved(V, R=None, L=None):
     A, b = -H[~lin, 1:], H[~lin, 0]
     Ae, be = -H[lin, 1:], H[lin, 0]
     if R.shape[0] == 0 and L.shape[0] == 0 and not (
-            vertices_complete(V, A, b, Ae, be, feas=0.5e-9)
-            and (V_all is V or (_rows_hold(V_all, A, b, True, 0.5e-9)
-                                and _rows_hold(V_all, Ae, be, False, 0.5e-9)))):
+            vertices_complete(V, A, b, Ae, be, feas=FACET_FEAS_REL)
+            and (V_all is V or (_rows_hold(V_all, A, b, True, FACET_FEAS_REL)
+                                and _rows_hold(V_all, Ae, be, False, FACET_FEAS_REL)))):
         # cddlib's floating-point conversion lost facets (or misplaced some), or a point that
         # Qhull dropped lies outside them: use Qhull on all the points
         return _qhull_hrep(V_all), False

@@ -3,7 +3,7 @@ hull with proofs, vertices of a bounded H-polytope by halfspace intersection.
 
 The routes that choose between Qhull and cddlib (``h_to_v``, ``v_to_h``, ``extreme_points``)
 live in :mod:`invsets.geometry.cddwrap`; this module holds the Qhull side only and imports no
-other module of the kernel except the errors.
+other module of the kernel except the errors (and the named thresholds of invsets.tolerance).
 """
 
 from __future__ import annotations
@@ -11,6 +11,16 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverError
+from ..tolerance import (
+    ACTIVE_RANK_EIG,
+    AFFINE_RANK_REL,
+    FACET_PLANE_REL,
+    HALFSPACE_MERGE_REL,
+    HULL_FEAS_REL,
+    NORMAL_NOISE,
+    QHULL_PREMERGE_REL,
+    REFIT_WIDTHS,
+)
 
 __all__ = ["qhull_facets", "QHULL_MAX_DIM"]
 
@@ -31,7 +41,7 @@ def _affine_frame(V):
         # that full_matrices=True builds (7000 points: 5 s instead of milliseconds)
         X = np.linalg.qr(X, mode="r")
     _, s, Vt = np.linalg.svd(X, full_matrices=True)
-    k = int(np.sum(s > 1e-9 * max(1.0, float(np.abs(V).max()))))
+    k = int(np.sum(s > AFFINE_RANK_REL * max(1.0, float(np.abs(V).max()))))
     return x0, Vt[:k].T, Vt[k:]
 
 
@@ -59,7 +69,7 @@ def _qhull_options(run, scale):
     if run == "default":
         return None
     if run == "premerge":
-        return f"C-{1e-13 * scale:.3g}"
+        return f"C-{QHULL_PREMERGE_REL * scale:.3g}"
     if run == "joggle":
         return "QJ"
     raise ValueError(f"unknown Qhull run {run!r}")
@@ -167,7 +177,7 @@ def _qhull_facets(V, runs):
         if planes is None:
             continue
         G, members = planes
-        G[np.abs(G) <= 1e-14] = 0.0  # rounding noise of the SVD (e.g. -1e-16 for an axis normal)
+        G[np.abs(G) <= NORMAL_NOISE] = 0.0  # rounding noise of the SVD (e.g. -1e-16 for an axis normal)
         G /= np.linalg.norm(G, axis=1)[:, None]
         g = _members_max(Y, G, members)
         flip = G @ centre > g  # orient every normal away from the interior
@@ -241,7 +251,7 @@ def _facet_planes(Y, simplices, equations, k, scale):
         _, sv, Vt = np.linalg.svd(Yc, full_matrices=False)
         a = Vt[:, k - 1, :]
         dev = np.abs(np.einsum("gmj,gj->gm", Yc, a)).max(axis=1)
-        good = (sv[:, k - 2] > 1e-10 * scale) & (dev <= 1e-10 * scale)
+        good = (sv[:, k - 2] > FACET_PLANE_REL * scale) & (dev <= FACET_PLANE_REL * scale)
         G[sel[good]] = a[good]
         fitted[sel[good]] = True
     members = [gpt[starts[i]:starts[i] + sizes[i]] for i in np.flatnonzero(fitted)]
@@ -253,7 +263,7 @@ def _facet_planes(Y, simplices, equations, k, scale):
         # the hyperplane through a simplex: the right singular vector of its edge matrix that
         # belongs to the zero singular value
         _, sv, Vt = np.linalg.svd(P[:, 1:, :] - P[:, :1, :], full_matrices=True)
-        solid = sv[:, -1] > 1e-10 * scale
+        solid = sv[:, -1] > FACET_PLANE_REL * scale
         G.extend(Vt[solid, -1, :])
         members.extend(simplices[which[solid]])
     if not G:
@@ -272,7 +282,7 @@ def _refit_thin_facets(Y, G, g, members, k, scale):
     moved out to the farthest point: a valid supporting hyperplane, within its violation of the
     facet, perhaps redundant.  Returns ``(G, g, proved)``: ``proved`` when every row is a facet
     (else the caller's redundancy removal decides); every point satisfies every row to 1e-9."""
-    tol = 1e-9 * scale
+    tol = HULL_FEAS_REL * scale
     top = np.empty(G.shape[0])
     for s in range(0, G.shape[0], 128):  # in blocks that stay in cache: 5x faster than at once
         top[s:s + 128] = (Y @ G[s:s + 128].T).max(axis=0)
@@ -281,7 +291,7 @@ def _refit_thin_facets(Y, G, g, members, k, scale):
     proved = True
     for i in bad:
         a0 = G[i].copy()
-        for w in (1e-6, 1e-7, 1e-8):
+        for w in REFIT_WIDTHS:
             near = Y[np.abs(Y @ a0 - g[i]) <= w * scale]
             if near.shape[0] < k:
                 continue
@@ -291,7 +301,7 @@ def _refit_thin_facets(Y, G, g, members, k, scale):
             if float(np.abs(Y[members[i]] @ a - gi).max()) > tol:
                 continue  # landed on another facet
             on = Y[np.abs(Y @ a - gi) <= tol]
-            if on.shape[0] >= k and np.linalg.svd(on[1:] - on[0], compute_uv=False)[k - 2] > 1e-10 * scale:
+            if on.shape[0] >= k and np.linalg.svd(on[1:] - on[0], compute_uv=False)[k - 2] > FACET_PLANE_REL * scale:
                 G[i], g[i] = a, gi
                 break
         else:
@@ -323,7 +333,7 @@ def _qhull_hrep(V):
         key = np.round(eq, 10)
         _, first = np.unique(key, axis=0, return_index=True)
         eq = eq[np.sort(first)]
-        if eq.size and float((Y @ eq[:, :k].T + eq[:, k]).max()) > 1e-9 * (1.0 + float(np.abs(Y).max())):
+        if eq.size and float((Y @ eq[:, :k].T + eq[:, k]).max()) > HULL_FEAS_REL * (1.0 + float(np.abs(Y).max())):
             raise SolverError(
                 f"Qhull's facets of the convex hull of {V.shape[0]} points in {V.shape[1]}-D leave "
                 "points outside; the points are nearly degenerate at double precision")
@@ -340,7 +350,7 @@ def _on_vertices(V, A, b, k):
     nr = np.linalg.norm(A, axis=1)
     A, b = A / nr[:, None], b / nr
     scale = 1.0 + float(np.abs(V).max())
-    act = np.abs(V @ A.T - b) <= 1e-9 * scale
+    act = np.abs(V @ A.T - b) <= HULL_FEAS_REL * scale
     cand = np.flatnonzero(act.sum(axis=1) >= k)
     keep = np.zeros(0, dtype=int)
     if cand.size:
@@ -348,7 +358,7 @@ def _on_vertices(V, A, b, k):
         # sum of a_i a_i^T over the active rows of each candidate, as one matrix product
         gram = (act[cand].astype(float) @ (A[:, :, None] * A[:, None, :]).reshape(-1, n * n))
         ev = np.linalg.eigvalsh(gram.reshape(-1, n, n))  # ascending
-        keep = cand[ev[:, n - k] > 1e-12]
+        keep = cand[ev[:, n - k] > ACTIVE_RANK_EIG]
     if keep.size > 1:
         _, first = np.unique(np.round(V[keep] / scale, 12), axis=0, return_index=True)
         keep = keep[np.sort(first)]
@@ -371,7 +381,7 @@ def _qhull_vertices(Ar, br, y0):
     P = hs.intersections
     if not np.all(np.isfinite(P)) or np.abs(P).max() > 1e8 * (1 + np.abs(y0).max()):
         return None  # a vertex "at infinity": the set is unbounded
-    return _unique_points(P, 1e-10)
+    return _unique_points(P, HALFSPACE_MERGE_REL)
 
 
 def _unique_points(P, rel):
