@@ -87,9 +87,10 @@ _SINGULAR = SINGULAR_DET
 _DUAL_ITERS_EXTRA = 2
 # the local LPs of _removed_by_lps: the rows with the nearest normals, this many per dimension
 # (+ 2), when there are at least three times as many rows and _LOCAL_MIN_ROWS (below that a
-# DAQP call costs about the same on 26 rows as on all of them: 30-37 us at 80 rows, measured)
+# DAQP call costs about the same on 26 rows as on all of them: 30-37 us at 80 rows; on the
+# 200-row benchmark rows the local LPs save about 20 %, at 136 rows nothing, measured)
 _LOCAL_PER_DIM = 4
-_LOCAL_MIN_ROWS = 250
+_LOCAL_MIN_ROWS = 160
 # _removed_by_lps tries an LP's basis on the rows still open only when at least this many are (a
 # try costs a d x d solve and its checks, about two LPs' worth of numpy calls)
 _TRANSFER_MIN_OPEN = 6
@@ -403,7 +404,8 @@ def _removed_by_lps(G, g, AR, bound):
     With many rows, a row's LP first runs on the ``_LOCAL_PER_DIM d + 2`` rows of ``G`` whose
     normals are nearest to its own (a certificate over a subset of the rows is one over all of
     them; DAQP's cost grows with the rows: about 12 us at 25 rows, 55 us at 80, 230 us at 560),
-    and on all rows only when that does not prove it."""
+    and on all rows only when that does not prove it (the local multipliers' bound is only a
+    filter here: every certificate is checked in full by :func:`_farkas_ok` at the end)."""
     r, d = AR.shape
     proved = np.zeros(r, dtype=bool)
     if _daqp_lps is None or r == 0 or G.shape[0] == 0:
@@ -438,7 +440,7 @@ def _removed_by_lps(G, g, AR, bound):
             except Exception:  # noqa: BLE001 - the full LP below decides
                 flag = 0
             _tick("daqp")
-            if flag == 1 and float(np.maximum(info["lam"], 0.0) @ gj) <= bound[j]:
+            if flag == 1 and float(info["lam"] @ gj) <= bound[j]:  # checked in full below
                 lam = info["lam"]
                 Y[j, nj] = lam
         if lam is None:
