@@ -221,3 +221,22 @@ SAME_POINTS_REL = 1e-7
 #: A ray or line of cddlib's output is a recession direction when no unit row exceeds this on it
 #: (a "ray" along a thin sliver of a bounded set violates some rows by much more).
 RAY_VALID_TOL = 1e-10
+
+# -- named thresholds of the set operations (invsets.geometry.operations, projection, predicates,
+# volume) ------------------------------------------------------------------------------------
+
+#: A row of A M (a mapped or sliced row) whose norm is below this times the norm of the row it
+#: came from (and of M) is rounding residue and becomes the constant row 0 <= b.
+MAP_RESIDUE_REL = 1e-12
+#: P ⊖ Q keeps an equality a x = b of P only when Q's extent along a, max - min of a q, is below
+#: this (relative to 1 + |max a q|); otherwise the difference is empty.
+EQUALITY_FLAT_REL = 1e-9
+#: Fourier-Motzkin elimination: a coefficient of magnitude at most this counts as zero (no pivot,
+#: neither in the positive nor in the negative rows).
+FM_ZERO_COEF = 1e-12
+#: support(): a known ray r (or line) with d . r above this makes the support in d infinite.
+SUPPORT_RAY_TOL = 1e-12
+#: volume(): a vertex lies on a facet when within VOLUME_ON_FACET_REL * (1 + |b|) of its offset,
+#: never less than VOLUME_ON_FACET_FLOOR times the vertices' scale (their rounding).
+VOLUME_ON_FACET_REL = 1e-9
+VOLUME_ON_FACET_FLOOR = 1e-12

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DimensionError, NonFiniteError
+from ..tolerance import EQUALITY_FLAT_REL, MAP_RESIDUE_REL
 from .polytope import Polytope, _coordinate_indices, _vector
 from .predicates import _check_same_space, support
 
@@ -133,7 +134,7 @@ def _rounding_to_zero(AM, A, scale: float = 1.0):
     constant rows ``0 <= b`` they are."""
     if AM.shape[0] == 0:
         return AM
-    small = np.linalg.norm(AM, axis=1) <= 1e-12 * np.linalg.norm(A, axis=1) * scale
+    small = np.linalg.norm(AM, axis=1) <= MAP_RESIDUE_REL * np.linalg.norm(A, axis=1) * scale
     if np.any(small):
         AM = AM.copy()
         AM[small] = 0.0
@@ -220,7 +221,7 @@ def pontryagin_difference(P: Polytope, Q: Polytope) -> Polytope:
     be = []
     for a, bj in zip(can.Ae, can.be):
         hi, lo = support(Q, a), -support(Q, -a)
-        if not np.isfinite(hi) or not np.isfinite(lo) or hi - lo > 1e-9 * (1 + abs(hi)):
+        if not np.isfinite(hi) or not np.isfinite(lo) or hi - lo > EQUALITY_FLAT_REL * (1 + abs(hi)):
             return Polytope.empty(n)
         be.append(bj - 0.5 * (hi + lo))
     return Polytope._from_h(can.A, can.b - hq, can.Ae, np.array(be, dtype=float).reshape(-1))

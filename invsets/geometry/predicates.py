@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ArgumentTypeError, DimensionError, EmptySetError, NonFiniteError
-from ..tolerance import Tolerance, as_tolerance
+from ..tolerance import SUPPORT_RAY_TOL, Tolerance, as_tolerance
 from .lp import solve_lp
 from .polytope import Polytope
 
@@ -103,7 +103,8 @@ def support(P: Polytope, d) -> float:
     gens = P._cached_gens()
     if gens is not None:
         V, R, L = gens
-        if (R.shape[0] and np.any(R @ d > 1e-12)) or (L.shape[0] and np.any(np.abs(L @ d) > 1e-12)):
+        if (R.shape[0] and np.any(R @ d > SUPPORT_RAY_TOL)) or (
+                L.shape[0] and np.any(np.abs(L @ d) > SUPPORT_RAY_TOL)):
             return np.inf
         return float(np.max(V @ d))
     can = P._canon()

@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DimensionError, ParameterError, SolverError
-from ..tolerance import as_tolerance
+from ..tolerance import FM_ZERO_COEF, as_tolerance
 from .cddwrap import QHULL_MAX_DIM
 from .polytope import Polytope, _coordinate_indices
 from .redundancy import minimal_hrep
@@ -122,7 +122,7 @@ def _project_fourier(P: Polytope, dims) -> Polytope:
         while Ae.shape[0] and elim:
             sub = np.abs(Ae[:, elim])
             r, c = np.unravel_index(np.argmax(sub), sub.shape)
-            if sub[r, c] <= 1e-12:
+            if sub[r, c] <= FM_ZERO_COEF:
                 break
             j = elim[c]
             piv, pb = Ae[r] / Ae[r, j], be[r] / Ae[r, j]
@@ -140,11 +140,11 @@ def _project_fourier(P: Polytope, dims) -> Polytope:
         # 2. one Fourier-Motzkin step on the cheapest variable
         costs = []
         for j in elim:
-            pos, neg = np.sum(A[:, j] > 1e-12), np.sum(A[:, j] < -1e-12)
+            pos, neg = np.sum(A[:, j] > FM_ZERO_COEF), np.sum(A[:, j] < -FM_ZERO_COEF)
             costs.append(pos * neg - pos - neg)
         j = elim[int(np.argmin(costs))]
         col = A[:, j]
-        pos, neg, zero = col > 1e-12, col < -1e-12, np.abs(col) <= 1e-12
+        pos, neg, zero = col > FM_ZERO_COEF, col < -FM_ZERO_COEF, np.abs(col) <= FM_ZERO_COEF
         Ap, bp = A[pos] / col[pos, None], b[pos] / col[pos]
         An, bn = A[neg] / -col[neg, None], b[neg] / -col[neg]
         newA = (Ap[:, None, :] + An[None, :, :]).reshape(-1, n)

@@ -273,7 +273,8 @@ def _facet_planes(Y, simplices, equations, k, scale):
 
 def _refit_thin_facets(Y, G, g, members, k, scale):
     """Rows that some point violates by more than 1e-9 relative come from thin simplices (the
-    points ``Y[members[i]]`` the row was fitted to), whose hyperplane is ill-determined by those ``k`` points alone (an error of
+    points ``Y[members[i]]`` the row was fitted to), whose hyperplane is ill-determined by those
+    ``k`` points alone (an error of
     about ``1e-16 / width``).  Each is refitted by least squares to the points within ``w`` of it,
     for ``w`` = 1e-6, 1e-7, 1e-8 (relative), and moved out to the farthest point; the refit is
     accepted when the plane still holds the simplex's own points and passes through ``k``
@@ -301,7 +302,8 @@ def _refit_thin_facets(Y, G, g, members, k, scale):
             if float(np.abs(Y[members[i]] @ a - gi).max()) > tol:
                 continue  # landed on another facet
             on = Y[np.abs(Y @ a - gi) <= tol]
-            if on.shape[0] >= k and np.linalg.svd(on[1:] - on[0], compute_uv=False)[k - 2] > FACET_PLANE_REL * scale:
+            spread = np.linalg.svd(on[1:] - on[0], compute_uv=False)[k - 2] if on.shape[0] >= k else 0.0
+            if spread > FACET_PLANE_REL * scale:
                 G[i], g[i] = a, gi
                 break
         else:
@@ -333,7 +335,8 @@ def _qhull_hrep(V):
         key = np.round(eq, 10)
         _, first = np.unique(key, axis=0, return_index=True)
         eq = eq[np.sort(first)]
-        if eq.size and float((Y @ eq[:, :k].T + eq[:, k]).max()) > HULL_FEAS_REL * (1.0 + float(np.abs(Y).max())):
+        worst = float((Y @ eq[:, :k].T + eq[:, k]).max()) if eq.size else 0.0
+        if worst > HULL_FEAS_REL * (1.0 + float(np.abs(Y).max())):
             raise SolverError(
                 f"Qhull's facets of the convex hull of {V.shape[0]} points in {V.shape[1]}-D leave "
                 "points outside; the points are nearly degenerate at double precision")

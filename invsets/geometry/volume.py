@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from ..errors import ParameterError, SolverError
+from ..tolerance import VOLUME_ON_FACET_FLOOR, VOLUME_ON_FACET_REL
 from .cddwrap import QHULL_MAX_DIM, v_to_h
 from .polytope import Polytope
 
@@ -101,7 +102,8 @@ def _cone_volume(V: np.ndarray) -> float:
             for a, bi in zip(A, b):
                 # vertices on the facet: within 1e-9 of its offset from c (a slab 1e-6 thin and
                 # 1e3 long keeps its two sides apart), never below the rounding of the vertices
-                on = np.abs(Y @ a - bi) <= max(1e-9 * (1.0 + abs(bi)), 1e-12 * scale)
+                near = max(VOLUME_ON_FACET_REL * (1.0 + abs(bi)), VOLUME_ON_FACET_FLOOR * scale)
+                on = np.abs(Y @ a - bi) <= near
                 sub = idx[on]
                 if sub.size < k or sub.tobytes() in done:
                     continue  # not a facet, or one already counted (Qhull splits facets)
