@@ -48,8 +48,8 @@ def _affine_frame(V):
 # Qhull's runs, tried in this order on a point set until one succeeds.  Qhull's default merging
 # (5-D and up: exact pre-merges 'Qx') stops with a topology error ("wide merge ... due to
 # dupridge") on point sets with many nearly coincident or coplanar points, e.g. the pairwise
-# vertex sums of a Minkowski sum with a small summand (4 of 20 seeded 5-D cases of
-# tests/geometry/test_highdim_robust.py); pre-merging facets whose centrums lie within 1e-13
+# vertex sums of a Minkowski sum with a small summand (seeds 0-19 of the 5-D case of
+# tests/geometry/test_highdim_robust.py: 4 failures, seeds 5, 9, 15, 17); pre-merging facets whose centrums lie within 1e-13
 # (relative) of each other instead of the exact pre-merges succeeded on all 20, at the same
 # cost (~1 s for 3500 points); joggling the input by about 1e-11 (relative, 'QJ') always
 # succeeds but makes every facet simplicial (60 000 facets instead of 1500) and is the last
@@ -60,8 +60,8 @@ QHULL_RUNS = ("default", "premerge", "joggle")
 
 def _runs_for(k):
     """The order of the runs for a hull of dimension ``k``: from 5-D on the pre-merging run first
-    (the default one failed on 4 of the 20 seeded 5-D sums, after 0.2-0.7 s each; the
-    pre-merging one on none, and none in 4-D either, where the default run is kept first)."""
+    (the default one failed on 4 of 20 seeded 5-D sums, after 0.2-0.7 s each; the pre-merging
+    one on none; in 4-D neither failed on 20 seeds, and the default run is kept first)."""
     return ("premerge", "default", "joggle") if k >= 5 else QHULL_RUNS
 
 

@@ -3,7 +3,7 @@
 The case of the issue: ``P`` the hull of 13 random points, ``Q = 0.05 *`` the hull of 6, and
 ``(P ⊖ Q) ⊕ Q``: the Minkowski sum lists 2500-4500 pairwise vertex sums whose hull has
 1100-2200 facets, most of them non-simplicial (Qhull triangulates them into up to 65 000
-simplices); Qhull's default merging stops with a topology error on 4 of the 10 5-D seeds, and
+simplices); Qhull's default merging stops with a topology error on 5-D seeds 5 and 9, and
 cddlib's float double description took 20 s and lost facets.  Each of the 20 seeded cases runs
 ⊖, ⊕, the irredundant facets and their count, the vertices, ``issubset`` both ways, a convex hull
 and a projection (:func:`_operations`), and checks every result by routes that do not go through
@@ -13,13 +13,15 @@ called directly (the reference facets of ``P``, the vertices of ``P ⊖ Q`` from
 vertices of every computed H-representation by halfspace intersection), the rank of the points
 on each facet, and the exact facet count of ``P`` by cddlib in rational arithmetic.
 
-Measured (``python tests/geometry/test_highdim_robust.py``, which prints each case's wall and
-CPU seconds for the operations and for the checks, and the load average; 2-core machine shared
-with other sessions, load average 3.7-5.0 during the run, so each process had about half a core):
-4-D cases: operations 0.15-0.25 s, checks 0.4-0.7 s; 5-D cases: operations 3.4-4.9 s (CPU
-1.7-2.4 s), checks 3.2-4.9 s (CPU 1.6-2.4 s).  Before (same machine, load about 4): 5-D cases
-7-29 s each, nine of them marked slow.  About three quarters of the operations' CPU time is
-Qhull's hull of the 2500-4500 sums and of the 3600 points of the convex hull (0.9 s and 0.4 s).
+Measured (``python tests/geometry/test_highdim_robust.py`` prints each case's wall and CPU
+seconds for the operations and for the checks, and the load average; 2-core machine shared with
+other sessions).  Load average 0.6-0.85: 4-D cases, operations 0.07-0.13 s, checks 0.2-0.4 s;
+5-D cases, operations 1.3-2.1 s, checks 1.2-1.9 s (2.6-4.0 s a case).  Load average 3.7-5.0:
+5-D operations 3.4-4.9 s, checks 3.2-4.9 s.  In pytest at load about 2: 3.3-5.2 s per 5-D case.
+Before (load about 4): 7-29 s per 5-D case, nine of them marked slow.  About two thirds of the
+operations' time is Qhull's hull of the 2500-4500 sums and of the 3600 points of the convex hull
+(0.7-1.0 s each at low load), and about two thirds of the checks' is scipy's halfspace
+intersections (the completeness of the facets).
 """
 
 from __future__ import annotations
