@@ -20,6 +20,19 @@ def rng_for(seed: int) -> np.random.Generator:
     return np.random.default_rng(seed)
 
 
+def unit_rows(A, b):
+    """``(A, b)`` with every row scaled to unit Euclidean norm."""
+    nr = np.linalg.norm(A, axis=1)
+    return A / nr[:, None], b / nr
+
+
+def random_offset_system(seed: int, m: int, d: int):
+    """``m`` unit rows in ``R^d`` with normals from a normal draw and offsets uniform in [1, 2]
+    (many redundant rows): the benchmark's random-offset family."""
+    rng = rng_for(seed)
+    return unit_rows(rng.standard_normal((m, d)), rng.uniform(1.0, 2.0, m))
+
+
 def assert_same_rows(X, Y, atol=1e-7):
     """``X`` and ``Y`` hold the same points up to a permutation of the rows (and ``atol``)."""
     X, Y = np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(Y, float))

@@ -9,26 +9,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from geom_helpers import rng_for
+from geom_helpers import random_offset_system, unit_rows
 
 from invsets import DEFAULT_TOL
 from invsets.geometry import minrep
 from invsets.geometry.redundancy import _chebyshev, naive_redundant_rows
 
 
-def _unit(A, b):
-    nr = np.linalg.norm(A, axis=1)
-    return A / nr[:, None], b / nr
-
-
-def _random_system(seed, m, d):
-    rng = rng_for(seed)
-    return _unit(rng.standard_normal((m, d)), rng.uniform(1.0, 2.0, m))
-
-
 @pytest.mark.parametrize("d, m", [(2, 60), (3, 80), (4, 120), (5, 120), (6, 150)])
 def test_same_rows_as_one_lp_per_row(d, m):
-    A, b = _random_system(1400 + d, m, d)
+    A, b = random_offset_system(1400 + d, m, d)
     y0, _ = _chebyshev(A, b)
     keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
     assert keep is not None
@@ -50,7 +40,7 @@ def test_a_removed_facet_is_caught(monkeypatch):
     d = 4
     A = np.vstack([np.eye(d), -np.eye(d), [[1, 1, 0, 0]]])
     b = np.r_[np.ones(2 * d), 3.0]
-    A, b = _unit(A, b)
+    A, b = unit_rows(A, b)
     mask = np.zeros(A.shape[0], dtype=int)
     mask[0] = 1  # "x1 <= 1 is redundant": wrong
     _with_fake_minrep(monkeypatch, mask)
@@ -64,7 +54,7 @@ def test_a_kept_redundant_row_is_dropped(monkeypatch):
     d = 4
     A = np.vstack([np.eye(d), -np.eye(d), [[1, 1, 0, 0]]])
     b = np.r_[np.ones(2 * d), 3.0]
-    A, b = _unit(A, b)
+    A, b = unit_rows(A, b)
     _with_fake_minrep(monkeypatch, np.zeros(A.shape[0], dtype=int))
     y0, _ = _chebyshev(A, b)
     np.testing.assert_array_equal(minrep.certified_minrep(A, b, y0, DEFAULT_TOL), np.arange(2 * d))
@@ -75,7 +65,7 @@ def test_of_two_equal_rows_one_stays(monkeypatch):
     # is implied by the other, and exactly one must stay (the set would lose that side otherwise)
     A = np.array([[1.0, 0], [1.0, 1e-13], [-1, 0], [0, 1], [0, -1]])
     b = np.ones(5)
-    A, b = _unit(A, b)
+    A, b = unit_rows(A, b)
     _with_fake_minrep(monkeypatch, np.zeros(5, dtype=int))
     y0, _ = _chebyshev(A, b)
     keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
@@ -87,7 +77,7 @@ def test_many_removed_rows_use_the_batched_certificates(monkeypatch):
     # centre is not counted here: it is computed before); the rows agree with the naive route
     from invsets.geometry.lp import count_lps
 
-    A, b = _random_system(1499, 400, 4)
+    A, b = random_offset_system(1499, 400, 4)
     y0, _ = _chebyshev(A, b)
     with count_lps() as c:
         keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)

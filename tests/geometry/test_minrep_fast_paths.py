@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from geom_helpers import assert_same_rows, rng_for
+from geom_helpers import assert_same_rows, random_offset_system, rng_for, unit_rows
 from scipy.optimize import linprog
 
 from invsets import DEFAULT_TOL, Polytope
@@ -20,16 +20,6 @@ from invsets.errors import DimensionError, NonFiniteError
 from invsets.geometry import minrep
 from invsets.geometry.chebyshev import chebyshev_ball
 from invsets.geometry.redundancy import naive_redundant_rows
-
-
-def _unit(A, b):
-    nr = np.linalg.norm(A, axis=1)
-    return A / nr[:, None], b / nr
-
-
-def _random_offset(seed, m, d):
-    rng = rng_for(seed)
-    return _unit(rng.standard_normal((m, d)), rng.uniform(1.0, 2.0, m))
 
 
 def _highs_max(a, G, g):
@@ -47,7 +37,7 @@ def _kept(A, b):
 
 @pytest.mark.parametrize("d, m", [(3, 120), (4, 150), (5, 200), (6, 200)])
 def test_walked_witness_rays_prove_facets(d, m):
-    A, b = _random_offset(7100 + d, m, d)
+    A, b = random_offset_system(7100 + d, m, d)
     y0, _ = chebyshev_ball(A, b)
     K, _ = _kept(A, b)
     AK, bK = A[K], b[K]
@@ -66,7 +56,7 @@ def test_walked_witness_rays_prove_facets(d, m):
 
 @pytest.mark.parametrize("d, m", [(2, 80), (4, 100), (4, 400), (6, 300)])
 def test_removed_row_certificates_prove_redundancy(d, m):
-    A, b = _random_offset(7200 + d + m, m, d)
+    A, b = random_offset_system(7200 + d + m, m, d)
     K, R = _kept(A, b)
     bound = b[R] + DEFAULT_TOL.bound(b[R])
     proved = minrep._removed_by_lps(A[K], b[K], A[R], bound)
@@ -96,7 +86,7 @@ def test_transferred_bases_prove_families_of_nearly_parallel_rows():
         proved = minrep._removed_by_lps(G, g, AR, bR)
     assert proved.all()
     assert c.total < AR.shape[0]
-    for a, bd in zip(AR, bR):
+    for a, bd in zip(AR, bR, strict=True):
         assert _highs_max(a, G, g) <= bd
 
 
@@ -113,7 +103,7 @@ def _fake_minrep(monkeypatch, mask):
 def test_a_removed_facet_is_caught_on_both_paths(monkeypatch, m):
     # DAQP's true classification with one facet flipped to "redundant": the per-row LPs (40 rows)
     # and the batched dual simplex (400 rows) must both refuse it
-    A, b = _random_offset(7400 + m, m, 4)
+    A, b = random_offset_system(7400 + m, m, 4)
     K, _ = _kept(A, b)
     mask = np.ones(m, dtype=int)
     mask[K] = 0
@@ -127,7 +117,7 @@ def test_a_removed_facet_is_caught_on_both_paths(monkeypatch, m):
 def test_kept_redundant_rows_are_dropped_on_both_paths(monkeypatch, m):
     # five redundant rows claimed as kept: they get no witness, their LPs show them implied, and
     # the rows left are the naive baseline's
-    A, b = _random_offset(7500 + m, m, 4)
+    A, b = random_offset_system(7500 + m, m, 4)
     K, R = _kept(A, b)
     mask = np.ones(m, dtype=int)
     mask[K] = 0
@@ -142,7 +132,7 @@ def test_kept_redundant_rows_are_dropped_on_both_paths(monkeypatch, m):
 def test_chebyshev_ball_against_highs(seed):
     rng = rng_for(7600 + seed)
     d = 2 + seed % 5
-    A, b = _unit(rng.standard_normal((30, d)), rng.uniform(-0.3, 2.0, 30))
+    A, b = unit_rows(rng.standard_normal((30, d)), rng.uniform(-0.3, 2.0, 30))
     y, r = chebyshev_ball(A, b)
     c = np.zeros(d + 1)
     c[-1] = -1.0
@@ -188,7 +178,7 @@ def test_fast_constructor_equals_the_validating_path():
 def test_minimal_leaves_the_blas_thread_count_as_it_was():
     threadpoolctl = pytest.importorskip("threadpoolctl")
     before = [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
-    A, b = _random_offset(7800, 300, 5)
+    A, b = random_offset_system(7800, 300, 5)
     keep = Polytope(A, b).minimal()
     after = [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
     assert after == before

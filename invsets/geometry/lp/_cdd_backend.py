@@ -46,15 +46,22 @@ def _cdd_solve(lp) -> None:
     silenced(2, cdd.linprog_solve, lp, solver=_CDD_SOLVER)
 
 
-def _solve_cdd(c, A_ub, b_ub, A_eq, b_eq):
-    # pycddlib converts Python lists several times faster than numpy arrays,
-    # and this conversion, not the simplex, dominates for small LPs.
-    n = c.shape[0]
-    rows = np.empty((A_ub.shape[0] + 1, n + 1))
+def _tableau(obj, A_ub, b_ub):
+    """cddlib's ``[b, -A]`` rows of ``A_ub x <= b_ub`` with the objective ``[0, obj]`` as the last
+    row, as a numpy array (callers hand it to pycddlib as a list: pycddlib converts Python lists
+    several times faster than numpy arrays, and this conversion, not the simplex, dominates for
+    small LPs)."""
+    rows = np.empty((A_ub.shape[0] + 1, obj.shape[0] + 1))
     rows[:-1, 0] = b_ub
     rows[:-1, 1:] = -A_ub
     rows[-1, 0] = 0.0
-    rows[-1, 1:] = c
+    rows[-1, 1:] = obj
+    return rows
+
+
+def _solve_cdd(c, A_ub, b_ub, A_eq, b_eq):
+    n = c.shape[0]
+    rows = _tableau(c, A_ub, b_ub)
     if A_eq.shape[0]:
         m = A_ub.shape[0]
         arr = np.vstack([rows[:-1], np.hstack([b_eq[:, None], -A_eq])]).tolist()
@@ -115,11 +122,7 @@ def _cdd_max(a, A_ub, b_ub):
     or None; ``point`` is cddlib's ``(value, x, None)`` when it is feasible but its optimality
     unproved (the caller keeps the better of it and HiGHS's answer), else None."""
     n = a.shape[0]
-    rows = np.empty((A_ub.shape[0] + 1, n + 1))
-    rows[:-1, 0] = b_ub
-    rows[:-1, 1:] = -A_ub
-    rows[-1, 0] = 0.0
-    rows[-1, 1:] = a
+    rows = _tableau(a, A_ub, b_ub)
     try:
         lp = cdd.linprog_from_array(rows.tolist(), obj_type=cdd.LPObjType.MAX)
         _cdd_solve(lp)
