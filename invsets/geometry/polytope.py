@@ -248,7 +248,7 @@ class Polytope:
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
             raise NonFiniteError("box bounds must be finite; for a half-space use Polytope(A, b)")
         n = lo.size
-        return cls(np.vstack([np.eye(n), -np.eye(n)]), np.concatenate([hi, -lo]))
+        return cls(np.vstack([np.eye(n), -np.eye(n)]), np.concatenate([hi, 0.0 - lo]))  # 0.0 - 0.0 is +0.0
 
     @classmethod
     def empty(cls, n: int) -> Polytope:

@@ -563,7 +563,8 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
         pairs = central_partners(Ar, br)
         keep = np.sort(_irredundant(Ar, br, y0, tol, rng, None if pairs is None else pairs[0]))
     if Z is None:  # no equalities: the rows are already in x coordinates
-        return MinimalHRep(Ar[keep], br[keep], E, e, False, y0, radius)
+        # (+ 0.0: no -0.0 offsets, e.g. from -lo of a box, in the written rows)
+        return MinimalHRep(Ar[keep], br[keep] + 0.0, E, e, False, y0, radius)
     Ak = Ar[keep] @ Z.T  # back to x coordinates, orthogonal to the equality normals
     bk = br[keep] + Ak @ x0
     return MinimalHRep(Ak, bk, E, e, False, x0 + Z @ y0, radius)

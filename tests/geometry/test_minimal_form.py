@@ -245,3 +245,12 @@ def test_families_of_nearly_parallel_redundant_rows(d):
     assert P.n_facets == len(keep)
     assert_same_rows(got, np.hstack([A2[keep], b2[keep, None]]), atol=1e-9)
     assert c.total < 0.8 * n_red, f"{c.total} LPs for {n_red} redundant rows: the basis cache did not help"
+
+
+def test_minimal_form_writes_no_negative_zero_offsets():
+    # a box from 0 (its row -x <= -0) and a set given with a -0.0 offset: the rows written by
+    # minimal() (and exported by to_dict) carry +0.0, not -0.0
+    for P in (Polytope.box([0.0, -1.0], [2.0, 0.0]),
+              Polytope(np.array([[1.0], [-1.0]]), np.array([2.0, -0.0]))):
+        b = P.minimal().b
+        assert not np.any(np.signbit(b) & (b == 0)), b
