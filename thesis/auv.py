@@ -9,7 +9,8 @@ solver SQP/DAQP, G5.16; the perturbed row is the mean over the noise seeds 0-4, 
 of the nominal ρ = 0.9 loop live and compares its cross-track errors with the cached ones.
 Every row says that it is cached.  Beside the table: the same rows with scipy's SLSQP
 (``results/slsqp/``, sessions 1-2) and the studies of ``results/variants/`` (the consistent
-operator, the roll loop on ``cos θ · φ``).  Figures 5.3-5.10 are drawn from the same cache (no
+operator, the roll loop on ``cos θ · φ``, other readings of the bounds G5.4 and of the D_A error
+G5.6, and how often ρ = 0.975 reaches D–E over every cached noise seed).  Figures 5.3-5.10 are drawn from the same cache (no
 simulation).
 """
 
