@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..tolerance import DAQP_PRIMAL_TOL, LP_CERT_REL
+from ..tolerance import LP_CERT_REL
 from .lp import _tick, solve_lp
+from .lp._daqp_backend import _DAQP_INF, _DAQP_LP_SETTINGS, _DAQP_MAX_ROWS
 
 try:
     import daqp as _daqp
@@ -21,9 +22,6 @@ except ImportError:  # pragma: no cover - DAQP is a dependency
     _daqp = None
 
 __all__ = ["chebyshev_ball"]
-
-_DAQP_INF = 1e30  # DAQP reads bounds at or beyond +-1e30 as absent
-_DAQP_MAX_ROWS = 4000  # as the LP facade's DAQP cap (invsets.geometry.lp)
 
 
 def chebyshev_ball(Ar, br):
@@ -64,7 +62,7 @@ def _daqp_ball(Ar, br, cap):
     f[d] = -1.0
     try:
         z, _, flag, info = _daqp.solve(None, f, G, bu, bl, np.zeros(m + d + 1, dtype=np.int32),
-                                       primal_tol=DAQP_PRIMAL_TOL, iter_limit=2000)
+                                       **_DAQP_LP_SETTINGS)
     except Exception:  # noqa: BLE001 - any failure: the LP chain decides
         return None
     _tick("daqp")

@@ -62,8 +62,11 @@ import threading
 
 import numpy as np
 
-from ..tolerance import DAQP_PRIMAL_TOL, LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
+from ..tolerance import LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
 from .lp import _tick, max_linear_dual
+# DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
+from .lp._daqp_backend import _DAQP_LP_SETTINGS as _DAQP_SETTINGS
+from .lp._daqp_backend import _one_sided
 
 try:
     import daqp as _daqp
@@ -73,10 +76,6 @@ except ImportError:  # pragma: no cover - DAQP is a dependency
 
 __all__ = ["certified_minrep"]
 
-_DAQP_INF = 1e30  # DAQP reads bounds at or beyond +-1e30 as absent
-# DAQP's LP settings, as in invsets.geometry.lp: primal_tol below the 1e-9 certificate, and a
-# degenerate LP that cycles stops early (the problem is then left to the LP route)
-_DAQP_SETTINGS = {"primal_tol": DAQP_PRIMAL_TOL, "iter_limit": 2000}
 # the kernel's named thresholds (meanings in invsets/tolerance.py)
 _CERT_TOL = LP_CERT_REL
 _PIVOT_TOL = PIVOT_TOL
@@ -372,8 +371,7 @@ def _row_lps(G, g, AR, own=None):
     G = np.ascontiguousarray(G, dtype=float)
     g = np.ascontiguousarray(g, dtype=float)
     C = np.ascontiguousarray(-AR, dtype=float)
-    bl = np.full(m, -_DAQP_INF)
-    sense = np.zeros(m, dtype=np.int32)
+    bl, sense = _one_sided(m)  # shared, read-only by convention: never written here
     solve = _daqp_lps.solve
     for r in range(k):
         if own is None:
@@ -414,8 +412,7 @@ def _removed_by_lps(G, g, AR, bound):
     G = np.ascontiguousarray(G, dtype=float)
     g = np.ascontiguousarray(g, dtype=float)
     C = np.ascontiguousarray(-AR, dtype=float)
-    bl = np.full(m, -_DAQP_INF)
-    sense = np.zeros(m, dtype=np.int32)
+    bl, sense = _one_sided(m)  # shared, read-only by convention: never written here
     s_loc = _LOCAL_PER_DIM * d + 2
     near = None
     if m >= max(3 * s_loc, _LOCAL_MIN_ROWS):
