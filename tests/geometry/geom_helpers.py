@@ -33,6 +33,17 @@ def random_offset_system(seed: int, m: int, d: int):
     return unit_rows(rng.standard_normal((m, d)), rng.uniform(1.0, 2.0, m))
 
 
+def fake_minrep(monkeypatch, module, mask):
+    """Make ``module``'s DAQP (``module._daqp``) answer every ``minrep`` call with ``mask``
+    (0 = kept), so that a test can hand the certificates a chosen, possibly wrong, verdict."""
+    class Fake:
+        @staticmethod
+        def minrep(A, b):
+            return np.asarray(mask, dtype=np.int32)
+
+    monkeypatch.setattr(module, "_daqp", Fake)
+
+
 def assert_same_rows(X, Y, atol=1e-7):
     """``X`` and ``Y`` hold the same points up to a permutation of the rows (and ``atol``)."""
     X, Y = np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(Y, float))

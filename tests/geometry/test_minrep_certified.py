@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from geom_helpers import random_offset_system, unit_rows
+from geom_helpers import fake_minrep, random_offset_system, unit_rows
 
 from invsets import DEFAULT_TOL
 from invsets.geometry import minrep
@@ -25,15 +25,6 @@ def test_same_rows_as_one_lp_per_row(d, m):
     np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
 
 
-def _with_fake_minrep(monkeypatch, mask):
-    class Fake:
-        @staticmethod
-        def minrep(A, b):
-            return np.asarray(mask, dtype=np.int32)
-
-    monkeypatch.setattr(minrep, "_daqp", Fake)
-
-
 def test_a_removed_facet_is_caught(monkeypatch):
     # the cube [-1, 1]^4 with one redundant row x1 + x2 <= 3; a classification that drops the
     # facet x1 <= 1 must not be accepted (the removed row's LP over the rest is 2 > 1)
@@ -43,7 +34,7 @@ def test_a_removed_facet_is_caught(monkeypatch):
     A, b = unit_rows(A, b)
     mask = np.zeros(A.shape[0], dtype=int)
     mask[0] = 1  # "x1 <= 1 is redundant": wrong
-    _with_fake_minrep(monkeypatch, mask)
+    fake_minrep(monkeypatch, minrep, mask)
     y0, _ = _chebyshev(A, b)
     assert minrep.certified_minrep(A, b, y0, DEFAULT_TOL) is None
 
@@ -55,7 +46,7 @@ def test_a_kept_redundant_row_is_dropped(monkeypatch):
     A = np.vstack([np.eye(d), -np.eye(d), [[1, 1, 0, 0]]])
     b = np.r_[np.ones(2 * d), 3.0]
     A, b = unit_rows(A, b)
-    _with_fake_minrep(monkeypatch, np.zeros(A.shape[0], dtype=int))
+    fake_minrep(monkeypatch, minrep, np.zeros(A.shape[0], dtype=int))
     y0, _ = _chebyshev(A, b)
     np.testing.assert_array_equal(minrep.certified_minrep(A, b, y0, DEFAULT_TOL), np.arange(2 * d))
 
@@ -66,7 +57,7 @@ def test_of_two_equal_rows_one_stays(monkeypatch):
     A = np.array([[1.0, 0], [1.0, 1e-13], [-1, 0], [0, 1], [0, -1]])
     b = np.ones(5)
     A, b = unit_rows(A, b)
-    _with_fake_minrep(monkeypatch, np.zeros(5, dtype=int))
+    fake_minrep(monkeypatch, minrep, np.zeros(5, dtype=int))
     y0, _ = _chebyshev(A, b)
     keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
     assert keep is not None and keep.size == 4 and set(keep) >= {2, 3, 4}

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from geom_helpers import assert_same_rows, random_offset_system, rng_for, unit_rows
+from geom_helpers import assert_same_rows, fake_minrep, random_offset_system, rng_for, unit_rows
 from scipy.optimize import linprog
 
 from invsets import DEFAULT_TOL, Polytope
@@ -90,15 +90,6 @@ def test_transferred_bases_prove_families_of_nearly_parallel_rows():
         assert _highs_max(a, G, g) <= bd
 
 
-def _fake_minrep(monkeypatch, mask):
-    class Fake:
-        @staticmethod
-        def minrep(A, b):
-            return np.asarray(mask, dtype=np.int32)
-
-    monkeypatch.setattr(minrep, "_daqp", Fake)
-
-
 @pytest.mark.parametrize("m", [40, 400])
 def test_a_removed_facet_is_caught_on_both_paths(monkeypatch, m):
     # DAQP's true classification with one facet flipped to "redundant": the per-row LPs (40 rows)
@@ -108,7 +99,7 @@ def test_a_removed_facet_is_caught_on_both_paths(monkeypatch, m):
     mask = np.ones(m, dtype=int)
     mask[K] = 0
     mask[K[0]] = 1
-    _fake_minrep(monkeypatch, mask)
+    fake_minrep(monkeypatch, minrep, mask)
     y0, _ = chebyshev_ball(A, b)
     assert minrep.certified_minrep(A, b, y0, DEFAULT_TOL) is None
 
@@ -122,7 +113,7 @@ def test_kept_redundant_rows_are_dropped_on_both_paths(monkeypatch, m):
     mask = np.ones(m, dtype=int)
     mask[K] = 0
     mask[R[:5]] = 0
-    _fake_minrep(monkeypatch, mask)
+    fake_minrep(monkeypatch, minrep, mask)
     y0, _ = chebyshev_ball(A, b)
     keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
     np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
