@@ -209,6 +209,10 @@ ZERO_ROW_NORM = 1e-12
 #: HULL_FEAS_REL because cddlib's float vertices of ill-conditioned vertices are only that
 #: accurate; also how far a point may be from a row and count as on it (vertices_complete).
 VERTEX_FEAS_REL = 1e-8
+#: Polygon vertices by angular order (geometry/planar.py): consecutive normals closer than this
+#: angle (radians) are left to the general route, since their intersection carries a rounding
+#: error of about eps / angle (2e-9 at this value, relative to the offsets).
+PLANAR_MIN_GAP = 1e-7
 #: Facets computed from given points (cddlib's V -> H) must hold every point to this (half the
 #: default tolerance, so that contains() accepts each point).
 FACET_FEAS_REL = 0.5e-9

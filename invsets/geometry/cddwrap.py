@@ -186,7 +186,7 @@ def _rows_hold(V, A, b, inequality: bool, feas: float) -> bool:
     return bool(np.all((r if inequality else np.abs(r)) <= bound))
 
 
-def h_to_v(A, b, Ae, be, verify: bool = True):
+def h_to_v(A, b, Ae, be, verify: bool = True, interior=None):
     """Generators ``(V, R, L)`` of ``{x : A x <= b, Ae x = be}`` in float arithmetic.
 
     With ``verify`` (default), the vertex list of a bounded set is checked.  It is accepted when
@@ -195,6 +195,8 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
     has lost vertices or failed, Qhull's list is taken if it passes :func:`vertices_complete`
     itself, and cddlib's exact rational run is the last resort.  Unbounded sets: the rays and
     lines are checked (:func:`_recession_directions_valid`), with the same exact fallback.
+    ``interior``: the Chebyshev ball ``(centre, radius)`` of the rows when the caller has it (a
+    canonical form carries one), so that the Qhull run needs no LP of its own.
     """
     n = A.shape[1]
     if A.shape[0] == 0 and Ae.shape[0] == 0:  # the whole space: cddlib returns no generator at all
@@ -205,7 +207,7 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
     except RuntimeError as exc:  # cddlib's floating-point run failed: Qhull, else exact arithmetic
         # ("numerical inconsistency" on the degenerate lifted sets of pre_set: the exact run
         # took 0.7 s each, 3.6 of the 3.8 s of a 3-state maximal control invariant set)
-        Vq = _qhull_h_to_v(A, b, Ae, be)
+        Vq = _qhull_h_to_v(A, b, Ae, be, interior)
         if Vq is not None:
             if vertices_complete(Vq, A, b, Ae, be):
                 z = np.zeros((0, n))
@@ -229,7 +231,7 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
         # milliseconds; when it lists the same points, the two agree and that settles it.  The
         # full check (facets of conv(V) against the rows) triangulates conv(V), which takes
         # seconds in 6-D (3592 vertices: 356 000 simplices, 3.9 s).
-        Vq = _qhull_h_to_v(A, b, Ae, be)
+        Vq = _qhull_h_to_v(A, b, Ae, be, interior)
         if Vq is not None:
             if _same_points(V, Vq) and _rows_hold(V, A, b, True, VERTEX_FEAS_REL):
                 # the same points from two codes: the more accurate list (cddlib's float vertices
@@ -255,7 +257,7 @@ def h_to_v(A, b, Ae, be, verify: bool = True):
             # cddlib's float run can report spurious rays (and lose the vertices) on a bounded set
             # with highly degenerate vertices; Qhull's halfspace intersection exists only for a
             # bounded set, and passing the full check it settles the question
-            Vq = _qhull_h_to_v(A, b, Ae, be)
+            Vq = _qhull_h_to_v(A, b, Ae, be, interior)
             if Vq is not None and vertices_complete(Vq, A, b, Ae, be):
                 z = np.zeros((0, n))
                 return Vq, z, z
@@ -294,7 +296,7 @@ def _same_points(V, W, rel: float = SAME_POINTS_REL) -> bool:
     return bool(np.all(d1 <= r) and np.all(d2 <= r))
 
 
-def _qhull_h_to_v(A, b, Ae, be):
+def _qhull_h_to_v(A, b, Ae, be, interior=None):
     """Polished vertices of the bounded, full-dimensional ``{x : A x <= b}`` (``Ae`` empty, 2 to
     :data:`QHULL_MAX_DIM` dimensions) by Qhull's halfspace intersection from the Chebyshev
     centre, with repeated copies merged; ``None`` outside that scope, when the set is not
@@ -307,7 +309,10 @@ def _qhull_h_to_v(A, b, Ae, be):
     if np.any(b[~ok] < 0):
         return None
     An, bn = A[ok] / nm[ok, None], b[ok] / nm[ok]
-    y0, r = chebyshev_ball(An, bn)
+    if interior is not None and ok.all() and np.abs(nm - 1.0).max() <= 1e-12:
+        y0, r = interior  # the caller's ball of these (unit) rows
+    else:
+        y0, r = chebyshev_ball(An, bn)
     if y0 is None or not r > HALFSPACE_INTERIOR_REL * (1.0 + float(np.abs(bn).max(initial=0.0))):
         return None
     V = _qhull_vertices(An, bn, y0)

@@ -577,20 +577,44 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
         return None
     if red.shape != (m,):
         return None
-    kept = red == 0
-    K = kept.nonzero()[0]
-    R = (~kept).nonzero()[0]
-    if K.size == 0:
-        return None
     if slack is None:
         slack = b - A @ y0
     if slack.min() <= 0.0:
         return None  # y0 is not interior
+    kept = red == 0
+    out = _certify(A, b, y0, slack, tol, kept, repaired=False)
+    if isinstance(out, tuple):
+        # DAQP removed rows that cut the set (the 10-D systems of the n = 8 sliding domains:
+        # rows cutting by 1e-9..2e-6).  One repair round: those rows back among the kept ones,
+        # and everything certified again; DAQP's verdict no longer counts in the tolerance band
+        # (``repaired``), so the rule is the LP route's for every row
+        K, cutting = out
+        kept = np.zeros(m, dtype=bool)
+        kept[K] = True
+        kept[cutting] = True
+        out = _certify(A, b, y0, slack, tol, kept, repaired=True)
+        if isinstance(out, tuple):
+            return None
+    return out
+
+
+def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
+    """Certificates for the classification ``kept`` (module docstring): the certified kept
+    rows, ``None`` when the route cannot decide, or ``(K, cutting)`` when removed rows
+    ``cutting`` (indices into ``A``) cut ``P_K`` (a wrong classification)."""
+    d = A.shape[1]
+    K = kept.nonzero()[0]
+    R = (~kept).nonzero()[0]
+    if K.size == 0:
+        return None
     AK, bK, sK = A[K], b[K], slack[K]
     iters = 2 * d + _DUAL_ITERS_EXTRA
     # a kept row goes only when the others imply it to the absolute tolerance (value <= b_j +
-    # tol.atol, and at least to rounding); in the rest of the band DAQP's verdict stands
-    if _ROUND_TOL * (1.0 + float(np.abs(bK).max())) <= tol.atol:
+    # tol.atol, and at least to rounding); in the rest of the band DAQP's verdict stands.  After a
+    # repair the verdict is in doubt, and the rule is that of removed rows (tol.bound(b_j))
+    if repaired:
+        tK = np.maximum(tol.bound(bK), _ROUND_TOL * (1.0 + np.abs(bK)))
+    elif _ROUND_TOL * (1.0 + float(np.abs(bK).max())) <= tol.atol:
         tK = np.full(K.size, float(tol.atol))  # the usual case: the same threshold for every row
     else:
         tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bK)))
@@ -650,7 +674,7 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
         pad = _CERT_TOL * (1.0 + np.maximum(np.abs(hi), np.abs(lo)))
         proved, above, _ = _batched_dual_simplex(AK, bK, AR, bR, y0, iters, box_bounds=(hi + pad, lo - pad))
         if np.any(above):
-            return None
+            return K, R[above]  # removed rows above their bound: back among the kept ones
         rest = (~proved).nonzero()[0]
         if rest.size:
             # one DAQP LP each; its multipliers are checked as Farkas certificates
@@ -658,8 +682,13 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
     else:
         proved = _removed_by_lps(AK, bK, AR, bR)
     if not proved.all():
+        cutting = []
         for i in (~proved).nonzero()[0]:
             value, x, _ = max_linear_dual(AR[i], AK, bK)
-            if x is None or value > bR[i]:
-                return None  # DAQP removed a row that cuts the set (or the LP failed)
+            if x is None:
+                return None  # the LP failed: the caller's route decides
+            if value > bR[i]:
+                cutting.append(R[i])  # DAQP removed a row that cuts the set
+        if cutting:
+            return K, np.array(cutting)
     return K  # increasing: K is a subsequence of the sorted nonzero() indices

@@ -30,7 +30,7 @@ import numpy as np
 from .. import _validate as check
 from ..errors import ArgumentTypeError, DimensionError, NonFiniteError, UnboundedSetError
 from ..tolerance import Tolerance, as_tolerance
-from . import cddwrap
+from . import cddwrap, planar
 from .lp import solve_lp
 from .redundancy import MinimalHRep, canonical_of_facets, minimal_hrep
 
@@ -417,7 +417,14 @@ class Polytope:
             z = np.zeros((0, self._n))
             return _ro(z), _ro(z), _ro(z)
         can = self._canonical
-        V, R, L = cddwrap.h_to_v(can.A, can.b, can.Ae, can.be)
+        if self._n == 2 and can.Ae.shape[0] == 0:
+            # a polygon: its certified irredundant rows give the vertices in angular order
+            V = planar.polygon_vertices(can.A, can.b)
+            if V is not None:
+                z = np.zeros((0, 2))
+                return _ro(_dedupe(V)), _ro(z), _ro(z)
+        ball = (can.center, can.radius) if can.Ae.shape[0] == 0 and can.center is not None else None
+        V, R, L = cddwrap.h_to_v(can.A, can.b, can.Ae, can.be, interior=ball)
         return _ro(_dedupe(V)), _ro(R), _ro(L)
 
     @property

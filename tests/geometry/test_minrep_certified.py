@@ -25,9 +25,10 @@ def test_same_rows_as_one_lp_per_row(d, m):
     np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
 
 
-def test_a_removed_facet_is_caught(monkeypatch):
+def test_a_removed_facet_is_caught_and_put_back(monkeypatch):
     # the cube [-1, 1]^4 with one redundant row x1 + x2 <= 3; a classification that drops the
-    # facet x1 <= 1 must not be accepted (the removed row's LP over the rest is 2 > 1)
+    # facet x1 <= 1 must not be accepted (the removed row's LP over the rest is 2 > 1): the
+    # repair round puts it back and certifies again, so the answer is the true facets
     d = 4
     A = np.vstack([np.eye(d), -np.eye(d), [[1, 1, 0, 0]]])
     b = np.r_[np.ones(2 * d), 3.0]
@@ -36,7 +37,25 @@ def test_a_removed_facet_is_caught(monkeypatch):
     mask[0] = 1  # "x1 <= 1 is redundant": wrong
     fake_minrep(monkeypatch, minrep, mask)
     y0, _ = _chebyshev(A, b)
-    assert minrep.certified_minrep(A, b, y0, DEFAULT_TOL) is None
+    np.testing.assert_array_equal(minrep.certified_minrep(A, b, y0, DEFAULT_TOL), np.arange(2 * d))
+
+
+def test_a_classification_wrong_both_ways_is_repaired(monkeypatch):
+    # the facet x1 <= 1 removed, the redundant rows x1 + x2 <= 3 and x2 <= 5 kept: the first
+    # round drops x2 <= 5, keeps x1 + x2 <= 3 (a facet of the wrong set) and finds the cutting
+    # row; the repair round drops x1 + x2 <= 3 and certifies the eight facets (the same rows as
+    # the naive one-LP-per-row route)
+    d = 4
+    A = np.vstack([np.eye(d), -np.eye(d), [[1, 1, 0, 0]], [[0, 1, 0, 0]]])
+    b = np.r_[np.ones(2 * d), 3.0, 5.0]
+    A, b = unit_rows(A, b)
+    mask = np.zeros(A.shape[0], dtype=int)
+    mask[0] = 1
+    fake_minrep(monkeypatch, minrep, mask)
+    y0, _ = _chebyshev(A, b)
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+    np.testing.assert_array_equal(keep, np.arange(2 * d))
 
 
 def test_a_kept_redundant_row_is_dropped(monkeypatch):

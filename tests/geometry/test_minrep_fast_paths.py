@@ -93,15 +93,21 @@ def test_transferred_bases_prove_families_of_nearly_parallel_rows():
 @pytest.mark.parametrize("m", [40, 400])
 def test_a_removed_facet_is_caught_on_both_paths(monkeypatch, m):
     # DAQP's true classification with one facet flipped to "redundant": the per-row LPs (40 rows)
-    # and the batched dual simplex (400 rows) must both refuse it
+    # and the batched dual simplex (400 rows) must both catch it; the repair round puts the
+    # facet back, and the rows are the naive baseline's
     A, b = random_offset_system(7400 + m, m, 4)
     K, _ = _kept(A, b)
     mask = np.ones(m, dtype=int)
     mask[K] = 0
     mask[K[0]] = 1
     fake_minrep(monkeypatch, minrep, mask)
+    rounds = []
+    certify = minrep._certify
+    monkeypatch.setattr(minrep, "_certify", lambda *a, **k: rounds.append(k) or certify(*a, **k))
     y0, _ = chebyshev_ball(A, b)
-    assert minrep.certified_minrep(A, b, y0, DEFAULT_TOL) is None
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    assert [r["repaired"] for r in rounds] == [False, True]
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
 
 
 @pytest.mark.parametrize("m", [40, 400])
