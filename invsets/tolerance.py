@@ -213,6 +213,10 @@ VERTEX_FEAS_REL = 1e-8
 #: angle (radians) are left to the general route, since their intersection carries a rounding
 #: error of about eps / angle (2e-9 at this value, relative to the offsets).
 PLANAR_MIN_GAP = 1e-7
+#: Vertices by the edge walk (geometry/edgewalk.py): a row whose slack at a vertex, or two rows
+#: whose blocking points on an edge, are within this (relative to 1 + |b|) count as degenerate,
+#: and the walk leaves the set to the general route.
+EDGEWALK_SEPARATION_REL = 1e-9
 #: Facets computed from given points (cddlib's V -> H) must hold every point to this (half the
 #: default tolerance, so that contains() accepts each point).
 FACET_FEAS_REL = 0.5e-9

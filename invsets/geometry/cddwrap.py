@@ -30,6 +30,7 @@ from ..tolerance import (
     ZERO_ROW_NORM,
 )
 from .chebyshev import chebyshev_ball
+from .edgewalk import vertex_list_closed
 from .qhull import (  # noqa: F401 - qhull_facets, QHULL_MAX_DIM: part of this module's interface
     QHULL_MAX_DIM,
     _affine_frame,
@@ -226,6 +227,10 @@ def h_to_v(A, b, Ae, be, verify: bool = True, interior=None):
         V = np.zeros((1, n))
     V = _polish_vertices(V, A, b, Ae, be)
     bounded = not R.shape[0] and not L.shape[0]
+    if verify and bounded and V.shape[0] and not Ae.shape[0] and vertex_list_closed(V, A, b):
+        # a simple polytope whose edge graph closes on cddlib's list: proved complete
+        # (edgewalk.py), no second enumeration needed
+        return V, R, L
     if verify and bounded and V.shape[0]:
         # Is anything missing?  Qhull's halfspace intersection, an independent code, answers in
         # milliseconds; when it lists the same points, the two agree and that settles it.  The
