@@ -486,6 +486,25 @@ def _farkas_ok(G, g, AR, bound, Y):
             & (Yp @ g <= bound))
 
 
+def _implied_together(G, g, thr, rows, Y, wit):
+    """Rows of ``rows`` that may all be dropped at once: each is implied by the other rows to
+    ``thr`` (DAQP's multipliers ``Y`` of its LP, own row raised by 1, checked as Farkas
+    certificates: ``max G[j] . y <= g[j] + thr[j]`` over the system with row ``j`` at ``g[j] + 1``,
+    hence over the other rows, since an interior point lies below row ``j``), by a certificate
+    that leans only on rows already proved to stay (``wit``) -- so no later decision can take
+    its support away, and of two (nearly) equal unproved rows neither goes here.  The rows left
+    are decided one LP at a time by the caller."""
+    if rows.size == 0:
+        return rows
+    Yp = np.maximum(Y, 0.0)
+    u = np.arange(rows.size)
+    cert = _farkas_ok(G, g, G[rows], g[rows] + thr[rows] - Yp[u, rows], Y)
+    sup = Yp > 0.0
+    sup[u, rows] = False
+    cert &= ~np.any(sup & ~wit[None, :], axis=1)
+    return rows[cert]
+
+
 def _witness_ok(G, g, own, X, thr):
     """Rows ``r`` whose point ``X[r]`` satisfies every row of ``G y <= g`` but ``own[r]`` (to the
     certificate tolerance) and exceeds row ``own[r]`` by more than ``thr[r]``, all at once."""
@@ -623,6 +642,7 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
         todo = (~wit).nonzero()[0]
         if _walk_pays(todo.size, K.size):
             wit |= _walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo])
+    gone = None  # kept rows shown implied together by their LPs' certificates (_implied_together)
     if not wit.all():
         todo = (~wit).nonzero()[0]
         implied = np.zeros(K.size, dtype=bool)  # DAQP's verdict in doubt: decided one by one below
@@ -636,14 +656,18 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
             todo = (~wit & ~implied).nonzero()[0]
         if todo.size:
             # the same LP for each row left, one DAQP call each; the optima are checked as witnesses
-            X, _, ok = _row_lps(AK, bK, AK[todo], own=todo)
+            X, Y, ok = _row_lps(AK, bK, AK[todo], own=todo)
             jo = todo[ok]
             wit[jo[_witness_ok(AK, bK, jo, X[ok], tK[jo])]] = True
-    if not wit.all():
+            left = ok & ~wit[todo]
+            gone = _implied_together(AK, bK, tK, todo[left], Y[left], wit)
+    keep = np.ones(K.size, dtype=bool)
+    if gone is not None:
+        keep[gone] = False
+    if not (wit | ~keep).all():
         # one certified LP each, against the rows still kept: of two (nearly) equal rows only one
         # may go
-        keep = np.ones(K.size, dtype=bool)
-        for i in (~wit).nonzero()[0]:
+        for i in (~wit & keep).nonzero()[0]:
             bb = bK.copy()
             bb[i] += 1.0
             value, x, _ = max_linear_dual(AK[i], AK[keep], bb[keep])
@@ -651,8 +675,8 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
                 return None
             if value <= bK[i] + tK[i]:
                 keep[i] = False  # DAQP kept a row that the rest implies
-        if not keep.all():
-            K, AK, bK = K[keep], AK[keep], bK[keep]
+    if not keep.all():
+        K, AK, bK = K[keep], AK[keep], bK[keep]
     if R.size == 0:
         return K
     AR = A[R]

@@ -200,3 +200,37 @@ def test_same_rows_as_the_naive_baseline_on_the_benchmark_families(n):
             keep = naive_redundant_rows(A, b, DEFAULT_TOL)
             assert P.A.shape[0] == keep.size
             assert_same_rows(np.hstack([P.A, P.b[:, None]]), np.hstack([A[keep], b[keep, None]]), atol=1e-12)
+
+
+def test_kept_redundant_rows_go_together_when_their_certificates_allow(monkeypatch):
+    # five redundant rows claimed as kept, 40 rows: their DAQP LPs (own row raised) carry Farkas
+    # certificates that lean on proved facets only, so all five go at once -- no LP one at a time
+    # (the sequential loop calls max_linear_dual) -- and the rows are the naive baseline's
+    A, b = random_offset_system(7540, 40, 4)
+    K, R = _kept(A, b)
+    mask = np.ones(40, dtype=int)
+    mask[K] = 0
+    mask[R[:5]] = 0
+    fake_minrep(monkeypatch, minrep, mask)
+    one_by_one = []
+    mld = minrep.max_linear_dual
+    monkeypatch.setattr(minrep, "max_linear_dual", lambda *a: one_by_one.append(a) or mld(*a))
+    y0, _ = chebyshev_ball(A, b)
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+    assert len(one_by_one) <= 1  # at most one left whose certificate leaned on an unproved row
+
+
+def test_implied_together_refuses_certificates_on_unproved_rows():
+    # a square with its right side twice (x <= 1 and x <= 1 + 1e-12): each copy's certificate
+    # leans on the other; with neither proved, neither may go together
+    G = np.array([[1.0, 0], [1.0, 0], [-1, 0], [0, 1], [0, -1]])
+    g = np.array([1.0, 1.0 + 1e-12, 1, 1, 1])
+    thr = np.full(5, 1e-9)
+    Y = np.zeros((2, 5))
+    Y[0, 1] = 1.0  # row 0 implied by row 1
+    Y[1, 0] = 1.0  # row 1 implied by row 0
+    wit = np.array([False, False, True, True, True])
+    assert minrep._implied_together(G, g, thr, np.array([0, 1]), Y, wit).size == 0
+    wit[1] = True  # row 1 proved to stay: row 0 may go on its certificate
+    np.testing.assert_array_equal(minrep._implied_together(G, g, thr, np.array([0]), Y[:1], wit), [0])
