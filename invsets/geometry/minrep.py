@@ -18,7 +18,7 @@ the irredundant rows ``K``; nothing it says is taken on trust:
   get one DAQP LP each (row ``j`` raised by 1; with many of them the batched dual
   simplex method of :func:`_batched_dual_simplex` first), and the optima are
   checked as witness points, all at once (:func:`_witness_ok`); what is left
-  gets one certified LP each (:func:`invsets.geometry.lp.max_linear_dual`,
+  gets one certified LP each (:class:`invsets.geometry.lp.RowLPs`, one warm-started model,
   against the rows still kept, so that of two nearly equal rows one stays).  A
   kept row is dropped only when the others imply it to the absolute tolerance
   (``max a_j y <= b_j + tol.atol``).
@@ -63,7 +63,7 @@ import threading
 import numpy as np
 
 from ..tolerance import LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
-from .lp import _tick, max_linear_dual
+from .lp import RowLPs, _tick
 # DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
 from .lp._daqp_backend import _DAQP_LP_SETTINGS as _DAQP_SETTINGS
 from .lp._daqp_backend import _one_sided
@@ -602,19 +602,23 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
         return None  # y0 is not interior
     kept = red == 0
     out = _certify(A, b, y0, slack, tol, kept, repaired=False)
-    if isinstance(out, tuple):
+    for _ in range(_REPAIR_ROUNDS):
+        if not isinstance(out, tuple):
+            return out
         # DAQP removed rows that cut the set (the 10-D systems of the n = 8 sliding domains:
-        # rows cutting by 1e-9..2e-6).  One repair round: those rows back among the kept ones,
+        # rows cutting by 1e-9..2e-6).  A repair round: those rows back among DAQP's kept ones,
         # and everything certified again; DAQP's verdict no longer counts in the tolerance band
-        # (``repaired``), so the rule is the LP route's for every row
-        K, cutting = out
-        kept = np.zeros(m, dtype=bool)
-        kept[K] = True
-        kept[cutting] = True
+        # (``repaired``), so the rule is the LP route's for every row, in one sequential pass over
+        # the kept candidates as there
+        kept = kept.copy()
+        kept[out[1]] = True
         out = _certify(A, b, y0, slack, tol, kept, repaired=True)
-        if isinstance(out, tuple):
-            return None
-    return out
+    return None if isinstance(out, tuple) else out
+
+
+#: repair rounds of a DAQP classification that removed cutting rows (each puts them back; on the
+#: benchmark's 8- and 10-D sliding domains one or two rounds settle it, measured 2026-12-24)
+_REPAIR_ROUNDS = 3
 
 
 def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
@@ -666,15 +670,17 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
         keep[gone] = False
     if not (wit | ~keep).all():
         # one certified LP each, against the rows still kept: of two (nearly) equal rows only one
-        # may go
+        # may go (one warm-started model for all of them)
+        lps = RowLPs(AK, bK)
+        for i in (~keep).nonzero()[0]:
+            lps.drop(i)
         for i in (~wit & keep).nonzero()[0]:
-            bb = bK.copy()
-            bb[i] += 1.0
-            value, x, _ = max_linear_dual(AK[i], AK[keep], bb[keep])
+            value, x, _ = lps.max(AK[i], raise_row=i)
             if x is None:
                 return None
             if value <= bK[i] + tK[i]:
                 keep[i] = False  # DAQP kept a row that the rest implies
+                lps.drop(i)
     if not keep.all():
         K, AK, bK = K[keep], AK[keep], bK[keep]
     if R.size == 0:
@@ -707,8 +713,9 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
         proved = _removed_by_lps(AK, bK, AR, bR)
     if not proved.all():
         cutting = []
+        lps = RowLPs(AK, bK)
         for i in (~proved).nonzero()[0]:
-            value, x, _ = max_linear_dual(AR[i], AK, bK)
+            value, x, _ = lps.max(AR[i])
             if x is None:
                 return None  # the LP failed: the caller's route decides
             if value > bR[i]:

@@ -205,7 +205,7 @@ def test_same_rows_as_the_naive_baseline_on_the_benchmark_families(n):
 def test_kept_redundant_rows_go_together_when_their_certificates_allow(monkeypatch):
     # five redundant rows claimed as kept, 40 rows: their DAQP LPs (own row raised) carry Farkas
     # certificates that lean on proved facets only, so all five go at once -- no LP one at a time
-    # (the sequential loop calls max_linear_dual) -- and the rows are the naive baseline's
+    # (the sequential loop asks RowLPs.max) -- and the rows are the naive baseline's
     A, b = random_offset_system(7540, 40, 4)
     K, R = _kept(A, b)
     mask = np.ones(40, dtype=int)
@@ -213,8 +213,8 @@ def test_kept_redundant_rows_go_together_when_their_certificates_allow(monkeypat
     mask[R[:5]] = 0
     fake_minrep(monkeypatch, minrep, mask)
     one_by_one = []
-    mld = minrep.max_linear_dual
-    monkeypatch.setattr(minrep, "max_linear_dual", lambda *a: one_by_one.append(a) or mld(*a))
+    rmax = minrep.RowLPs.max
+    monkeypatch.setattr(minrep.RowLPs, "max", lambda self, *a, **k: one_by_one.append(a) or rmax(self, *a, **k))
     y0, _ = chebyshev_ball(A, b)
     keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
     np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))

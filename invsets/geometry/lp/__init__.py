@@ -57,6 +57,7 @@ from . import _cdd_backend, _certify, _choice, _counting, _daqp_backend, _highs_
 from ._cdd_backend import _CDD_MAX_ROWS, _CDD_SOLVER, _CDD_STATUS, _cdd_basis, _cdd_dual, _cdd_solve, _solve_cdd
 from ._certify import _CERT_TOL, _certified, _feasible, _lp_certified, _polish
 from ._choice import (
+    RowLPs,
     _DEFAULT_BACKEND,
     _HIGHSPY_MIN_ROWS,
     _scipy_max,

@@ -161,3 +161,49 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
     res = _hb._solve_highs(c, A_ub, b_ub, A_eq, b_eq)
     _tick("highs")
     return res
+
+
+class RowLPs:
+    """``max a . x  s.t.  G x <= g`` over subsets of one system's rows, one row possibly raised:
+    the one-at-a-time LPs of a redundancy removal (:mod:`invsets.geometry.minrep`).
+
+    DAQP is asked first (its answers certified).  Where it fails -- on the near-parallel rows of
+    an MPI set its answers often miss the certificate -- one dual-form HiGHS model serves every
+    query: a row leaves by fixing its column at 0, a raise changes its column's cost, and each
+    solve starts from the previous optimal basis, cheaper than a model built per LP.  An answer
+    neither certifies goes to :func:`max_linear_dual`'s chain (cddlib, scipy's HiGHS)."""
+
+    def __init__(self, G, g):
+        self.G = np.ascontiguousarray(G, dtype=float)
+        self.g = np.ascontiguousarray(g, dtype=float)
+        self.live = np.ones(self.G.shape[0], dtype=bool)
+        self._h = None
+
+    def drop(self, i: int) -> None:
+        """Row ``i`` leaves the system for the later queries."""
+        self.live[i] = False
+        if self._h is not None:
+            _hb._highspy_fix_zero(self._h, [i])
+
+    def max(self, a, raise_row=None):
+        """``(value, x, y)`` as :func:`max_linear_dual`, over the live rows with row ``raise_row``
+        (a live row, if given) raised by 1; ``y`` holds the live rows' multipliers."""
+        live = self.live
+        G, g = self.G[live], self.g[live]
+        if raise_row is not None:
+            g = g.copy()
+            g[np.count_nonzero(live[:raise_row])] += 1.0
+        out = _db._daqp_max(a, G, g)
+        if out is not None:
+            return out
+        if _hb._hs is None or not _use_highspy(a.shape[0], G.shape[0]):
+            return max_linear_dual(a, G, g)
+        if self._h is None:
+            self._h = _hb._highspy_dual_model(self.G, self.g)
+            _hb._highspy_fix_zero(self._h, np.flatnonzero(~live))
+        if raise_row is not None:
+            _hb._highspy_set_cost(self._h, raise_row, self.g[raise_row] + 1.0)
+        out = _hb._highspy_solve_live(self._h, a, G, g, live)
+        if raise_row is not None:
+            _hb._highspy_set_cost(self._h, raise_row, self.g[raise_row])
+        return out if out is not None else max_linear_dual(a, G, g)

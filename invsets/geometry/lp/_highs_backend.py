@@ -100,6 +100,38 @@ def _highspy_solve(h, a, G, g):
     return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
 
 
+def _highspy_fix_zero(h, idx) -> None:
+    """Columns ``idx`` of a dual-form model fixed at 0: their rows leave the primal system."""
+    idx = np.asarray(idx, dtype=np.int32)
+    if idx.size:
+        h.changeColsBounds(idx.size, idx, np.zeros(idx.size), np.zeros(idx.size))
+
+
+def _highspy_set_cost(h, i: int, value: float) -> None:
+    """The cost of column ``i`` of a dual-form model (the offset of primal row ``i``)."""
+    h.changeColsCost(1, np.array([i], dtype=np.int32), np.array([value]))
+
+
+def _highspy_solve_live(h, a, G, g, live):
+    """:func:`_highspy_solve` for a model whose columns outside ``live`` are fixed at 0: ``G``, ``g``
+    are the live rows (offsets as in the model), the certificate is checked on them."""
+    d = a.shape[0]
+    h.changeRowsBounds(d, np.arange(d, dtype=np.int32), a, a)
+    try:
+        h.run()
+        ok = h.getModelStatus() == _hs.HighsModelStatus.kOptimal
+    except Exception:  # noqa: BLE001 - any solver failure is settled by the caller's fallback
+        ok = False
+    _tick("highspy")
+    if not ok:
+        return None
+    sol = h.getSolution()
+    x = np.asarray(sol.row_dual, dtype=float)
+    y = np.asarray(sol.col_value, dtype=float)[live]
+    val = float(h.getInfo().objective_function_value)
+    return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+
+
 def _solve_highspy(c, A_ub, b_ub, A_eq, b_eq):
     """``min c . x`` by HiGHS through highspy (the reusable instance); an optimum only, else None."""
     if not _scratch:
