@@ -67,10 +67,13 @@ def vertex_list_closed(V, A, b) -> bool:
     if not (np.all(on.sum(axis=1) == d) and S[~on].min(initial=np.inf) > sep):
         return False
     I = np.nonzero(on)[1].reshape(k, d)  # active rows of each vertex, increasing
-    B = A[I]  # (k, d, d)
-    if not np.all(np.abs(np.linalg.det(B)) > SINGULAR_DET):
+    try:
+        E = -np.linalg.inv(A[I])  # E[l, :, i]: the edge of vertex l that leaves row I[l, i]
+    except np.linalg.LinAlgError:
         return False
-    E = -np.linalg.inv(B)  # E[l, :, i]: the edge of vertex l that leaves row I[l, i]
+    # a nearly singular A_I (unit rows): its inverse is huge, the vertex ill-determined
+    if not np.abs(E).max() < 1.0 / SINGULAR_DET:
+        return False
     AE = np.matmul(A[None, :, :], E)  # (k, m, d)
     AE[on] = 0.0
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -84,4 +87,6 @@ def vertex_list_closed(V, A, b) -> bool:
     one = np.uint64(1)
     own = _keys(I)  # (k,)
     nb = own[:, None] - np.left_shift(one, I.astype(np.uint64)) + np.left_shift(one, j.astype(np.uint64))
-    return bool(np.isin(nb.ravel(), own).all())
+    srt = np.sort(own)
+    pos = np.minimum(np.searchsorted(srt, nb.ravel()), k - 1)
+    return bool(np.all(srt[pos] == nb.ravel()))

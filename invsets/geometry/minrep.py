@@ -64,6 +64,7 @@ import numpy as np
 
 from ..tolerance import LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
 from .lp import RowLPs, _tick
+from .planar import polygon_vertices
 # DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
 from .lp._daqp_backend import _DAQP_LP_SETTINGS as _DAQP_SETTINGS
 from .lp._daqp_backend import _one_sided
@@ -601,6 +602,10 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
     if slack.min() <= 0.0:
         return None  # y0 is not interior
     kept = red == 0
+    if d == 2:
+        K = _certify_planar(A, b, kept, tol)
+        if K is not None:
+            return K
     out = _certify(A, b, y0, slack, tol, kept, repaired=False)
     for _ in range(_REPAIR_ROUNDS):
         if not isinstance(out, tuple):
@@ -614,6 +619,46 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
         kept[out[1]] = True
         out = _certify(A, b, y0, slack, tol, kept, repaired=True)
     return None if isinstance(out, tuple) else out
+
+
+def _certify_planar(A, b, kept, tol: Tolerance):
+    """The certificates of :func:`_certify` for a polygon, by vertex arithmetic (no LP): the kept
+    rows in angular order give the vertices (:func:`invsets.geometry.planar.polygon_vertices`,
+    which proves ``conv(V) = P_K``); a removed row is redundant when every vertex satisfies it to
+    ``tol.bound(b_j)``; a kept row ``j`` stays when the point where its two neighbours meet, a
+    vertex of ``P_K`` without row ``j`` (checked: it satisfies every other kept row), exceeds it
+    by more than ``tol.atol`` (at least the rounding of ``b_j``) -- a witness, and the maximum of row ``j`` without it.  Anything
+    else (a row to drop, an unbounded neighbour pair, a refused vertex list) returns ``None``
+    and the general certificates decide."""
+    K = kept.nonzero()[0]
+    if K.size < 3:
+        return None
+    AK, bK = A[K], b[K]
+    ang = np.arctan2(AK[:, 1], AK[:, 0])
+    order = np.argsort(ang)
+    V = polygon_vertices(AK[order], bK[order])
+    if V is None:
+        return None
+    R = (~kept).nonzero()[0]
+    if R.size and np.any((V @ A[R].T - b[R]).max(axis=0) > tol.bound(b[R])):
+        return None  # a removed row cuts P_K (or nearly): the general route decides
+    # kept rows: the neighbours (angular order) of row k are rows k - 1 and k + 1
+    Ao, bo = AK[order], bK[order]
+    Ap, bp = np.roll(Ao, 1, axis=0), np.roll(bo, 1)
+    An, bn = np.roll(Ao, -1, axis=0), np.roll(bo, -1)
+    det = Ap[:, 0] * An[:, 1] - Ap[:, 1] * An[:, 0]  # > 0: the neighbours meet beyond row k
+    if not np.all(det > _SINGULAR):
+        return None  # neighbours parallel or opening (an unbounded set without row k)
+    Q = np.empty_like(Ao)
+    Q[:, 0] = (bp * An[:, 1] - bn * Ap[:, 1]) / det
+    Q[:, 1] = (Ap[:, 0] * bn - An[:, 0] * bp) / det
+    S = Q @ Ao.T - bo  # (k, k): Q[i] against every kept row
+    depth = S[np.arange(K.size), np.arange(K.size)].copy()
+    np.fill_diagonal(S, -np.inf)
+    tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bo)))  # _certify's threshold for kept rows
+    if not (np.all(depth > tK) and S.max() <= _CERT_TOL * (1.0 + float(np.abs(bK).max()))):
+        return None
+    return K
 
 
 #: repair rounds of a DAQP classification that removed cutting rows (each puts them back; on the

@@ -30,6 +30,8 @@ def _equilibrium_in(A, c, G, g):
     A fixed point in ``X`` lies in every iterate of the MPI iteration (and in the
     MPI set), so it can serve as the common origin of the witness rays."""
     n = A.shape[0]
+    if not c.any():  # linear dynamics: the origin is a fixed point
+        return np.zeros(n) if np.all(g >= -1e-12) else None
     M = np.eye(n) - A
     x, *_ = np.linalg.lstsq(M, c, rcond=None)
     if np.linalg.norm(M @ x - c) > 1e-10 * (1.0 + np.linalg.norm(c)):
@@ -98,8 +100,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
     x0 = _equilibrium_in(A, c, G, g)
     fixed_origin = x0 is not None
     mirror, centre = _symmetry(A, c, F, G, g)
-    Ainv = np.linalg.pinv(A)
-    rng = np.random.default_rng(20171)
+    Ainv = None  # A^+, for the preimages of the witnesses (from the second step on)
+    rng = np.random.Generator(np.random.PCG64(20171))  # = default_rng(20171), half the set-up cost
     # warm-started HiGHS models, for LPs DAQP does not take (lp.warm_highspy_preferred); built on
     # first use from the rows of that moment (the same rows it would have gained step by step)
     oracle = None
@@ -142,6 +144,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             #    the previous iterate), and along a few random directions; plus earlier LP maximisers.
             dirs = [cand.T, rng.standard_normal((n, 2 * n))]
             if wit is not None:
+                if Ainv is None:
+                    Ainv = np.linalg.pinv(A)
                 dw = (wit - x0).T
                 pre = ((wit - c) @ Ainv.T - x0).T
                 sc = 0.05 * np.linalg.norm(dw, axis=0)

@@ -19,6 +19,7 @@ from invsets import DEFAULT_TOL, Polytope
 from invsets.errors import DimensionError, NonFiniteError
 from invsets.geometry import minrep
 from invsets.geometry.chebyshev import chebyshev_ball
+from invsets.geometry.lp import count_lps
 from invsets.geometry.redundancy import naive_redundant_rows
 
 
@@ -234,3 +235,25 @@ def test_implied_together_refuses_certificates_on_unproved_rows():
     assert minrep._implied_together(G, g, thr, np.array([0, 1]), Y, wit).size == 0
     wit[1] = True  # row 1 proved to stay: row 0 may go on its certificate
     np.testing.assert_array_equal(minrep._implied_together(G, g, thr, np.array([0]), Y[:1], wit), [0])
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_polygons_are_certified_by_vertex_arithmetic(monkeypatch, seed):
+    # 2-D: DAQP's classification certified without LPs (_certify_planar); the rows are the naive
+    # baseline's, and a wrong classification (a facet removed) is refused by the planar check and
+    # repaired by the general certificates
+    A, b = random_offset_system(7600 + seed, 60, 2)
+    y0, _ = chebyshev_ball(A, b)
+    K, _ = _kept(A, b)
+    mask = np.ones(60, dtype=int)
+    mask[K] = 0
+    assert minrep._certify_planar(A, b, mask == 0, DEFAULT_TOL) is not None
+    with count_lps() as c:
+        fake_minrep(monkeypatch, minrep, mask)
+        keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+    assert c.total == 0
+    mask[K[0]] = 1
+    assert minrep._certify_planar(A, b, mask == 0, DEFAULT_TOL) is None
+    fake_minrep(monkeypatch, minrep, mask)
+    np.testing.assert_array_equal(minrep.certified_minrep(A, b, y0, DEFAULT_TOL), naive_redundant_rows(A, b, DEFAULT_TOL))
