@@ -37,14 +37,26 @@ the irredundant rows ``K``; nothing it says is taken on trust:
   model fitted to timings of both (:func:`_batch_pays`).  A row nothing settles
   gets one certified LP.
 
+In the plane (``d = 2``) all of this is vertex arithmetic instead (:func:`_certify_planar`): the
+kept rows in angular order give the vertices, removed rows are checked on them, and each kept
+row's witness is the point where its two neighbours meet.  Kept rows whose DAQP LPs carry Farkas
+certificates leaning only on proved facets go together (:func:`_implied_together`); the rows
+left are decided one LP at a time on one warm-started model (:class:`~invsets.geometry.lp.RowLPs`).
+
+When a removed row turns out to cut ``P_K`` (DAQP misclassifies rows of the 8- and 10-D sliding
+domains of ``benchmarks/invsets.py`` that cut by 1e-9..2e-6), the cutting rows are put back
+among DAQP's kept ones and everything is certified again (up to :data:`_REPAIR_ROUNDS` rounds),
+with the LP route's rule (``tol.bound(b_j)``) for kept rows too, since DAQP's verdict is then in
+doubt.
+
 Within the rest of the tolerance band (``max a_j y`` between ``b_j + tol.atol``
 and ``b_j + tol.bound(b_j)``) DAQP's verdict stands, either way (a line 1.1e-9
 deep among 1000 tangent lines stays, as the vertex route of the plane keeps it);
 outside it the rule is that of the LP route and of
 :func:`~invsets.geometry.redundancy.naive_redundant_rows` (row ``j`` is
 redundant when ``max a_j y`` over the other rows is at most
-``b_j + tol.bound(b_j)``).  If a certificate contradicts DAQP (a removed row
-cuts ``P_K``) or a basis is singular, ``None`` is returned and the caller's own
+``b_j + tol.bound(b_j)``).  If the repair rounds do not settle a contradiction,
+an LP fails or a basis is singular, ``None`` is returned and the caller's own
 route decides.
 
 Cost: each DAQP call from Python costs 12-60 us (its setup, not its pivots: 30-37 us at 80
@@ -640,8 +652,11 @@ def _certify_planar(A, b, kept, tol: Tolerance):
     if V is None:
         return None
     R = (~kept).nonzero()[0]
-    if R.size and np.any((V @ A[R].T - b[R]).max(axis=0) > tol.bound(b[R])):
-        return None  # a removed row cuts P_K (or nearly): the general route decides
+    if R.size:
+        M = V @ A[R].T
+        M -= b[R]  # in place (planar.py: a second large temporary costs page faults)
+        if np.any(M.max(axis=0) > tol.bound(b[R])):
+            return None  # a removed row cuts P_K (or nearly): the general route decides
     # kept rows: the neighbours (angular order) of row k are rows k - 1 and k + 1
     Ao, bo = AK[order], bK[order]
     Ap, bp = np.roll(Ao, 1, axis=0), np.roll(bo, 1)
@@ -652,7 +667,8 @@ def _certify_planar(A, b, kept, tol: Tolerance):
     Q = np.empty_like(Ao)
     Q[:, 0] = (bp * An[:, 1] - bn * Ap[:, 1]) / det
     Q[:, 1] = (Ap[:, 0] * bn - An[:, 0] * bp) / det
-    S = Q @ Ao.T - bo  # (k, k): Q[i] against every kept row
+    S = Q @ Ao.T  # (k, k): Q[i] against every kept row
+    S -= bo
     depth = S[np.arange(K.size), np.arange(K.size)].copy()
     np.fill_diagonal(S, -np.inf)
     tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bo)))  # _certify's threshold for kept rows

@@ -56,8 +56,11 @@ def polygon_vertices(A, b):
     scale = 1.0 + float(np.abs(V).max())
     if not np.all(np.isfinite(V)):
         return None
-    # every point in the set (each lies on its own two rows by construction)
-    if (V @ A.T - b).max() > VERTEX_FEAS_REL * scale:
+    # every point in the set (each lies on its own two rows by construction); in place: a second
+    # m x m temporary costs ~1 ms of page faults at 320 rows (glibc trims the heap after each)
+    M = V @ A.T
+    M -= b
+    if M.max() > VERTEX_FEAS_REL * scale:
         return None
     # the edge on row i + 1 runs from V[i] to V[i + 1] along the row's direction (its normal
     # turned by +90 degrees): a redundant row would give an edge of negative length
