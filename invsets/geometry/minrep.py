@@ -661,18 +661,27 @@ def _certify_planar(A, b, kept, tol: Tolerance):
     Ao, bo = AK[order], bK[order]
     Ap, bp = np.roll(Ao, 1, axis=0), np.roll(bo, 1)
     An, bn = np.roll(Ao, -1, axis=0), np.roll(bo, -1)
-    det = Ap[:, 0] * An[:, 1] - Ap[:, 1] * An[:, 0]  # > 0: the neighbours meet beyond row k
-    if not np.all(det > _SINGULAR):
-        return None  # neighbours parallel or opening (an unbounded set without row k)
-    Q = np.empty_like(Ao)
-    Q[:, 0] = (bp * An[:, 1] - bn * Ap[:, 1]) / det
-    Q[:, 1] = (Ap[:, 0] * bn - An[:, 0] * bp) / det
-    S = Q @ Ao.T  # (k, k): Q[i] against every kept row
+    det = Ap[:, 0] * An[:, 1] - Ap[:, 1] * An[:, 0]  # sin of the angle from row k - 1 to k + 1
+    # det <= 0: the neighbours are parallel or open up beyond row k, so without row k the set is
+    # unbounded in a direction that row k bounds: row k stays (no witness point needed)
+    meet = det > 0.0
+    if not meet.any():
+        return K
+    Q = np.empty((int(meet.sum()), 2))
+    dm = det[meet]
+    Q[:, 0] = (bp[meet] * An[meet, 1] - bn[meet] * Ap[meet, 1]) / dm
+    Q[:, 1] = (Ap[meet, 0] * bn[meet] - An[meet, 0] * bp[meet]) / dm
+    S = Q @ Ao.T  # Q[i] against every kept row
     S -= bo
-    depth = S[np.arange(K.size), np.arange(K.size)].copy()
-    np.fill_diagonal(S, -np.inf)
-    tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bo)))  # _certify's threshold for kept rows
-    if not (np.all(depth > tK) and S.max() <= _CERT_TOL * (1.0 + float(np.abs(bK).max()))):
+    rows = meet.nonzero()[0]
+    u = np.arange(rows.size)
+    depth = S[u, rows].copy()
+    S[u, rows] = -np.inf
+    tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bo[rows])))  # _certify's threshold for kept rows
+    # the point where the neighbours meet satisfies every other kept row (to the certificate
+    # tolerance, relative to its own size: far points of nearly parallel neighbours round more)
+    feas = _CERT_TOL * (1.0 + float(np.abs(bK).max()) + np.abs(Q).max(axis=1))
+    if not (np.all(depth > tK) and np.all(S.max(axis=1) <= feas)):
         return None
     return K
 

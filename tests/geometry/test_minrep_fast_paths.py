@@ -257,3 +257,17 @@ def test_polygons_are_certified_by_vertex_arithmetic(monkeypatch, seed):
     assert minrep._certify_planar(A, b, mask == 0, DEFAULT_TOL) is None
     fake_minrep(monkeypatch, minrep, mask)
     np.testing.assert_array_equal(minrep.certified_minrep(A, b, y0, DEFAULT_TOL), naive_redundant_rows(A, b, DEFAULT_TOL))
+
+
+def test_planar_certificates_of_boxes_and_triangles():
+    # parallel (box) or opening (triangle) neighbours: without the row the set is unbounded, so
+    # the row stays with no witness point; a redundant row is removed; no LP at all
+    box = np.vstack([np.eye(2), -np.eye(2), [[1.0, 1.0]]])
+    A, b = unit_rows(box, np.array([3.0, 4.0, 1.0, 2.0, 10.0]))
+    keep = minrep._certify_planar(A, b, np.array([True, True, True, True, False]), DEFAULT_TOL)
+    np.testing.assert_array_equal(keep, [0, 1, 2, 3])
+    tri_A, tri_b = unit_rows(np.array([[1.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]), np.array([1.0, 0.0, 0.0]))
+    np.testing.assert_array_equal(minrep._certify_planar(tri_A, tri_b, np.ones(3, dtype=bool), DEFAULT_TOL),
+                                  [0, 1, 2])
+    # a classification that keeps the redundant row: refused (its neighbours meet inside it)
+    assert minrep._certify_planar(A, b, np.ones(5, dtype=bool), DEFAULT_TOL) is None
