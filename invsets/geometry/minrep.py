@@ -79,7 +79,7 @@ from .lp import RowLPs, _tick
 from .planar import polygon_vertices
 # DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
 from .lp._daqp_backend import _DAQP_LP_SETTINGS as _DAQP_SETTINGS
-from .lp._daqp_backend import _one_sided
+from .lp._daqp_backend import _daqp_array, _one_sided
 
 try:
     import daqp as _daqp
@@ -381,9 +381,9 @@ def _row_lps(G, g, AR, own=None):
     ok = np.zeros(k, dtype=bool)
     if _daqp_lps is None or k == 0 or m == 0:
         return X, Y, ok
-    G = np.ascontiguousarray(G, dtype=float)
-    g = np.ascontiguousarray(g, dtype=float)
-    C = np.ascontiguousarray(-AR, dtype=float)
+    G = _daqp_array(G)
+    g = _daqp_array(g)
+    C = _daqp_array(-AR)
     bl, sense = _one_sided(m)  # shared, read-only by convention: never written here
     solve = _daqp_lps.solve
     for r in range(k):
@@ -422,9 +422,9 @@ def _removed_by_lps(G, g, AR, bound):
     if _daqp_lps is None or r == 0 or G.shape[0] == 0:
         return proved
     m = G.shape[0]
-    G = np.ascontiguousarray(G, dtype=float)
-    g = np.ascontiguousarray(g, dtype=float)
-    C = np.ascontiguousarray(-AR, dtype=float)
+    G = _daqp_array(G)
+    g = _daqp_array(g)
+    C = _daqp_array(-AR)
     bl, sense = _one_sided(m)  # shared, read-only by convention: never written here
     s_loc = _LOCAL_PER_DIM * d + 2
     near = None
@@ -601,8 +601,8 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
     m, d = Ar.shape
     if _daqp is None or m == 0 or d == 0 or m > MAX_ROWS:
         return None
-    A = np.ascontiguousarray(Ar, dtype=float)
-    b = np.ascontiguousarray(br, dtype=float)
+    A = _daqp_array(Ar)
+    b = _daqp_array(br)
     try:
         red = np.asarray(_daqp.minrep(A, b))
     except Exception:  # noqa: BLE001 - any failure: the LP route decides

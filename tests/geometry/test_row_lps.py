@@ -48,3 +48,17 @@ def test_drops_and_raises_match_fresh_lps(monkeypatch, daqp_on):
         a = rng.standard_normal(d)
         v2, _, _ = rows.max(a)
         assert abs(v2 - _scipy_max(a, G[live], g[live])) <= 1e-8 * (1 + abs(v2))
+
+
+def test_read_only_arrays_reach_daqp():
+    # a Polytope's arrays are read-only, and DAQP's interface refuses read-only buffers: the LP
+    # facade must hand it writable copies, or every such LP silently takes the slow back ends
+    from invsets import Polytope
+    from invsets.geometry.lp import count_lps, max_linear_dual
+
+    P = Polytope.box([-1, -2, -3], [1, 2, 3]).minimal()
+    assert not P.A.flags.writeable
+    with count_lps() as c:
+        value, x, y = max_linear_dual(np.array([1.0, 1.0, 1.0]), P.A, P.b)
+    assert abs(value - 6.0) <= 1e-9
+    assert c.by_backend["daqp"] == 1 and c.total == 1

@@ -174,8 +174,8 @@ class RowLPs:
     neither certifies goes to :func:`max_linear_dual`'s chain (cddlib, scipy's HiGHS)."""
 
     def __init__(self, G, g):
-        self.G = np.ascontiguousarray(G, dtype=float)
-        self.g = np.ascontiguousarray(g, dtype=float)
+        self.G = np.array(G, dtype=float)  # own, writable copies (DAQP refuses read-only buffers)
+        self.g = np.array(g, dtype=float)
         self.live = np.ones(self.G.shape[0], dtype=bool)
         self._h = None
 

@@ -32,6 +32,13 @@ _DAQP_LP_SETTINGS = {"primal_tol": DAQP_PRIMAL_TOL, "iter_limit": 2000}
 _DAQP_INF = 1e30  # DAQP reads bounds at or beyond +-1e30 as absent
 
 
+def _daqp_array(x):
+    """``x`` as DAQP takes it: C-contiguous, float, *writable* -- DAQP's Cython interface refuses a
+    read-only buffer (a Polytope's arrays are read-only) with a ValueError, which would send a
+    perfectly good LP to the slower back ends.  Copies only when needed."""
+    return np.require(x, dtype=float, requirements="CW")
+
+
 def available() -> bool:
     """Whether DAQP can be imported (it is a dependency; tests switch it off)."""
     return _daqp is not None
@@ -63,10 +70,10 @@ def _daqp_max(a, G, g):
     m = G.shape[0]
     if _daqp is None or m == 0 or m > _DAQP_MAX_ROWS:
         return None
-    G = np.ascontiguousarray(G, dtype=float)
-    g = np.ascontiguousarray(g, dtype=float)
+    G = _daqp_array(G)
+    g = _daqp_array(g)
     lower, sense = _one_sided(m)
-    out = _daqp_lp(np.ascontiguousarray(-a, dtype=float), G, g, lower, sense)
+    out = _daqp_lp(_daqp_array(-a), G, g, lower, sense)
     if out is None:
         return None
     x, y = out
@@ -93,11 +100,11 @@ def _solve_daqp(c, A_ub, b_ub, A_eq, b_eq):
     m, p = A_ub.shape[0], A_eq.shape[0]
     if _daqp is None or m + p == 0 or m + p > _DAQP_MAX_ROWS:
         return None
-    A = np.ascontiguousarray(np.vstack([A_ub, A_eq]) if p else A_ub, dtype=float)
+    A = _daqp_array(np.vstack([A_ub, A_eq]) if p else A_ub)
     bu = np.concatenate([b_ub, b_eq]).astype(float)
     bl = np.concatenate([np.full(m, -_DAQP_INF), b_eq]).astype(float)
     sense = np.concatenate([np.zeros(m, dtype=np.int32), np.full(p, 5, dtype=np.int32)])
-    out = _daqp_lp(np.ascontiguousarray(c, dtype=float), A, bu, bl, sense)
+    out = _daqp_lp(_daqp_array(c), A, bu, bl, sense)
     if out is None:
         return None
     x, lam = out
