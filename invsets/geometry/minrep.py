@@ -784,8 +784,10 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
     if not proved.all():
         cutting = []
         lps = RowLPs(AK, bK)
+        # without its local LPs, _removed_by_lps asked DAQP this very LP already
+        again = K.size >= max(3 * (_LOCAL_PER_DIM * d + 2), _LOCAL_MIN_ROWS)
         for i in (~proved).nonzero()[0]:
-            value, x, _ = lps.max(AR[i])
+            value, x, _ = lps.max(AR[i], daqp=again)
             if x is None:
                 return None  # the LP failed: the caller's route decides
             if value > bR[i]:

@@ -185,15 +185,16 @@ class RowLPs:
         if self._h is not None:
             _hb._highspy_fix_zero(self._h, [i])
 
-    def max(self, a, raise_row=None):
+    def max(self, a, raise_row=None, daqp: bool = True):
         """``(value, x, y)`` as :func:`max_linear_dual`, over the live rows with row ``raise_row``
-        (a live row, if given) raised by 1; ``y`` holds the live rows' multipliers."""
+        (a live row, if given) raised by 1; ``y`` holds the live rows' multipliers.
+        ``daqp=False``: the caller already had DAQP's answer to this very LP refused."""
         live = self.live
         G, g = self.G[live], self.g[live]
         if raise_row is not None:
             g = g.copy()
             g[np.count_nonzero(live[:raise_row])] += 1.0
-        out = _db._daqp_max(a, G, g)
+        out = _db._daqp_max(a, G, g) if daqp else None
         if out is not None:
             return out
         if _hb._hs is None or not _use_highspy(a.shape[0], G.shape[0]):
