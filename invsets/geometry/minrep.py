@@ -74,7 +74,7 @@ import threading
 
 import numpy as np
 
-from ..tolerance import LP_CERT_REL, PIVOT_TOL, ROUNDING_REL, SINGULAR_DET, Tolerance
+from ..tolerance import LP_CERT_REL, PIVOT_TOL, PLANAR_MIN_GAP, ROUNDING_REL, SINGULAR_DET, Tolerance
 from .lp import RowLPs, _tick
 from .planar import polygon_vertices
 # DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
@@ -633,57 +633,98 @@ def _certified_minrep(Ar, br, y0, tol: Tolerance, slack=None):
     return None if isinstance(out, tuple) else out
 
 
+def _neighbour_depths(Ao, bo):
+    """For unit rows in angular order: how far each row lies beyond the point where its two
+    neighbours meet (``inf`` where they are parallel or open up beyond it: without the row the
+    set would be unbounded in a direction the row bounds), and those points (rows of ``Q``; NaN
+    where the neighbours do not meet); ``None`` when some neighbours are within
+    :data:`~invsets.tolerance.PLANAR_MIN_GAP` of parallel (the meeting point would carry a rounding
+    error of about ``eps / angle``, more than the tolerance)."""
+    Ap, bp = np.roll(Ao, 1, axis=0), np.roll(bo, 1)
+    An, bn = np.roll(Ao, -1, axis=0), np.roll(bo, -1)
+    det = Ap[:, 0] * An[:, 1] - Ap[:, 1] * An[:, 0]  # sin of the angle from row k - 1 to k + 1
+    if np.any(np.abs(det) <= PLANAR_MIN_GAP):
+        return None  # neighbours too close to parallel: where they meet is not accurate enough
+    meet = det > 0.0
+    Q = np.full(Ao.shape, np.nan)
+    dm = det[meet]
+    Q[meet, 0] = (bp[meet] * An[meet, 1] - bn[meet] * Ap[meet, 1]) / dm
+    Q[meet, 1] = (Ap[meet, 0] * bn[meet] - An[meet, 0] * bp[meet]) / dm
+    depth = np.full(bo.shape, np.inf)
+    depth[meet] = (Ao[meet] * Q[meet]).sum(axis=1) - bo[meet]
+    return depth, Q, meet
+
+
+#: rounds of the planar peeling in _certify_planar (each drops every other row of a run of rows
+#: its neighbours imply, so a run of r rows takes about log2(r) rounds)
+_PLANAR_ROUNDS = 64
+
+
 def _certify_planar(A, b, kept, tol: Tolerance):
-    """The certificates of :func:`_certify` for a polygon, by vertex arithmetic (no LP): the kept
-    rows in angular order give the vertices (:func:`invsets.geometry.planar.polygon_vertices`,
-    which proves ``conv(V) = P_K``); a removed row is redundant when every vertex satisfies it to
-    ``tol.bound(b_j)``; a kept row ``j`` stays when the point where its two neighbours meet, a
-    vertex of ``P_K`` without row ``j`` (checked: it satisfies every other kept row), exceeds it
-    by more than ``tol.atol`` (at least the rounding of ``b_j``) -- a witness, and the maximum of row ``j`` without it.  Anything
-    else (a row to drop, an unbounded neighbour pair, a refused vertex list) returns ``None``
-    and the general certificates decide."""
+    """The certificates of :func:`_certify` for a polygon, by vertex arithmetic (no LP).
+
+    The kept rows, in the angular order of their normals: a row whose two neighbours imply it
+    (it lies at most ``tol.atol`` beyond the point where they meet, the maximum of the row over
+    them) goes -- the rule of :func:`_certify` for kept rows, "implied by the rows still kept" --
+    every other row of a run of such rows per round, so that each drop leans on neighbours that
+    stay.  The rows left give the vertices (:func:`invsets.geometry.planar.polygon_vertices`,
+    which proves ``conv(V) = P_K``); each of them stays with a witness, the point where its
+    neighbours meet (checked against every other row), or because its neighbours do not meet;
+    and every row removed (by DAQP or here) is checked on the vertices to ``tol.bound(b_j)``,
+    the rule of the LP route.  Anything else returns ``None`` and the general certificates
+    decide."""
     K = kept.nonzero()[0]
     if K.size < 3:
         return None
-    AK, bK = A[K], b[K]
-    ang = np.arctan2(AK[:, 1], AK[:, 0])
-    order = np.argsort(ang)
-    V = polygon_vertices(AK[order], bK[order])
+    ang = np.arctan2(A[K, 1], A[K, 0])
+    idx = K[np.argsort(ang)]  # the kept rows in angular order
+    Ao, bo = A[idx], b[idx]
+    dropped = []
+    for _ in range(_PLANAR_ROUNDS):
+        if idx.size < 3:
+            return None
+        nd = _neighbour_depths(Ao, bo)
+        if nd is None:
+            return None
+        depth, Q, meet = nd
+        low = depth <= np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bo)))
+        if not low.any():
+            break
+        if low.all():
+            return None
+        # start the cycle at a row that stays, then drop the rows at even places of each run
+        s0 = int(np.argmin(low))
+        idx, Ao, bo, low = np.roll(idx, -s0), np.roll(Ao, -s0, axis=0), np.roll(bo, -s0), np.roll(low, -s0)
+        start = low & ~np.r_[False, low[:-1]]
+        firsts = np.flatnonzero(start)
+        run = np.cumsum(start) - 1
+        pos = np.arange(idx.size) - firsts[np.maximum(run, 0)]
+        take = low & (pos % 2 == 0)
+        dropped.append(idx[take])
+        idx, Ao, bo = idx[~take], Ao[~take], bo[~take]
+    else:
+        return None
+    V = polygon_vertices(Ao, bo)
     if V is None:
         return None
-    R = (~kept).nonzero()[0]
+    # witnesses of the rows left: the neighbours' meeting point satisfies every other row (to the
+    # certificate tolerance, relative to its size: far points of nearly parallel neighbours round
+    # more), so the row's depth there is its maximum without it
+    rows = meet.nonzero()[0]
+    if rows.size:
+        S = Q[rows] @ Ao.T
+        S -= bo
+        S[np.arange(rows.size), rows] = -np.inf
+        feas = _CERT_TOL * (1.0 + float(np.abs(bo).max()) + np.abs(Q[rows]).max(axis=1))
+        if not np.all(S.max(axis=1) <= feas):
+            return None
+    R = np.concatenate([(~kept).nonzero()[0]] + dropped)
     if R.size:
         M = V @ A[R].T
         M -= b[R]  # in place (planar.py: a second large temporary costs page faults)
         if np.any(M.max(axis=0) > tol.bound(b[R])):
             return None  # a removed row cuts P_K (or nearly): the general route decides
-    # kept rows: the neighbours (angular order) of row k are rows k - 1 and k + 1
-    Ao, bo = AK[order], bK[order]
-    Ap, bp = np.roll(Ao, 1, axis=0), np.roll(bo, 1)
-    An, bn = np.roll(Ao, -1, axis=0), np.roll(bo, -1)
-    det = Ap[:, 0] * An[:, 1] - Ap[:, 1] * An[:, 0]  # sin of the angle from row k - 1 to k + 1
-    # det <= 0: the neighbours are parallel or open up beyond row k, so without row k the set is
-    # unbounded in a direction that row k bounds: row k stays (no witness point needed)
-    meet = det > 0.0
-    if not meet.any():
-        return K
-    Q = np.empty((int(meet.sum()), 2))
-    dm = det[meet]
-    Q[:, 0] = (bp[meet] * An[meet, 1] - bn[meet] * Ap[meet, 1]) / dm
-    Q[:, 1] = (Ap[meet, 0] * bn[meet] - An[meet, 0] * bp[meet]) / dm
-    S = Q @ Ao.T  # Q[i] against every kept row
-    S -= bo
-    rows = meet.nonzero()[0]
-    u = np.arange(rows.size)
-    depth = S[u, rows].copy()
-    S[u, rows] = -np.inf
-    tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bo[rows])))  # _certify's threshold for kept rows
-    # the point where the neighbours meet satisfies every other kept row (to the certificate
-    # tolerance, relative to its own size: far points of nearly parallel neighbours round more)
-    feas = _CERT_TOL * (1.0 + float(np.abs(bK).max()) + np.abs(Q).max(axis=1))
-    if not (np.all(depth > tK) and np.all(S.max(axis=1) <= feas)):
-        return None
-    return K
+    return np.sort(idx)
 
 
 #: repair rounds of a DAQP classification that removed cutting rows (each puts them back; on the

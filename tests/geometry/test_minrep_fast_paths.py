@@ -269,5 +269,22 @@ def test_planar_certificates_of_boxes_and_triangles():
     tri_A, tri_b = unit_rows(np.array([[1.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]), np.array([1.0, 0.0, 0.0]))
     np.testing.assert_array_equal(minrep._certify_planar(tri_A, tri_b, np.ones(3, dtype=bool), DEFAULT_TOL),
                                   [0, 1, 2])
-    # a classification that keeps the redundant row: refused (its neighbours meet inside it)
-    assert minrep._certify_planar(A, b, np.ones(5, dtype=bool), DEFAULT_TOL) is None
+    # a classification that keeps the redundant row: its neighbours meet inside it, so it goes
+    np.testing.assert_array_equal(minrep._certify_planar(A, b, np.ones(5, dtype=bool), DEFAULT_TOL), [0, 1, 2, 3])
+
+
+def test_planar_peeling_of_converging_rows_matches_the_lp_route():
+    # an MPI-like family: rows turning towards a limit direction with converging offsets (all
+    # facets), every other one also given shifted out by 0.05 (redundant, next to its original in
+    # the angular order), and a box; DAQP (faked) keeps them all: the planar peeling drops the
+    # implied rows and gives the naive LP route's rows, with no LP
+    k = np.arange(20)
+    t = 0.3 + 0.5 * 0.7**k
+    A = np.c_[np.cos(t), np.sin(t)]
+    b = 1.0 + 0.2 * 0.6**k
+    A, b = np.vstack([A, A[::2]]), np.r_[b, b[::2] + 0.05]
+    A = np.vstack([A, [[-1.0, 0.0], [0.0, -1.0], [1.0, 0.0], [0.0, 1.0]]])
+    b = np.r_[b, 2.0, 2.0, 3.0, 3.0]
+    keep = minrep._certify_planar(A, b, np.ones(A.shape[0], dtype=bool), DEFAULT_TOL)
+    assert keep is not None
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
