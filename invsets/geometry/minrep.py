@@ -637,14 +637,16 @@ def _neighbour_depths(Ao, bo):
     """For unit rows in angular order: how far each row lies beyond the point where its two
     neighbours meet (``inf`` where they are parallel or open up beyond it: without the row the
     set would be unbounded in a direction the row bounds), and those points (rows of ``Q``; NaN
-    where the neighbours do not meet); ``None`` when some neighbours are within
-    :data:`~invsets.tolerance.PLANAR_MIN_GAP` of parallel (the meeting point would carry a rounding
-    error of about ``eps / angle``, more than the tolerance)."""
+    where the neighbours do not meet); ``None`` when some neighbours point within
+    :data:`~invsets.tolerance.PLANAR_MIN_GAP` of the same direction (the meeting point would carry
+    a rounding error of about ``eps / angle``, more than the tolerance)."""
     Ap, bp = np.roll(Ao, 1, axis=0), np.roll(bo, 1)
     An, bn = np.roll(Ao, -1, axis=0), np.roll(bo, -1)
     det = Ap[:, 0] * An[:, 1] - Ap[:, 1] * An[:, 0]  # sin of the angle from row k - 1 to k + 1
-    if np.any(np.abs(det) <= PLANAR_MIN_GAP):
-        return None  # neighbours too close to parallel: where they meet is not accurate enough
+    # neighbours nearly parallel *and alike* meet near the set at an inaccurate point (nearly
+    # opposite ones, as a box's, leave the set unbounded without the row: a clear keep)
+    if np.any((np.abs(det) <= PLANAR_MIN_GAP) & ((Ap * An).sum(axis=1) > 0.0)):
+        return None
     meet = det > 0.0
     Q = np.full(Ao.shape, np.nan)
     dm = det[meet]
