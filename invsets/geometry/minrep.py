@@ -505,17 +505,38 @@ def _implied_together(G, g, thr, rows, Y, wit):
     certificates: ``max G[j] . y <= g[j] + thr[j]`` over the system with row ``j`` at ``g[j] + 1``,
     hence over the other rows, since an interior point lies below row ``j``), by a certificate
     that leans only on rows already proved to stay (``wit``) -- so no later decision can take
-    its support away, and of two (nearly) equal unproved rows neither goes here.  The rows left
-    are decided one LP at a time by the caller."""
+    its support away, and of two (nearly) equal unproved rows neither goes here.
+
+    Certificates that lean on other rows of the batch are composed first: with ``D`` the rows
+    whose own certificates hold and ``Y = [Y_DD  Y_DN]`` their multipliers, substituting each
+    row of ``D`` by its certificate gives ``Y_eff = (I - Y_DD)^-1 Y_DN`` over the other rows (a
+    chain of nearly equal rows converging to a facet, as an MPI iteration leaves, resolves to
+    that facet).  Whatever the algebra, a row goes only when its composed certificate passes
+    the Farkas check itself and leans on proved rows only.  The rows left are decided one LP
+    at a time by the caller."""
     if rows.size == 0:
         return rows
     Yp = np.maximum(Y, 0.0)
     u = np.arange(rows.size)
-    cert = _farkas_ok(G, g, G[rows], g[rows] + thr[rows] - Yp[u, rows], Y)
-    sup = Yp > 0.0
-    sup[u, rows] = False
-    cert &= ~np.any(sup & ~wit[None, :], axis=1)
-    return rows[cert]
+    own = Yp[u, rows]
+    cert = _farkas_ok(G, g, G[rows], g[rows] + thr[rows] - own, Y) & (own == 0.0)
+    D, YD = rows[cert], Yp[cert]
+    if D.size == 0:
+        return D
+    inD = np.zeros(G.shape[0], dtype=bool)
+    inD[D] = True
+    M = YD[:, D]  # zero diagonal (own multipliers are 0)
+    if M.any():
+        try:
+            Yeff = np.zeros_like(YD)
+            Yeff[:, ~inD] = np.linalg.solve(np.eye(D.size) - M, YD[:, ~inD])
+        except np.linalg.LinAlgError:  # a cycle of equal rows: only the plain certificates
+            Yeff = None
+        if Yeff is not None:
+            Yeff[Yeff < _ROUND_TOL] = 0.0  # rounding residue of the solve (checked below anyway)
+            ok = _farkas_ok(G, g, G[D], g[D] + thr[D], Yeff) & ~np.any((Yeff > 0.0) & ~wit[None, :], axis=1)
+            return D[ok]
+    return D[~np.any((YD > 0.0) & ~wit[None, :], axis=1)]
 
 
 def _witness_ok(G, g, own, X, thr):

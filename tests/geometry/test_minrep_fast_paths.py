@@ -288,3 +288,20 @@ def test_planar_peeling_of_converging_rows_matches_the_lp_route():
     keep = minrep._certify_planar(A, b, np.ones(A.shape[0], dtype=bool), DEFAULT_TOL)
     assert keep is not None
     np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+
+
+def test_implied_together_composes_chains_of_certificates():
+    # x <= 1 (a proved facet), and three copies x <= 1 + 3e-10, 1 + 2e-10, 1 + 1e-10 whose LPs'
+    # certificates point each to the next copy and the last to the facet: composed, every copy
+    # leans on the facet alone and all three go together; a broken link (a certificate that
+    # does not hold) keeps its row and the rows leaning on it for the one-by-one LPs
+    G = np.array([[1.0, 0], [1.0, 0], [1.0, 0], [1.0, 0], [-1.0, 0], [0, 1.0], [0, -1.0]])
+    g = np.array([1.0, 1 + 3e-10, 1 + 2e-10, 1 + 1e-10, 1.0, 1.0, 1.0])
+    thr = np.full(7, 1e-9)
+    wit = np.array([True, False, False, False, True, True, True])
+    rows = np.array([1, 2, 3])
+    Y = np.zeros((3, 7))
+    Y[0, 2] = Y[1, 3] = Y[2, 0] = 1.0
+    np.testing.assert_array_equal(minrep._implied_together(G, g, thr, rows, Y, wit), [1, 2, 3])
+    Y[1, 3] = 0.5  # row 2's certificate no longer reproduces its normal: rows 1 and 2 stay
+    np.testing.assert_array_equal(minrep._implied_together(G, g, thr, rows, Y, wit), [3])
