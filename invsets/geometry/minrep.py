@@ -661,8 +661,10 @@ def _neighbour_depths(Ao, bo):
     where the neighbours do not meet); ``None`` when some neighbours point within
     :data:`~invsets.tolerance.PLANAR_MIN_GAP` of the same direction (the meeting point would carry
     a rounding error of about ``eps / angle``, more than the tolerance)."""
-    Ap, bp = np.roll(Ao, 1, axis=0), np.roll(bo, 1)
-    An, bn = np.roll(Ao, -1, axis=0), np.roll(bo, -1)
+    k = bo.size
+    prv, nxt = np.arange(-1, k - 1), np.arange(1, k + 1)
+    nxt[-1] = 0
+    Ap, bp, An, bn = Ao[prv], bo[prv], Ao[nxt], bo[nxt]  # (index arrays: np.roll costs 5x more)
     det = Ap[:, 0] * An[:, 1] - Ap[:, 1] * An[:, 0]  # sin of the angle from row k - 1 to k + 1
     # neighbours nearly parallel *and alike* meet near the set at an inaccurate point (nearly
     # opposite ones, as a box's, leave the set unbounded without the row: a clear keep)
@@ -717,7 +719,9 @@ def _certify_planar(A, b, kept, tol: Tolerance):
             return None
         # start the cycle at a row that stays, then drop the rows at even places of each run
         s0 = int(np.argmin(low))
-        idx, Ao, bo, low = np.roll(idx, -s0), np.roll(Ao, -s0, axis=0), np.roll(bo, -s0), np.roll(low, -s0)
+        if s0:
+            rot = np.r_[s0:idx.size, 0:s0]
+            idx, Ao, bo, low = idx[rot], Ao[rot], bo[rot], low[rot]
         start = low & ~np.r_[False, low[:-1]]
         firsts = np.flatnonzero(start)
         run = np.cumsum(start) - 1

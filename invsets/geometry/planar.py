@@ -43,12 +43,14 @@ def polygon_vertices(A, b):
     ang = np.arctan2(A[:, 1], A[:, 0])
     order = np.argsort(ang)
     A, b, ang = A[order], b[order], ang[order]
+    nxt = np.arange(1, m + 1)
+    nxt[-1] = 0  # the next row in the cycle (index arrays: np.roll costs 5x more)
     gaps = np.diff(ang, append=ang[0] + 2.0 * np.pi)
     # a gap of pi or more between consecutive normals: unbounded (or a strip); a tiny gap: two
     # nearly parallel rows whose intersection rounding would spoil
     if not (gaps.max() < np.pi - PLANAR_MIN_GAP and gaps.min() > PLANAR_MIN_GAP):
         return None
-    A1, b1 = np.roll(A, -1, axis=0), np.roll(b, -1)
+    A1, b1 = A[nxt], b[nxt]
     det = A[:, 0] * A1[:, 1] - A[:, 1] * A1[:, 0]  # sin(gap) > 0
     V = np.empty((m, 2))
     V[:, 0] = (b * A1[:, 1] - b1 * A[:, 1]) / det
@@ -64,7 +66,7 @@ def polygon_vertices(A, b):
         return None
     # the edge on row i + 1 runs from V[i] to V[i + 1] along the row's direction (its normal
     # turned by +90 degrees): a redundant row would give an edge of negative length
-    E = np.roll(V, -1, axis=0) - V
+    E = V[nxt] - V
     along = E[:, 0] * -A1[:, 1] + E[:, 1] * A1[:, 0]
     if along.min() < -VERTEX_FEAS_REL * scale:
         return None
