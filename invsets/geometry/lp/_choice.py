@@ -204,7 +204,7 @@ class RowLPs:
             _hb._highspy_fix_zero(self._h, np.flatnonzero(~live))
         if raise_row is not None:
             _hb._highspy_set_cost(self._h, raise_row, self.g[raise_row] + 1.0)
-        out = _hb._highspy_solve_live(self._h, a, G, g, live)
+        out = _hb._highspy_solve(self._h, a, G, g, live)
         if raise_row is not None:
             _hb._highspy_set_cost(self._h, raise_row, self.g[raise_row])
         return out if out is not None else max_linear_dual(a, G, g)

@@ -76,12 +76,14 @@ def _highspy_add_cols(h, G, g):
                   np.tile(np.arange(d, dtype=np.int32), k), G.ravel())
 
 
-def _highspy_solve(h, a, G, g):
+def _highspy_solve(h, a, G, g, live=None):
     """Run the dual-form model ``h`` for the objective ``a``; ``(value, x, y)`` if optimal and checked, else None.
 
     The maximiser of ``max a . x s.t. G x <= g`` is the dual of the equality rows, the model's
     own solution ``y`` the dual certificate; the answer is accepted only if :func:`_certified`
-    (to ``_CERT_TOL``) holds.
+    (to ``_CERT_TOL``) holds.  ``live``: for a model whose other columns are fixed at 0
+    (:func:`_highspy_fix_zero`), the mask of its live columns; ``G``, ``g`` are then the live
+    rows, and ``y`` is returned on them.
     """
     d = a.shape[0]
     h.changeRowsBounds(d, np.arange(d, dtype=np.int32), a, a)
@@ -96,6 +98,8 @@ def _highspy_solve(h, a, G, g):
     sol = h.getSolution()
     x = np.asarray(sol.row_dual, dtype=float)
     y = np.asarray(sol.col_value, dtype=float)
+    if live is not None:
+        y = y[live]
     val = float(h.getInfo().objective_function_value)
     return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
 
@@ -110,26 +114,6 @@ def _highspy_fix_zero(h, idx) -> None:
 def _highspy_set_cost(h, i: int, value: float) -> None:
     """The cost of column ``i`` of a dual-form model (the offset of primal row ``i``)."""
     h.changeColsCost(1, np.array([i], dtype=np.int32), np.array([value]))
-
-
-def _highspy_solve_live(h, a, G, g, live):
-    """:func:`_highspy_solve` for a model whose columns outside ``live`` are fixed at 0: ``G``, ``g``
-    are the live rows (offsets as in the model), the certificate is checked on them."""
-    d = a.shape[0]
-    h.changeRowsBounds(d, np.arange(d, dtype=np.int32), a, a)
-    try:
-        h.run()
-        ok = h.getModelStatus() == _hs.HighsModelStatus.kOptimal
-    except Exception:  # noqa: BLE001 - any solver failure is settled by the caller's fallback
-        ok = False
-    _tick("highspy")
-    if not ok:
-        return None
-    sol = h.getSolution()
-    x = np.asarray(sol.row_dual, dtype=float)
-    y = np.asarray(sol.col_value, dtype=float)[live]
-    val = float(h.getInfo().objective_function_value)
-    return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
 
 
 def _solve_highspy(c, A_ub, b_ub, A_eq, b_eq):
