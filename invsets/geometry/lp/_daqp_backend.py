@@ -36,7 +36,9 @@ def _daqp_array(x):
     """``x`` as DAQP takes it: C-contiguous, float, *writable* -- DAQP's Cython interface refuses a
     read-only buffer (a Polytope's arrays are read-only) with a ValueError, which would send a
     perfectly good LP to the slower back ends.  Copies only when needed."""
-    return np.require(x, dtype=float, requirements="CW")
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.flags.c_contiguous and x.flags.writeable:
+        return x  # the usual case, checked without np.require's ~5 us
+    return np.array(x, dtype=float, order="C")
 
 
 def available() -> bool:
