@@ -123,7 +123,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             Fa = F[alive]
             cand = Fa @ Mk
             off = f[alive] - Fa @ ck
-            cn = np.linalg.norm(cand, axis=1)
+            cn = np.sqrt(np.einsum("ij,ij->i", cand, cand))  # row norms (np.linalg.norm: 3x the cost)
             zero = cn <= 1e-14
             if zero.any():
                 if np.any(off[zero] < -tol):
@@ -148,11 +148,11 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     Ainv = np.linalg.pinv(A)
                 dw = (wit - x0).T
                 pre = ((wit - c) @ Ainv.T - x0).T
-                sc = 0.05 * np.linalg.norm(dw, axis=0)
+                sc = 0.05 * np.sqrt(np.einsum("ij,ij->j", dw, dw))
                 dirs += [pre, dw, dw + sc * rng.standard_normal(dw.shape), dw + sc * rng.standard_normal(dw.shape)]
-            W = np.vstack([pool, _ray_points(G, g, x0, np.hstack(dirs))])
+            W = np.concatenate([pool, _ray_points(G, g, x0, np.concatenate(dirs, axis=1))])
             if mirror is not None:
-                W = np.vstack([W, 2 * centre - W])
+                W = np.concatenate([W, 2 * centre - W])
             vals = W @ cand.T
             best = np.argmax(vals, axis=0)
             cut = vals[best, np.arange(cand.shape[0])] - off
@@ -199,7 +199,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             if new_pts:
                 pool = np.vstack([pool, np.array(new_pts)])
             Gn, gn = cand[add], off[add]
-            G = np.vstack([G, Gn])
+            G = np.concatenate([G, Gn])
             g = np.concatenate([g, gn])
             if oracle is not None:
                 oracle.add_rows(Gn, gn)
