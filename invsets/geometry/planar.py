@@ -24,7 +24,7 @@ import numpy as np
 
 from ..tolerance import PLANAR_MIN_GAP, VERTEX_FEAS_REL
 
-__all__ = ["polygon_vertices"]
+__all__ = ["polygon_vertices", "merge_consecutive"]
 
 
 def polygon_vertices(A, b):
@@ -71,3 +71,27 @@ def polygon_vertices(A, b):
     if along.min() < -VERTEX_FEAS_REL * scale:
         return None
     return V
+
+
+def merge_consecutive(V, rel: float):
+    """The vertices ``V`` of a convex polygon in cyclic order with each run of points closer than
+    ``rel`` merged into one -- after scaling each coordinate by ``1 + max |V[:, k]|``, as
+    :func:`invsets.geometry.qhull._unique_points` does for any point set.  On a convex polygon
+    points that close can only be neighbours in the cyclic order (a run between two of them is
+    as short), so comparing each vertex with the next does the work of a k-d tree.
+
+    >>> import numpy as np
+    >>> merge_consecutive(np.array([[0.0, 0], [1, 0], [1, 1e-13], [0, 1]]), 1e-9).tolist()
+    [[0.0, 0.0], [1.0, 1e-13], [0.0, 1.0]]
+    """
+    k = V.shape[0]
+    if k <= 1:
+        return V
+    S = V / (1.0 + np.abs(V).max(axis=0))
+    nxt = np.arange(1, k + 1)
+    nxt[-1] = 0
+    D = S[nxt] - S
+    same = np.einsum("ij,ij->i", D, D) <= rel * rel  # vertex i coincides with vertex i + 1
+    if same.all():
+        return V[:1]
+    return V[~same]

@@ -422,7 +422,7 @@ class Polytope:
             V = planar.polygon_vertices(can.A, can.b)
             if V is not None:
                 z = np.zeros((0, 2))
-                return _ro(_dedupe(V)), _ro(z), _ro(z)
+                return _ro(planar.merge_consecutive(V, _DEDUPE_REL)), _ro(z), _ro(z)
         ball = (can.center, can.radius) if can.Ae.shape[0] == 0 and can.center is not None else None
         V, R, L = cddwrap.h_to_v(can.A, can.b, can.Ae, can.be, interior=ball)
         return _ro(_dedupe(V)), _ro(R), _ro(L)
@@ -662,7 +662,10 @@ class Polytope:
         return load(path)
 
 
-def _dedupe(V: np.ndarray, rel: float = 1e-9) -> np.ndarray:
+_DEDUPE_REL = 1e-9  # points closer than this (each coordinate scaled by 1 + max |V[:, k]|) merge
+
+
+def _dedupe(V: np.ndarray, rel: float = _DEDUPE_REL) -> np.ndarray:
     """Merge points closer than ``rel`` in each coordinate's own scale, ``1 + max|V[:, k]|``
     (cddlib can repeat degenerate vertices; see ``redundancy._unique_points``)."""
     if V.shape[0] <= 1:

@@ -138,6 +138,8 @@ def central_partners(Ar, br, atol: float = 1e-10):
         return None
     # the centre: a_i . s = (b_i - b_p(i)) / 2 for every pair
     rhs = 0.5 * (br - br[p])
+    if not rhs.any():  # symmetric about the origin (boxes, norms): s = 0, no solve
+        return p, np.zeros(d)
     sol, *_ = np.linalg.lstsq(Ar, rhs, rcond=None)
     if np.abs(Ar @ sol - rhs).max() > atol * (1.0 + float(np.abs(br).max())):
         return None

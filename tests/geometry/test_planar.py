@@ -86,3 +86,22 @@ def test_polytope_vertices_take_the_planar_route_and_agree_with_cddlib():
     mat = cdd.matrix_from_array(np.c_[b, -A], rep_type=cdd.RepType.INEQUALITY)
     W = np.array(cdd.copy_generators(cdd.polyhedron_from_matrix(mat)).array)[:, 1:]
     assert _same_points(V, W, 1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), k=st.integers(3, 40))
+def test_merge_consecutive_matches_the_kd_tree_merge(seed, k):
+    # a convex polygon in angular order with some vertices repeated up to rounding: merging
+    # neighbours gives the same points as the k-d tree merge of any point set (qhull._unique_points)
+    from invsets.geometry.planar import merge_consecutive
+    from invsets.geometry.qhull import _unique_points
+
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0, 2 * np.pi, k))
+    V = np.c_[np.cos(t), np.sin(t)] * rng.uniform(0.1, 100)
+    rep = rng.random(k) < 0.3
+    W = np.repeat(V, np.where(rep, 2, 1), axis=0)
+    W = W + rng.normal(scale=1e-13, size=W.shape) * (1 + np.abs(W).max())
+    got, ref = merge_consecutive(W, 1e-9), _unique_points(W, 1e-9)
+    assert got.shape == ref.shape
+    assert _same_points(got, ref, 1e-11 * (1 + np.abs(W).max()))
