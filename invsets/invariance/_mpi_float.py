@@ -145,7 +145,14 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             dirs = [cand.T, rng.standard_normal((n, 2 * n))]
             if wit is not None:
                 if Ainv is None:
-                    Ainv = np.linalg.pinv(A)
+                    # only a heuristic for witness directions (every witness is checked): the
+                    # inverse where it exists (a quarter of the cost of the SVD of pinv)
+                    try:
+                        Ainv = np.linalg.inv(A)
+                    except np.linalg.LinAlgError:
+                        Ainv = None
+                    if Ainv is None or not np.all(np.isfinite(Ainv)) or np.abs(Ainv).max() > 1e12:
+                        Ainv = np.linalg.pinv(A)
                 dw = (wit - x0).T
                 pre = ((wit - c) @ Ainv.T - x0).T
                 sc = 0.05 * np.sqrt(np.einsum("ij,ij->j", dw, dw))
