@@ -62,10 +62,14 @@ def max_linear_dual(a, A_ub, b_ub):
     came from cddlib or highspy; ``None`` when it came from scipy's HiGHS (no duals kept) or the
     LP has no optimum.
     """
-    n = a.shape[0]
     out = _db._daqp_max(a, A_ub, b_ub)
-    if out is not None:
-        return out
+    return out if out is not None else _max_linear_dual_after_daqp(a, A_ub, b_ub)
+
+
+def _max_linear_dual_after_daqp(a, A_ub, b_ub):
+    """The chain of :func:`max_linear_dual` once DAQP's answer was refused (cddlib or highspy by
+    size, then scipy's HiGHS): for callers that asked DAQP themselves (:class:`RowLPs`)."""
+    n = a.shape[0]
     if _use_highspy(n, A_ub.shape[0]):
         out = _hb._highspy_once(a, A_ub, b_ub)
         return out if out is not None else _scipy_max(a, A_ub, b_ub)
@@ -171,7 +175,8 @@ class RowLPs:
     an MPI set its answers often miss the certificate -- one dual-form HiGHS model serves every
     query: a row leaves by fixing its column at 0, a raise changes its column's cost, and each
     solve starts from the previous optimal basis, cheaper than a model built per LP.  An answer
-    neither certifies goes to :func:`max_linear_dual`'s chain (cddlib, scipy's HiGHS)."""
+    neither certifies goes on along :func:`max_linear_dual`'s chain without DAQP (cddlib or a
+    cold highspy model, scipy's HiGHS)."""
 
     def __init__(self, G, g):
         self.G = np.array(G, dtype=float)  # own, writable copies (DAQP refuses read-only buffers)
@@ -197,8 +202,9 @@ class RowLPs:
         out = _db._daqp_max(a, G, g) if daqp else None
         if out is not None:
             return out
+        # from here on DAQP's answer is refused: the chain goes on without asking it again
         if _hb._hs is None or not _use_highspy(a.shape[0], G.shape[0]):
-            return max_linear_dual(a, G, g)
+            return _max_linear_dual_after_daqp(a, G, g)
         if self._h is None:
             self._h = _hb._highspy_dual_model(self.G, self.g)
             _hb._highspy_fix_zero(self._h, np.flatnonzero(~live))
@@ -207,4 +213,4 @@ class RowLPs:
         out = _hb._highspy_solve(self._h, a, G, g, live)
         if raise_row is not None:
             _hb._highspy_set_cost(self._h, raise_row, self.g[raise_row])
-        return out if out is not None else max_linear_dual(a, G, g)
+        return out if out is not None else _max_linear_dual_after_daqp(a, G, g)
