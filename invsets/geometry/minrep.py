@@ -519,24 +519,27 @@ def _implied_together(G, g, thr, rows, Y, wit):
     Yp = np.maximum(Y, 0.0)
     u = np.arange(rows.size)
     own = Yp[u, rows]
-    cert = _farkas_ok(G, g, G[rows], g[rows] + thr[rows] - own, Y) & (own == 0.0)
-    D, YD = rows[cert], Yp[cert]
+    # (own row unused: its raised offset plays no part, and the certificate is one of the others)
+    cert = (own == 0.0) & _farkas_ok(G, g, G[rows], g[rows] + thr[rows], Y)
+    D, Yeff = rows[cert], Yp[cert]
     if D.size == 0:
         return D
     inD = np.zeros(G.shape[0], dtype=bool)
     inD[D] = True
-    M = YD[:, D]  # zero diagonal (own multipliers are 0)
+    M = Yeff[:, D]  # zero diagonal (own multipliers are 0)
     if M.any():
         try:
-            Yeff = np.zeros_like(YD)
-            Yeff[:, ~inD] = np.linalg.solve(np.eye(D.size) - M, YD[:, ~inD])
-        except np.linalg.LinAlgError:  # a cycle of equal rows: only the plain certificates
-            Yeff = None
-        if Yeff is not None:
-            Yeff[Yeff < _ROUND_TOL] = 0.0  # rounding residue of the solve (checked below anyway)
-            ok = _farkas_ok(G, g, G[D], g[D] + thr[D], Yeff) & ~np.any((Yeff > 0.0) & ~wit[None, :], axis=1)
-            return D[ok]
-    return D[~np.any((YD > 0.0) & ~wit[None, :], axis=1)]
+            C = np.zeros_like(Yeff)
+            C[:, ~inD] = np.linalg.solve(np.eye(D.size) - M, Yeff[:, ~inD])
+            C[C < _ROUND_TOL] = 0.0  # rounding residue of the solve (checked below)
+            Yeff = C
+            ok = _farkas_ok(G, g, G[D], g[D] + thr[D], Yeff)
+        except np.linalg.LinAlgError:  # a cycle of equal rows: the plain certificates (checked above)
+            ok = np.ones(D.size, dtype=bool)
+    else:
+        ok = np.ones(D.size, dtype=bool)
+    # a certificate may lean on proved rows only (a plain one leaning on a row of D fails here)
+    return D[ok & ~np.any((Yeff > 0.0) & ~wit[None, :], axis=1)]
 
 
 def _witness_ok(G, g, own, X, thr):
@@ -784,7 +787,7 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
         todo = (~wit).nonzero()[0]
         if _walk_pays(todo.size, K.size):
             wit |= _walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo])
-    gone = None  # kept rows shown implied together by their LPs' certificates (_implied_together)
+    gone = np.zeros(0, dtype=int)  # kept rows shown implied together by their LP certificates
     if not wit.all():
         todo = (~wit).nonzero()[0]
         implied = np.zeros(K.size, dtype=bool)  # DAQP's verdict in doubt: decided one by one below
@@ -804,8 +807,7 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
             left = ok & ~wit[todo]
             gone = _implied_together(AK, bK, tK, todo[left], Y[left], wit)
     keep = np.ones(K.size, dtype=bool)
-    if gone is not None:
-        keep[gone] = False
+    keep[gone] = False
     if not (wit | ~keep).all():
         # one certified LP each, against the rows still kept: of two (nearly) equal rows only one
         # may go (one warm-started model for all of them)
