@@ -119,22 +119,31 @@ def preimage(P: Polytope, M, t=None) -> Polytope:
         raise DimensionError(f"preimage: M must have {P.n} rows (the set is in R^{P.n}), got {M.shape}")
     t = np.zeros(P.n) if t is None else _vector("t", t, P.n)
     A, b, Ae, be = P._h()
-    nM = float(np.linalg.norm(M, 2)) if M.size else 0.0
-    return Polytope._from_h(_rounding_to_zero(A @ M, A, nM), b - A @ t, _rounding_to_zero(Ae @ M, Ae, nM),
+    return Polytope._from_h(_rounding_to_zero(A @ M, A, M), b - A @ t, _rounding_to_zero(Ae @ M, Ae, M),
                             be - Ae @ t)
 
 
-def _rounding_to_zero(AM, A, scale: float = 1.0):
-    """``AM`` (rows of ``A`` restricted or mapped) with the rows that are rounding residue set to 0.
+def _rounding_to_zero(AM, A, M=None):
+    """``AM`` (rows of ``A`` restricted or mapped by ``M``) with the rows that are rounding residue set to 0.
 
     A row of ``A`` that is orthogonal to the map (or to the kept coordinates) up to rounding, e.g.
     the facet normal ``(-1.9e-16, 1)`` of a triangle computed from its vertices, restricted to the
     first coordinate, leaves ``-1.9e-16 z <= 0``; normalised, that is ``z >= 0``, which cut a
-    segment down to a point.  Such rows (below 1e-12 of the row they came from) become the
-    constant rows ``0 <= b`` they are."""
+    segment down to a point.  Such rows (below 1e-12 of the row they came from, times the
+    spectral norm of ``M`` when given) become the constant rows ``0 <= b`` they are."""
     if AM.shape[0] == 0:
         return AM
-    small = np.linalg.norm(AM, axis=1) <= MAP_RESIDUE_REL * np.linalg.norm(A, axis=1) * scale
+    rn = np.sqrt(np.einsum("ij,ij->i", AM, AM))
+    an = np.sqrt(np.einsum("ij,ij->i", A, A))
+    if M is not None:
+        # the spectral norm (an SVD) only when a row is below the threshold with the Frobenius
+        # norm, which bounds it from above: otherwise no row can be residue
+        if M.size == 0:
+            return AM
+        if np.all(rn > MAP_RESIDUE_REL * an * float(np.sqrt(np.einsum("ij,ij->", M, M)))):
+            return AM
+        an = an * float(np.linalg.norm(M, 2))
+    small = rn <= MAP_RESIDUE_REL * an
     if np.any(small):
         AM = AM.copy()
         AM[small] = 0.0

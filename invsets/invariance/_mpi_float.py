@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry.lp import count_lps, max_linear, warm_highspy_preferred
+from ..geometry.lp import count_lps, max_linear, max_linear_dual, warm_highspy_preferred
 from ..geometry.polytope import Polytope
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
 from ..geometry.support_oracle import SupportOracle
-from ..tolerance import as_tolerance
+from ..tolerance import LP_CERT_REL, as_tolerance
 from ._mpi_info import InvariantSetInfo
 from ._spectral import steady_state_projector
 
@@ -112,6 +112,13 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
     ck = np.zeros(n)
     history = []
     final = None  # the last iterate as a Polytope, when the exactness check below built it
+    grown = False  # whether a row was added to (or removed from) the rows of X
+    # candidate rows dropped without a clear margin, (row, offset, slack allowed), for the exactness
+    # check of low-dimensional sets below; None once that check can no longer use them
+    # (each row of the final iterate is a row of X or a candidate that was added, so its successor
+    # was a candidate of the next step: kept, or dropped; the contraction rows are no such rows)
+    near = [] if n <= _EXACT_CHECK_DIM and G.shape[0] == F.shape[0] else None
+    margin = max(tol, 1e-9)  # a drop "with a clear margin" cuts by less than -margin
     last_reduced = G.shape[0]
     reason, k = "max_iter", 0
     pruned_viol = -np.inf  # largest violation of a row dropped as redundant: the invariance defect
@@ -131,6 +138,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     break
                 # constant rows 0 <= off: satisfied (within tol), never cut again
                 pruned_viol = max(pruned_viol, float(np.max(-off[zero])))
+                if near is not None and np.any(off[zero] <= margin):
+                    near = None  # a nearly constant row near 0 <= 0: the vertex check decides
                 cn[zero] = 1.0
             cand, off = cand / cn[:, None], off / cn
             if not fixed_origin and (x0 is None or np.any(G @ x0 > g)):
@@ -179,7 +188,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                 oracle = SupportOracle(G, g)
             for i in np.flatnonzero(~add & ~zero):
                 key = int(alive[i])
-                if mirror is not None and int(mirror[key]) in by_lp:
+                derived = mirror is not None and int(mirror[key]) in by_lp
+                if derived:
                     val, xm = by_lp[int(mirror[key])]
                     val, x = val - off[int(mate[i])] + off[i], (None if xm is None else 2 * centre - xm)
                 else:
@@ -196,6 +206,12 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                         new_wit[i] = x
                 else:
                     pruned_viol = max(pruned_viol, float(cut[i]))  # redundant for good (see docstring)
+                    if near is not None and not derived and cut[i] >= -margin - _FAR_REL * (1.0 + abs(off[i])):
+                        # (a row whose value came from its mirror's LP has its mirror's cut: the
+                        # symmetric final set holds one exactly when it holds the other)
+                        near.append((cand[i], float(off[i]), _EXACT_SLACK / float(cn[i])))
+                        if len(near) > _NEAR_MAX:
+                            near = None
                     if oracle is not None:
                         oracle.drop(key)
                 if x is not None:
@@ -206,6 +222,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             if new_pts:
                 pool = np.vstack([pool, np.array(new_pts)])
             Gn, gn = cand[add], off[add]
+            grown |= Gn.shape[0] > 0
             G = np.concatenate([G, Gn])
             g = np.concatenate([g, gn])
             if oracle is not None:
@@ -221,6 +238,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     break
                 G, g = red.A, red.b
                 if red.Ae.shape[0]:
+                    near = None  # equality rows of the reduced form are no candidates' rows
                     G = np.vstack([G, red.Ae, -red.Ae])
                     g = np.concatenate([g, red.be, -red.be])
                 last_reduced = G.shape[0]
@@ -238,10 +256,13 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                 exact_possible = not (unit or unstable) or (contraction is not None and np.all(
                     (np.abs(np.abs(ev_all) - 1) > 1e-9) | (np.abs(ev_all - 1) <= 1e-7)))
                 exact_possible |= pruned_viol < -max(tol, 1e-9)
-                if pruned_viol <= 1e-10 and not exact_possible and n <= 4:
-                    # the set may still be exactly invariant (e.g. X itself): check its vertices
-                    final = Polytope._from_h(G, g)
-                    exact_possible = _vertex_violation(A, c, G, g, final) <= 1e-12
+                if pruned_viol <= 1e-10 and not exact_possible and n <= _EXACT_CHECK_DIM:
+                    # the set may still be exactly invariant (e.g. X itself): the rows dropped without
+                    # a clear margin hold on it by tight LP certificates, or else its vertices decide
+                    exact_possible = near is not None and _near_rows_hold(G, g, near)
+                    if not exact_possible:
+                        final = _iterate(X, G, g, grown)
+                        exact_possible = _vertex_violation(A, c, G, g, final) <= _EXACT_SLACK
                 reason = "finitely determined" if pruned_viol <= 1e-10 and exact_possible else "tolerance"
                 break
         n_lps = counter.total
@@ -250,11 +271,21 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
         return empty(k, n_lps, history)
     # one Polytope for the vertex check and the minimal form: its canonical rows and vertices are
     # computed once and carried over to the result
-    O = (final if final is not None else Polytope._from_h(G, g)).minimal()
+    O = (final if final is not None else _iterate(X, G, g, grown)).minimal()
     maxviol = step_cut if reason == "max_iter" else pruned_viol
     inf = InvariantSetInfo(reason != "max_iter", reason, k, float(maxviol), unit, n_lps, tuple(history),
                            tol, contraction, unstable_eigenvalues=unstable)
     return O, inf
+
+
+def _iterate(X, G, g, grown):
+    """The current iterate ``{G x <= g}`` as a Polytope: ``X``'s canonical form itself when no row
+    was added (``G`` holds ``X``'s canonical rows, equalities as two rows: ``X`` is invariant),
+    so that its canonical form and vertices are not computed a second time."""
+    can = X._canon()
+    if not grown and G.shape[0] == can.A.shape[0] + 2 * can.Ae.shape[0]:
+        return X.minimal()
+    return Polytope._from_h(G, g)
 
 
 _POOL = 200  # earlier LP maximisers kept as witnesses
@@ -265,6 +296,38 @@ _POOL = 200  # earlier LP maximisers kept as witnesses
 # slowly converging 5-8-state MPI sets with 200-400 facets took about the same time either way
 # (Intel Xeon, 2026-12-15).
 _REDUCE_ROWS = 800
+
+
+#: the exactness check of a stop without a clear margin (the end of the iteration) runs up to this
+#: dimension; each successor row may exceed its offset by _EXACT_SLACK there (rows of G scale)
+_EXACT_CHECK_DIM = 4
+_EXACT_SLACK = 1e-12
+#: a dropped row counts as dropped "with a clear margin" only beyond the certificate's accuracy
+#: (LP_CERT_REL, relative) on top of the margin
+_FAR_REL = 2 * LP_CERT_REL
+#: the near rows are checked one LP each; beyond this many the vertex check is cheaper
+_NEAR_MAX = 64
+#: a tight dual certificate: residual of ``y^T G = r`` (``y >= 0``) at most this, relative to ``|r|``
+_TIGHT_DUAL_REL = 1e-14
+
+
+def _near_rows_hold(G, g, near) -> bool:
+    """Whether every row ``r x <= off`` of ``near`` holds on ``{G x <= g}`` up to its slack, each
+    proved by the dual of one LP: ``y >= 0`` with ``y^T G = r`` to :data:`_TIGHT_DUAL_REL` and
+    ``y^T g <= off + slack`` bound ``r x`` on the whole set (LP duality).  A successor of a row of
+    the final iterate either is a row of it or was dropped: with a clear margin (its certified LP
+    value against a larger iterate bounds it), or near its offset and then in ``near``.  So this
+    proves the final iterate invariant to the slack, where the vertex check proves it on the
+    vertices; ``False`` means "not proved" (the vertex check decides then)."""
+    for r, off, slack in near:
+        val, x, y = max_linear_dual(r, G, g)
+        if y is None or not val <= off + slack:
+            return False
+        y = np.maximum(y, 0.0)
+        if not (float(y @ g) <= off + slack
+                and float(np.abs(y @ G - r).max()) <= _TIGHT_DUAL_REL * (1.0 + float(np.abs(r).max()))):
+            return False
+    return True
 
 
 def _vertex_violation(A, c, G, g, P=None) -> float:

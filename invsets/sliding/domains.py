@@ -59,7 +59,7 @@ def _check(design: SlidingDesign, X: Polytope, U: Polytope, need_origin: bool = 
                     f"{name} with a box of the physical range, e.g. {name} & Polytope.box(-l, l)"
                 )
             # (a full-dimensional set's canonical rows have b > 0 exactly when 0 is interior)
-            if np.any(S.minimal().b <= 0):
+            if np.any(S._canon().b <= 0):
                 raise AssumptionError(
                     f"{name} must contain the origin in its interior (section 4.2.1); shift the coordinates "
                     "so that the operating point is at 0"

@@ -181,12 +181,14 @@ def test_minimal_leaves_the_blas_thread_count_as_it_was():
     after = [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
     assert after == before
     assert keep.A.shape[0] == naive_redundant_rows(A, b, DEFAULT_TOL).size
+    # the libraries minrep limits (found once; threadpool_info may list more loaded since)
+    limited = [c.get_num_threads() for c in minrep._blas_libs()]
     with minrep._one_blas_thread():
         with minrep._one_blas_thread():  # nested: one limit
             inner = [c.get_num_threads() for c in minrep._blas_libs()]
         assert all(k == 1 for k in inner)
         assert all(c.get_num_threads() == 1 for c in minrep._blas_libs())
-    assert [c.get_num_threads() for c in minrep._blas_libs()] == before
+    assert [c.get_num_threads() for c in minrep._blas_libs()] == limited
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, 5, 6])
