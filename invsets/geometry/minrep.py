@@ -79,7 +79,7 @@ from .lp import RowLPs, _tick
 from .planar import polygon_vertices
 # DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
 from .lp._daqp_backend import _DAQP_LP_SETTINGS as _DAQP_SETTINGS
-from .lp._daqp_backend import _daqp_array, _one_sided
+from .lp._daqp_backend import _daqp_array, _one_sided, crossover_applies
 
 try:
     import daqp as _daqp
@@ -854,8 +854,9 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
     if not proved.all():
         cutting = []
         lps = RowLPs(AK, bK)
-        # without its local LPs, _removed_by_lps asked DAQP this very LP already
-        again = K.size >= max(3 * (_LOCAL_PER_DIM * d + 2), _LOCAL_MIN_ROWS)
+        # without its local LPs, _removed_by_lps asked DAQP this very LP already; asking again
+        # pays only where the LP facade finishes an uncertified DAQP answer by a crossover
+        again = K.size >= max(3 * (_LOCAL_PER_DIM * d + 2), _LOCAL_MIN_ROWS) or crossover_applies(d)
         for i in (~proved).nonzero()[0]:
             value, x, _ = lps.max(AR[i], daqp=again)
             if x is None:

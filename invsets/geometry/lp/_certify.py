@@ -1,8 +1,9 @@
 """Certificates: an LP optimum is accepted only when proved from both sides.
 
 :func:`_certified` (primal point, dual multipliers, both giving the value), :func:`_lp_certified`
-(the same for ``min c . x`` with equality rows), :func:`_feasible` (primal feasibility alone) and
-:func:`_polish` (a few primal simplex pivots that finish a nearly optimal basis)."""
+(the same for ``min c . x`` with equality rows), :func:`_feasible` (primal feasibility alone),
+:func:`_polish` (a few primal simplex pivots that finish a nearly optimal basis) and
+:func:`_crossover` (a vertex basis from a nearly optimal point that is not a vertex)."""
 
 from __future__ import annotations
 
@@ -58,7 +59,7 @@ def _certified(a, G, g, x, y, val, tol) -> bool:
 _max, _min, _abs = np.maximum.reduce, np.minimum.reduce, np.absolute
 
 
-def _polish(a, G, g, basis, max_pivots):
+def _polish(a, G, g, basis, max_pivots, Binv=None):
     """Finish a nearly optimal simplex basis of ``max a . x s.t. G x <= g`` with a few pivots.
 
     cddlib stops as soon as its reduced costs exceed -1e-7 (its floating-point zero), so it can
@@ -68,15 +69,17 @@ def _polish(a, G, g, basis, max_pivots):
     with the most negative multiplier, move along the edge to the first row that blocks -- until
     every multiplier is ``>= -1e-13`` or ``max_pivots`` pivots are spent.  Returns ``(val, x, y)``
     when the final vertex passes :func:`_certified`, else None (the caller's fallback decides).
+    ``Binv``: the inverse of ``G[basis]`` when the caller has it.
     """
     m, d = G.shape
     B = [int(i) for i in basis]
     if len(B) != d or len(set(B)) != d:
         return None
-    try:
-        Binv = np.linalg.inv(G[B])
-    except np.linalg.LinAlgError:
-        return None
+    if Binv is None:
+        try:
+            Binv = np.linalg.inv(G[B])
+        except np.linalg.LinAlgError:
+            return None
     for _ in range(max_pivots + 1):
         yB = a @ Binv
         i = int(yB.argmin())
@@ -104,6 +107,83 @@ def _polish(a, G, g, basis, max_pivots):
         Binv = Binv - np.outer(col, u @ Binv) / den
         B[i] = k
     return None
+
+
+def _crossover(a, G, g, x, active):
+    """A vertex basis for :func:`_polish` from a feasible, nearly optimal point ``x`` of
+    ``max a . x s.t. G x <= g`` on which fewer than ``d`` rows are active (``active``, linearly
+    independent): the answer of DAQP's proximal LP iterations, which stop inside an optimal face
+    when the objective is nearly parallel to a row (the near-parallel rows of MPI sets), so that
+    its multipliers do not certify the optimum.
+
+    The basis is completed by *phantom* rows, coordinate rows ``e_j x <= e_j x`` tight at ``x``
+    (the coordinates left over by a pivoted elimination of the active rows, so that the basis is
+    regular); each phantom row in turn leaves, along the edge direction that does not decrease
+    ``a . x``, to the first real row that blocks it (a ratio test, as one primal simplex pivot),
+    so that the vertex reached is feasible and at least as good.  Returns ``(B, B_inv)``: the
+    ``d`` real rows of that vertex and the inverse of ``G[B]``; or None (an edge no row blocks,
+    a nearly singular basis)."""
+    m, d = G.shape
+    I = [int(i) for i in active]
+    k = len(I)
+    if k > d or len(set(I)) != k:
+        return None
+    # pivot columns of the active rows (Gaussian elimination with partial pivoting)
+    R = G[I].copy()
+    cols = []
+    for r in range(k):
+        c = int(np.abs(R[r]).argmax())
+        p = R[r, c]
+        if not abs(p) > 1e-9:
+            return None  # (DAQP's active rows are independent; this is rounding)
+        cols.append(c)
+        if r + 1 < k:
+            R[r + 1:] -= np.outer(R[r + 1:, c] / p, R[r])
+    rest = [j for j in range(d) if j not in cols]
+    M = np.zeros((d, d))
+    M[:k] = G[I]
+    M[np.arange(k, d), rest] = 1.0
+    try:
+        Binv = np.linalg.inv(M)
+    except np.linalg.LinAlgError:
+        return None
+    x = Binv @ np.concatenate([g[I], x[rest]])  # on the active rows (DAQP's point is within 1e-11)
+    slack = g - G @ x
+    free = np.ones(m, dtype=bool)
+    free[I] = False
+    B = I + [-1] * (d - k)
+    t = np.empty(m)
+    for i in range(k, d):
+        e = Binv[:, i]  # M e = e_i: phantom row i becomes slack, the other rows of M stay tight
+        for sign in (1.0, -1.0) if a @ e >= 0.0 else (-1.0, 1.0):
+            Ge = G @ e if sign > 0 else -(G @ e)
+            blocks = Ge > _EDGE_BLOCK
+            blocks &= free
+            if blocks.any():
+                break
+            if sign * (a @ e) > _EDGE_BLOCK * (1.0 + float(np.abs(a).max())):
+                return None  # unbounded towards a better value
+        else:
+            return None
+        e = sign * e
+        t.fill(np.inf)
+        np.divide(np.maximum(slack, 0.0), Ge, out=t, where=blocks)
+        r = int(t.argmin())
+        x = x + t[r] * e
+        slack -= t[r] * Ge
+        u = G[r] - M[i]  # row i of M becomes G[r]: Sherman-Morrison update of the inverse
+        col = Binv[:, i]
+        den = 1.0 + u @ col
+        if abs(den) < 1e-10:
+            return None
+        Binv = Binv - np.outer(col, u @ Binv) / den
+        M[i] = G[r]
+        B[i] = r
+        free[r] = False
+    return B, Binv
+
+
+_EDGE_BLOCK = 1e-12  # a row blocks an edge when it grows by more than this per unit step
 
 
 def _lp_certified(c, A_ub, b_ub, A_eq, b_eq, x, u, v, fun, tol=_CERT_TOL) -> bool:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...tolerance import DAQP_PRIMAL_TOL
-from ._certify import _CERT_TOL, _certified, _lp_certified
+from ._certify import _CERT_TOL, _certified, _crossover, _lp_certified, _polish
 from ._counting import _tick
 from ._result import LPResult
 
@@ -80,7 +80,35 @@ def _daqp_max(a, G, g):
         return None
     x, y = out
     val = float(a @ x)
-    return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+    if _certified(a, G, g, x, y, val, _CERT_TOL):
+        return val, x, y
+    # DAQP's proximal iterations stopped inside an optimal face (fewer than d active rows, a
+    # multiplier residual of 1e-7..1e-6): a vertex basis from its point and a few primal simplex
+    # pivots finish it, in _CROSSOVER_DIMS variables
+    if not crossover_applies(a.shape[0]):
+        return None
+    vertex = _crossover(a, G, g, x, np.flatnonzero(y > 0.0))
+    return None if vertex is None else _polish(a, G, g, vertex[0], _POLISH_PIVOTS * a.shape[0], vertex[1])
+
+
+# Measured on every LP of the 48 sliding domains of benchmarks/invsets.py whose DAQP answer failed
+# the certificate, both routes timed on the same LP (AMD EPYC, 2026-12-24; the crossover route
+# pays the old one on top where it does not certify), in ms over all of them:
+#   variables        2     3     4     5     6      7      8      9     10
+#   LPs              2    14     8    38    87     76    305     99    185
+#   certified        2    14     8    37    86     51    194     74     71
+#   crossover route 0.13  1.28  1.48  5.87 16.8   25.5  194.8   37.9  197.5
+#   cddlib/highspy  0.13  0.88  5.04  8.20 32.0   16.9  116.3   38.3  122.4
+# (small cddlib LPs in 2-3 variables are cheap; from 7 variables on the polish often ends without
+# a certificate after many degenerate pivots)
+_CROSSOVER_DIMS = (4, 6)
+
+
+def crossover_applies(n: int) -> bool:
+    """Whether :func:`_daqp_max` finishes an uncertified DAQP answer in ``n`` variables by a
+    crossover (so that asking DAQP again can still pay where its answer was refused once)."""
+    return _CROSSOVER_DIMS[0] <= n <= _CROSSOVER_DIMS[1]
+_POLISH_PIVOTS = 2  # pivots per variable after a crossover (the LPs above needed at most 7 in 6)
 
 
 _ONE_SIDED: dict = {}  # m -> (lower bounds -inf, senses 0) of an LP with m one-sided rows

@@ -1,0 +1,99 @@
+"""The crossover that finishes DAQP's uncertified LP answers (``lp._certify._crossover`` and
+``_polish``, called by ``lp._daqp_backend._daqp_max``), checked against scipy's HiGHS called
+directly and against hand-solved LPs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+import invsets.geometry.lp._daqp_backend as db
+from invsets.geometry.lp._certify import _CERT_TOL, _certified, _crossover, _polish
+
+pytestmark = pytest.mark.skipif(not db.available(), reason="DAQP not installed")
+
+
+def _highs_max(a, G, g):
+    # HiGHS at tight tolerances (at its default 1e-7 it stops up to ~1e-7 below the optimum of
+    # these nearly degenerate LPs)
+    res = linprog(-a, A_ub=G, b_ub=g, bounds=(None, None), method="highs",
+                  options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
+    assert res.status == 0, res.message
+    return -res.fun
+
+
+def _box(d):
+    return np.vstack([np.eye(d), -np.eye(d)]), np.ones(2 * d)
+
+
+def test_crossover_from_the_middle_of_a_facet_reaches_a_vertex():
+    G, g = _box(3)
+    a = np.array([1.0, 0.0, 0.0])  # max x1 over the cube: the whole facet x1 = 1 is optimal
+    x = np.array([1.0, 0.2, -0.3])  # a point inside that facet, row 0 active
+    B, Binv = _crossover(a, G, g, x, [0])
+    assert 0 in B and len(set(B)) == 3
+    np.testing.assert_allclose(Binv @ G[B], np.eye(3), atol=1e-12)
+    v = Binv @ g[B]
+    assert np.all(G @ v <= g + 1e-12) and v[0] == pytest.approx(1.0)  # a feasible vertex, same value
+    val, xo, y = _polish(a, G, g, B, 6, Binv)
+    assert val == pytest.approx(1.0) and _certified(a, G, g, xo, y, val, _CERT_TOL)
+
+
+def test_crossover_with_no_active_row_starts_from_the_coordinates():
+    G, g = _box(4)
+    a = np.array([1.0, 2.0, -1.0, 0.5])
+    B, Binv = _crossover(a, G, g, np.zeros(4), [])
+    out = _polish(a, G, g, B, 8, Binv)
+    assert out is not None and out[0] == pytest.approx(4.5)  # sum |a_i|
+
+
+def test_crossover_refuses_an_unbounded_direction():
+    G = np.array([[1.0, 0.0]])  # x1 <= 1 only: max x1 + x2 is unbounded
+    assert _crossover(np.array([1.0, 1.0]), G, np.ones(1), np.array([1.0, 0.0]), [0]) is None
+
+
+def _near_parallel_lp(rng, d, m):
+    """Rows that come in families of nearly parallel normals (as an MPI iteration leaves them),
+    and an objective within 1e-7 of one of them: DAQP's proximal LP mode stops inside the optimal
+    face there, with a multiplier residual that fails the 1e-9 certificate."""
+    base = rng.standard_normal((m // 4, d))
+    G = np.vstack([base + 1e-6 * rng.standard_normal(base.shape) for _ in range(4)])
+    G = np.vstack([G, np.eye(d), -np.eye(d)])
+    G /= np.linalg.norm(G, axis=1)[:, None]
+    g = 1.0 + 0.01 * rng.random(G.shape[0])
+    a = G[0] + 1e-7 * rng.standard_normal(d)
+    return a, np.ascontiguousarray(G), g
+
+
+@pytest.mark.parametrize("d", [4, 5, 6])
+def test_daqp_answers_finished_by_the_crossover_agree_with_highs(d):
+    rng = np.random.default_rng(1000 + d)
+    finished = 0
+    for _ in range(40):
+        a, G, g = _near_parallel_lp(rng, d, 40)
+        lower, sense = db._one_sided(G.shape[0])
+        out = db._daqp_lp(-a, G, g, lower, sense)
+        assert out is not None
+        x, y = out
+        refused = not _certified(a, G, g, x, y, float(a @ x), _CERT_TOL)
+        res = db._daqp_max(a, G, g)
+        if res is None:
+            continue  # left to the next back end (cddlib / HiGHS), as before
+        val, xo, yo = res
+        assert _certified(a, G, g, xo, yo, val, _CERT_TOL)
+        assert val == pytest.approx(_highs_max(a, G, g), abs=1e-8)
+        finished += refused
+    assert finished >= 5, finished  # the crossover did run and certify (not a vacuous check)
+
+
+def test_no_crossover_outside_its_dimensions(monkeypatch):
+    calls = []
+    monkeypatch.setattr(db, "_crossover", lambda *a: calls.append(a) or None)
+    rng = np.random.default_rng(7)
+    for d in (2, 3, 7, 8):
+        for _ in range(10):
+            db._daqp_max(*_near_parallel_lp(rng, d, 40))
+    assert calls == []
+    assert not db.crossover_applies(3) and db.crossover_applies(4) and db.crossover_applies(6)
+    assert not db.crossover_applies(7)
