@@ -28,9 +28,16 @@ ZOOM = 3.0
 
 @functools.lru_cache(maxsize=2)
 def run(steps: int = STEPS) -> dict:
-    """``{"MPC": Run, "RHSC": Run}`` with the stored tuning (two processes)."""
+    """``{"MPC": Run, "RHSC": Run}`` with the stored tuning: each closed loop alone,
+    :data:`REPEATS` times in alternating order, each step's solve time the median over them
+    (``run_both``)."""
     rec = tuning.load()
-    return scenario.run_both({k: rec[k]["params"] for k in ("RHSC", "MPC")}, steps)
+    return scenario.run_both({k: rec[k]["params"] for k in ("RHSC", "MPC")}, steps, repeats=REPEATS)
+
+
+#: closed loops per controller in :func:`run` (0.3 s each for the main job's 250 steps): the
+#: median over five is robust to a slow phase of the shared VM that hits two of them
+REPEATS = 5
 
 
 def _pair(axes, t, mpc, rhsc, ref, ylabel):

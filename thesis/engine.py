@@ -2,7 +2,7 @@
 figures 6.2-6.4.
 
 :func:`thesis_rows` runs both closed loops of :mod:`applications.engine` with the stored tuning
-(two processes) for the first ``HARNESS_STEPS = 250`` of the thesis' 1876 steps (4 of 30 s:
+(each alone, five times in alternating order, for solve times that compare) for the first ``HARNESS_STEPS = 250`` of the thesis' 1876 steps (4 of 30 s:
 the transient, where nearly all of the error is; the full run takes about a minute of wall time
 on the 2 loaded cores with the sqp solver, several with SLSQP, and is taken from the stored run) and returns rows for the checks of issue 12 and the
 thesis' claims (RHSC/MPC ratios of tables 6.1/6.2) on it; the claims on the full run and

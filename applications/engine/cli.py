@@ -30,8 +30,13 @@ def add_arguments(parser) -> None:
                         help="rerun the tuning procedure (minutes) and store it in tuning.json")
     parser.add_argument("--steps", type=int, default=S.STEPS,
                         help=f"closed-loop steps (default {S.STEPS}, the thesis' 30 s)")
-    parser.add_argument("--workers", type=int, default=2, choices=(1, 2),
-                        help="processes for the two closed loops (default 2)")
+    parser.add_argument("--workers", type=int, default=1, choices=(1, 2),
+                        help="1 (default): the closed loops one after the other, each controller "
+                             "alone; 2: two processes at once (half the wall time, but each loop's "
+                             "solve times disturbed by the other)")
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="with --workers 1: closed loops per controller in alternating order, "
+                             "each step's solve time the median over them (default 3)")
 
 
 def checks(runs: dict, t1: dict, t2: dict, steps: int = S.STEPS) -> list[tuple[str, bool, str]]:
@@ -58,8 +63,8 @@ def checks(runs: dict, t1: dict, t2: dict, steps: int = S.STEPS) -> list[tuple[s
     return out
 
 
-def compute(params: dict, steps: int = S.STEPS, workers: int = 2):
-    runs = S.run_both(params, steps, workers=workers)
+def compute(params: dict, steps: int = S.STEPS, workers: int = 1, repeats: int = 3):
+    runs = S.run_both(params, steps, workers=workers, repeats=repeats)
     return runs, scoring.table_6_1(runs), scoring.table_6_2(runs)
 
 
@@ -71,7 +76,10 @@ def run(args) -> int:
         print(f"stored {tuning.STORED}", file=sys.stderr)
     rec = tuning.load()
     params = {k: rec[k]["params"] for k in ("RHSC", "MPC")}
-    runs, t1, t2 = compute(params, args.steps, args.workers)
+    if args.repeats < 1:
+        print(f"--repeats must be at least 1, got {args.repeats}", file=sys.stderr)
+        return 2
+    runs, t1, t2 = compute(params, args.steps, args.workers, args.repeats)
     print(f"engine cold start, {args.steps} steps of {S.M.TS * 1e3:.0f} ms, N = {S.N}, "
           f"solver {S.SETTINGS.solver!r} (max {S.SETTINGS.max_iterations} iterations, tol "
           f"{S.SETTINGS.tol:g}) for both")

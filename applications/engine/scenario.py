@@ -263,16 +263,39 @@ def _run_one(args):
     return run(build(name, params), steps, name=name, params=params)
 
 
-def run_both(params: dict, steps: int = STEPS, *, workers: int = 2) -> dict:
-    """``{"MPC": Run, "RHSC": Run}`` with ``params = {"RHSC": {...}, "MPC": {...}}``; the two
-    closed loops run in two processes when ``workers >= 2`` (solve times are then measured
-    while the other controller runs on the second core)."""
+def run_both(params: dict, steps: int = STEPS, *, workers: int = 1, repeats: int = 1) -> dict:
+    """``{"MPC": Run, "RHSC": Run}`` with ``params = {"RHSC": {...}, "MPC": {...}}``.
+
+    ``workers=1`` (default): the closed loops run one after the other in this process, each
+    controller alone as in the thesis, ``repeats`` times each in alternating order (MPC, RHSC,
+    RHSC, MPC, ...); every repetition must give the same trajectory (the controllers are
+    deterministic; a difference raises :class:`RuntimeError`), and each step's solve time is the
+    median over the repetitions.  On the shared 2-core VM the mean solve time of a 250-step
+    closed loop run alone varies by a few per cent between runs (RHSC 0.96-1.01 ms, MPC
+    1.11-1.27 ms in eight alternating runs, 2026-12-24), while two loops at once in two
+    processes (``workers=2``, half the wall time, one run each) or taking turns step by step in
+    one process disturb each other's timings by 10-40 %, enough to flip the thesis' claim "RHSC
+    mean solve time < MPC's" (``NOTES.md``)."""
     jobs = [("MPC", params["MPC"], steps), ("RHSC", params["RHSC"], steps)]
     if workers >= 2:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=2) as ex:
             out = list(ex.map(_run_one, jobs))
-    else:
-        out = [_run_one(j) for j in jobs]
-    return {r.name: r for r in out}
+        return {r.name: r for r in out}
+    repeats = max(1, int(repeats))
+    reps: dict[str, list[Run]] = {"MPC": [], "RHSC": []}
+    for k in range(repeats):
+        for job in (jobs if k % 2 == 0 else jobs[::-1]):
+            reps[job[0]].append(_run_one(job))
+    out = {}
+    for name, runs in reps.items():
+        first = runs[0]
+        if any(not np.array_equal(r.u, first.u) for r in runs[1:]):
+            raise RuntimeError(f"run_both: the repetitions of the {name} closed loop differ (not deterministic)")
+        if len(runs) > 1:
+            first = dataclasses.replace(
+                first, solve_times=np.median([r.solve_times for r in runs], axis=0),
+                wall_time=float(np.median([r.wall_time for r in runs])))
+        out[name] = first
+    return out

@@ -132,3 +132,49 @@ def test_actuator_projects_onto_bounds_and_rate_bounds():
     out = ok.step(S.X0, u_prev=list(S.U_PREV))
     assert ok.projections[-1] <= 1e-5
     assert (out is real) == (ok.projections[-1] == 0.0)
+
+
+def _fake_run(name, solve_times, u=None):
+    steps = len(solve_times)
+    z = np.zeros((steps, 3))
+    return S.Run(name, np.zeros((steps + 1, 4)), z if u is None else u, z, z, np.ones(steps),
+                 np.array(solve_times, dtype=float), ["ok"] * steps, np.zeros(steps, dtype=bool),
+                 float(sum(solve_times)), {}, None)
+
+
+def test_run_both_repeats_alone_in_alternating_order_with_per_step_medians(monkeypatch):
+    calls = []
+    times = {"MPC": [[3.0, 1.0], [2.0, 5.0], [1.0, 4.0]], "RHSC": [[9.0, 2.0], [1.0, 3.0], [2.0, 1.0]]}
+
+    def fake(job, progress=None):
+        name = job[0]
+        k = sum(1 for c in calls if c == name)
+        calls.append(name)
+        return _fake_run(name, times[name][k])
+
+    monkeypatch.setattr(S, "_run_one", fake)
+    runs = S.run_both({"MPC": {}, "RHSC": {}}, steps=2, repeats=3)
+    assert calls == ["MPC", "RHSC", "RHSC", "MPC", "MPC", "RHSC"]  # each alone, order alternating
+    np.testing.assert_array_equal(runs["MPC"].solve_times, [2.0, 4.0])  # per-step medians
+    np.testing.assert_array_equal(runs["RHSC"].solve_times, [2.0, 2.0])
+    assert runs["MPC"].wall_time == 5.0 and runs["RHSC"].wall_time == 4.0  # medians of 4, 7, 5 and 11, 4, 3
+
+
+def test_run_both_refuses_repetitions_that_differ(monkeypatch):
+    n = {"k": 0}
+
+    def fake(job, progress=None):
+        n["k"] += 1
+        return _fake_run(job[0], [1.0, 1.0], u=np.full((2, 3), float(n["k"])))
+
+    monkeypatch.setattr(S, "_run_one", fake)
+    with pytest.raises(RuntimeError, match="not deterministic"):
+        S.run_both({"MPC": {}, "RHSC": {}}, steps=2, repeats=2)
+
+
+def test_repeated_closed_loops_are_the_same_closed_loop(short_runs):
+    params = {"RHSC": tuning.HAND["RHSC"], "MPC": tuning.HAND["MPC"]}
+    again = S.run_both(params, steps=12, repeats=2)
+    for name in ("MPC", "RHSC"):
+        np.testing.assert_array_equal(again[name].u, short_runs[name].u)
+        np.testing.assert_array_equal(again[name].iterations, short_runs[name].iterations)
