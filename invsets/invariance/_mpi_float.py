@@ -132,7 +132,8 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             off = f[alive] - Fa @ ck
             cn = np.sqrt(np.einsum("ij,ij->i", cand, cand))  # row norms (np.linalg.norm: 3x the cost)
             zero = cn <= 1e-14
-            if zero.any():
+            zany = bool(zero.any())
+            if zany:
                 if np.any(off[zero] < -tol):
                     reason = "empty"
                     break
@@ -172,7 +173,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             vals = W @ cand.T
             best = np.argmax(vals, axis=0)
             cut = vals[best, np.arange(cand.shape[0])] - off
-            add = (cut > tol) & ~zero
+            add = (cut > tol) & ~zero if zany else cut > tol
             new_wit = W[best]
             # 2. one LP for each candidate no witness decided; in a centrally symmetric iteration
             #    the mirror of a decided row gets the same cut and the mirrored maximiser
@@ -186,7 +187,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             warm = warm_highspy_preferred(n, G.shape[0])  # G is fixed during the step's LPs
             if warm and oracle is None:
                 oracle = SupportOracle(G, g)
-            for i in np.flatnonzero(~add & ~zero):
+            for i in np.flatnonzero(~add & ~zero if zany else ~add).tolist():
                 key = int(alive[i])
                 derived = mirror is not None and int(mirror[key]) in by_lp
                 if derived:
@@ -218,7 +219,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     new_pts.append(x)
             if reason == "empty":
                 break
-            step_cut = float(np.max(cut[~zero], initial=-np.inf))
+            step_cut = float(np.max(cut[~zero], initial=-np.inf)) if zany else float(cut.max(initial=-np.inf))
             if new_pts:
                 pool = np.vstack([pool, np.array(new_pts)])
             Gn, gn = cand[add], off[add]
