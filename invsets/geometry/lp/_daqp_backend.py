@@ -108,6 +108,8 @@ def crossover_applies(n: int) -> bool:
     """Whether :func:`_daqp_max` finishes an uncertified DAQP answer in ``n`` variables by a
     crossover (so that asking DAQP again can still pay where its answer was refused once)."""
     return _CROSSOVER_DIMS[0] <= n <= _CROSSOVER_DIMS[1]
+
+
 _POLISH_PIVOTS = 2  # pivots per variable after a crossover (the LPs above needed at most 7 in 6)
 
 
