@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 import invsets.geometry.lp._daqp_backend as db
@@ -97,3 +99,42 @@ def test_no_crossover_outside_its_dimensions(monkeypatch):
     assert calls == []
     assert not db.crossover_applies(3) and db.crossover_applies(4) and db.crossover_applies(6)
     assert not db.crossover_applies(7)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31 - 1), d=st.integers(2, 6), k=st.integers(0, 3))
+def test_crossover_and_polish_from_any_face_point_reach_the_optimum(seed, d, k):
+    """From a point on ``k`` random facets of a random bounded polytope (not a vertex), the
+    crossover reaches a feasible vertex no worse than the point, and whatever the polish then
+    certifies is HiGHS's optimum."""
+    rng = np.random.default_rng(seed)
+    G = rng.standard_normal((4 * d, d))
+    G = np.vstack([G, np.eye(d), -np.eye(d)])  # bounded
+    G /= np.linalg.norm(G, axis=1)[:, None]
+    g = 1.0 + rng.random(G.shape[0])
+    a = rng.standard_normal(d)
+    k = min(k, d - 1)
+    # a point on k facets: from the origin (interior), walk to k rows in turn within their intersection
+    x, active = np.zeros(d), []
+    for _ in range(k):
+        if active:
+            Q, _ = np.linalg.qr(G[active].T, mode="complete")
+            p = Q[:, len(active):] @ rng.standard_normal(d - len(active))
+        else:
+            p = rng.standard_normal(d)
+        Gp = G @ p
+        Gp[active] = 0.0
+        up = np.flatnonzero(Gp > 1e-9)
+        t = (g[up] - G[up] @ x) / Gp[up]
+        j = int(up[t.argmin()])
+        x = x + t.min() * p
+        active.append(j)
+    out = _crossover(a, G, g, x, active)
+    assert out is not None
+    B, Binv = out
+    v = Binv @ g[B]
+    assert np.all(G @ v <= g + 1e-9) and a @ v >= a @ x - 1e-9
+    res = _polish(a, G, g, B, 10 * d, Binv)
+    if res is not None:
+        assert _certified(a, G, g, res[1], res[2], res[0], _CERT_TOL)
+        assert res[0] == pytest.approx(_highs_max(a, G, g), abs=1e-8)
