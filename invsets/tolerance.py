@@ -96,6 +96,18 @@ PIVOT_TOL = 1e-12
 #: A basis of unit rows whose determinant is below this is treated as singular.
 SINGULAR_DET = 1e-12
 
+#: A rank-one (Sherman-Morrison) update of a basis inverse whose denominator is below this is
+#: refused as nearly singular (the primal simplex pivots of lp._certify._polish / _crossover).
+BASIS_UPDATE_MIN = 1e-10
+
+#: Exact invariance of an MPI iterate (invariance._mpi_float, the check at a stop without a clear
+#: margin): every successor row may exceed its offset by at most this (rows of the iterate, in
+#: their own scale), on the vertices or by an LP's dual bound.
+EXACT_INVARIANCE_SLACK = 1e-12
+#: The dual bound of that check counts only when ``y >= 0`` solves ``y^T G = r`` to this
+#: (relative to ``|r|``): tight enough that the rounding of the bound stays below the slack.
+TIGHT_DUAL_REL = 1e-14
+
 #: Feasibility tolerance asked of HiGHS (two orders below its default, so that its answers pass
 #: the LP_CERT_REL certificate).
 HIGHS_FEAS_TOL = 1e-10

@@ -10,7 +10,7 @@ from ..geometry.lp import count_lps, max_linear, max_linear_dual, warm_highspy_p
 from ..geometry.polytope import Polytope
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
 from ..geometry.support_oracle import SupportOracle
-from ..tolerance import LP_CERT_REL, as_tolerance
+from ..tolerance import EXACT_INVARIANCE_SLACK, LP_CERT_REL, TIGHT_DUAL_REL, as_tolerance
 from ._mpi_info import InvariantSetInfo
 from ._spectral import steady_state_projector
 
@@ -210,7 +210,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     if near is not None and not derived and cut[i] >= -margin - _FAR_REL * (1.0 + abs(off[i])):
                         # (a row whose value came from its mirror's LP has its mirror's cut: the
                         # symmetric final set holds one exactly when it holds the other)
-                        near.append((cand[i], float(off[i]), _EXACT_SLACK / float(cn[i])))
+                        near.append((cand[i], float(off[i]), EXACT_INVARIANCE_SLACK / float(cn[i])))
                         if len(near) > _NEAR_MAX:
                             near = None
                     if oracle is not None:
@@ -263,7 +263,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     exact_possible = near is not None and _near_rows_hold(G, g, near)
                     if not exact_possible:
                         final = _iterate(X, G, g, grown)
-                        exact_possible = _vertex_violation(A, c, G, g, final) <= _EXACT_SLACK
+                        exact_possible = _vertex_violation(A, c, G, g, final) <= EXACT_INVARIANCE_SLACK
                 reason = "finitely determined" if pruned_viol <= 1e-10 and exact_possible else "tolerance"
                 break
         n_lps = counter.total
@@ -300,22 +300,20 @@ _REDUCE_ROWS = 800
 
 
 #: the exactness check of a stop without a clear margin (the end of the iteration) runs up to this
-#: dimension; each successor row may exceed its offset by _EXACT_SLACK there (rows of G scale)
+#: dimension (each successor row may exceed its offset by EXACT_INVARIANCE_SLACK there)
 _EXACT_CHECK_DIM = 4
-_EXACT_SLACK = 1e-12
 #: a dropped row counts as dropped "with a clear margin" only beyond the certificate's accuracy
 #: (LP_CERT_REL, relative) on top of the margin
 _FAR_REL = 2 * LP_CERT_REL
 #: the near rows are checked one LP each; beyond this many the vertex check is cheaper
 _NEAR_MAX = 64
-#: a tight dual certificate: residual of ``y^T G = r`` (``y >= 0``) at most this, relative to ``|r|``
-_TIGHT_DUAL_REL = 1e-14
 
 
 def _near_rows_hold(G, g, near) -> bool:
     """Whether every row ``r x <= off`` of ``near`` holds on ``{G x <= g}`` up to its slack, each
-    proved by the dual of one LP: ``y >= 0`` with ``y^T G = r`` to :data:`_TIGHT_DUAL_REL` and
-    ``y^T g <= off + slack`` bound ``r x`` on the whole set (LP duality).  A successor of a row of
+    proved by the dual of one LP: ``y >= 0`` with ``y^T G = r`` (to
+    :data:`~invsets.tolerance.TIGHT_DUAL_REL`) and ``y^T g <= off + slack`` bound ``r x`` on the
+    whole set (LP duality).  A successor of a row of
     the final iterate either is a row of it or was dropped: with a clear margin (its certified LP
     value against a larger iterate bounds it), or near its offset and then in ``near``.  So this
     proves the final iterate invariant to the slack, where the vertex check proves it on the
@@ -326,7 +324,7 @@ def _near_rows_hold(G, g, near) -> bool:
             return False
         y = np.maximum(y, 0.0)
         if not (float(y @ g) <= off + slack
-                and float(np.abs(y @ G - r).max()) <= _TIGHT_DUAL_REL * (1.0 + float(np.abs(r).max()))):
+                and float(np.abs(y @ G - r).max()) <= TIGHT_DUAL_REL * (1.0 + float(np.abs(r).max()))):
             return False
     return True
 

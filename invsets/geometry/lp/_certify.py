@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...tolerance import LP_CERT_REL
+from ...tolerance import BASIS_UPDATE_MIN, LP_CERT_REL, PIVOT_TOL
 
 _CERT_TOL = LP_CERT_REL  # every accepted LP optimum is certified to this (_certified)
 
@@ -93,7 +93,7 @@ def _polish(a, G, g, basis, max_pivots, Binv=None):
         e = -Binv[:, i]  # G_B e = -e_i: row B[i] becomes slack, the others stay active
         Ge = G @ e
         Ge[B] = 0.0
-        up = np.flatnonzero(Ge > 1e-12)
+        up = np.flatnonzero(Ge > PIVOT_TOL)
         if up.size == 0:
             return None  # unbounded along e: not this routine's business
         t = np.maximum(g[up] - G[up] @ x, 0.0) / Ge[up]
@@ -102,7 +102,7 @@ def _polish(a, G, g, basis, max_pivots, Binv=None):
         u = G[k] - G[B[i]]
         col = Binv[:, i]
         den = 1.0 + u @ col
-        if abs(den) < 1e-10:
+        if abs(den) < BASIS_UPDATE_MIN:
             return None
         Binv = Binv - np.outer(col, u @ Binv) / den
         B[i] = k
@@ -134,7 +134,7 @@ def _crossover(a, G, g, x, active):
     for r in range(k):
         c = int(np.abs(R[r]).argmax())
         p = R[r, c]
-        if not abs(p) > 1e-9:
+        if not abs(p) > _ELIMINATION_PIVOT:
             return None  # (DAQP's active rows are independent; this is rounding)
         cols.append(c)
         if r + 1 < k:
@@ -157,11 +157,11 @@ def _crossover(a, G, g, x, active):
         e = Binv[:, i]  # M e = e_i: phantom row i becomes slack, the other rows of M stay tight
         for sign in (1.0, -1.0) if a @ e >= 0.0 else (-1.0, 1.0):
             Ge = G @ e if sign > 0 else -(G @ e)
-            blocks = Ge > _EDGE_BLOCK
+            blocks = Ge > PIVOT_TOL
             blocks &= free
             if blocks.any():
                 break
-            if sign * (a @ e) > _EDGE_BLOCK * (1.0 + float(np.abs(a).max())):
+            if sign * (a @ e) > PIVOT_TOL * (1.0 + float(np.abs(a).max())):
                 return None  # unbounded towards a better value
         else:
             return None
@@ -174,7 +174,7 @@ def _crossover(a, G, g, x, active):
         u = G[r] - M[i]  # row i of M becomes G[r]: Sherman-Morrison update of the inverse
         col = Binv[:, i]
         den = 1.0 + u @ col
-        if abs(den) < 1e-10:
+        if abs(den) < BASIS_UPDATE_MIN:
             return None
         Binv = Binv - np.outer(col, u @ Binv) / den
         M[i] = G[r]
@@ -183,7 +183,9 @@ def _crossover(a, G, g, x, active):
     return B, Binv
 
 
-_EDGE_BLOCK = 1e-12  # a row blocks an edge when it grows by more than this per unit step
+#: the active rows' elimination in _crossover: a pivot of a unit row below this means the rows
+#: are dependent up to rounding
+_ELIMINATION_PIVOT = 1e-9
 
 
 def _lp_certified(c, A_ub, b_ub, A_eq, b_eq, x, u, v, fun, tol=_CERT_TOL) -> bool:
