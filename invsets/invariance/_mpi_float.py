@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry.lp import count_lps, max_linear, max_linear_dual, warm_highspy_preferred
+from ..geometry.lp import count_lps, max_linear, max_linear_dual, max_linear_many, warm_highspy_preferred
 from ..geometry.polytope import Polytope
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
 from ..geometry.support_oracle import SupportOracle
@@ -187,14 +187,38 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
             warm = warm_highspy_preferred(n, G.shape[0])  # G is fixed during the step's LPs
             if warm and oracle is None:
                 oracle = SupportOracle(G, g)
-            for i in np.flatnonzero(~add & ~zero if zany else ~add).tolist():
+            todo = np.flatnonzero(~add & ~zero if zany else ~add).tolist()
+            answers = None
+            if not warm and len(todo) >= _BATCH_LPS:
+                # the step's LPs all run over the same rows G: one batch (the DAQP calls in one
+                # loop, their certificates checked together), in the order of the loop below;
+                # a row whose mirror comes first in that order takes its mirror's LP instead
+                keys = [int(alive[i]) for i in todo]
+                if mirror is not None:
+                    seen = set()
+                    first = []
+                    for key in keys:  # (seen: the keys that get an LP, as by_lp below)
+                        first.append(int(mirror[key]) not in seen)
+                        if first[-1]:
+                            seen.add(key)
+                else:
+                    first = [True] * len(keys)
+                rows = [i for i, f in zip(todo, first) if f]
+                if len(rows) >= _BATCH_LPS:
+                    answers = dict(zip(rows, max_linear_many(cand[rows], G, g)))
+            for i in todo:
                 key = int(alive[i])
                 derived = mirror is not None and int(mirror[key]) in by_lp
                 if derived:
                     val, xm = by_lp[int(mirror[key])]
                     val, x = val - off[int(mate[i])] + off[i], (None if xm is None else 2 * centre - xm)
                 else:
-                    val, x = oracle.max(cand[i], key) if warm else max_linear(cand[i], G, g)
+                    if warm:
+                        val, x = oracle.max(cand[i], key)
+                    elif answers is not None:
+                        val, x = answers[i]
+                    else:
+                        val, x = max_linear(cand[i], G, g)
                     if mirror is not None:
                         by_lp[key] = (val, x)
                 if val == -np.inf:
@@ -290,6 +314,9 @@ def _iterate(X, G, g, grown):
 
 
 _POOL = 200  # earlier LP maximisers kept as witnesses
+# a step's LPs go to lp.max_linear_many from this many on (40 rows in 5 variables: 4 LPs 86 us
+# batched against 135 us one by one, 2 LPs 80 against 68 us; AMD EPYC, 2026-12-24)
+_BATCH_LPS = 4
 # redundant rows are removed during the iteration only beyond this many rows (and 4x the rows
 # after the previous removal).  A removal costs about as much as the final minimal form, and
 # highspy's LPs grow slowly with the row count: 200 made the 8-state sliding domains of

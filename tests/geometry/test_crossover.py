@@ -138,3 +138,41 @@ def test_crossover_and_polish_from_any_face_point_reach_the_optimum(seed, d, k):
     if res is not None:
         assert _certified(a, G, g, res[1], res[2], res[0], _CERT_TOL)
         assert res[0] == pytest.approx(_highs_max(a, G, g), abs=1e-8)
+
+
+@pytest.mark.parametrize("d", [2, 3, 5, 8])
+def test_max_linear_many_gives_what_max_linear_gives(d):
+    """The batched LPs of one system (one DAQP loop, certificates checked together) against the
+    LPs one by one, on systems of nearly parallel rows where DAQP's answers are often refused
+    (crossover, cddlib or HiGHS decide those), and against HiGHS at tight tolerances."""
+    from invsets.geometry.lp import count_lps, max_linear, max_linear_many
+
+    rng = np.random.default_rng(500 + d)
+    a0, G, g = _near_parallel_lp(rng, d, 40)
+    C = np.vstack([a0, G[:6] + 1e-7 * rng.standard_normal((6, d)), rng.standard_normal((5, d))])
+    with count_lps() as many:
+        batch = max_linear_many(C, G, g)
+    with count_lps() as single:
+        one = [max_linear(c, G, g) for c in C]
+    assert many.total == single.total  # the same LPs, the same back ends
+    for c, (v1, x1), (v2, x2) in zip(C, batch, one):
+        assert v1 == v2 and np.array_equal(x1, x2)
+        assert v1 == pytest.approx(_highs_max(c, G, g), abs=1e-8)
+
+
+def test_certified_rows_is_certified_row_by_row():
+    from invsets.geometry.lp._certify import _certified_rows
+
+    rng = np.random.default_rng(3)
+    G, g = _box(3)
+    C = rng.standard_normal((6, 3))
+    X = np.sign(C)  # the maximisers over the cube
+    Y = np.hstack([np.maximum(C, 0), np.maximum(-C, 0)])  # exact multipliers
+    vals = np.abs(C).sum(axis=1)
+    X[1, 0] += 1e-6  # infeasible point
+    Y[2, 0] += 1e-6  # residual in G^T y = a
+    Y[3] = -Y[3]  # negative multipliers
+    vals[4] += 1e-6  # value off
+    got = _certified_rows(C, G, g, X, Y, vals, _CERT_TOL)
+    want = [_certified(C[r], G, g, X[r], Y[r], vals[r], _CERT_TOL) for r in range(6)]
+    assert got.tolist() == want == [True, False, False, False, False, True]

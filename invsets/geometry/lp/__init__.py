@@ -41,7 +41,7 @@ call).  Caveat: another thread writing to file descriptor 2 at that moment
 loses its output.
 
 Layout (one module per job): ``_choice`` picks the back end (:func:`solve_lp`,
-:func:`max_linear`, :func:`max_linear_dual`); ``_daqp_backend``, ``_cdd_backend`` and
+:func:`max_linear`, :func:`max_linear_dual`, :func:`max_linear_many`); ``_daqp_backend``, ``_cdd_backend`` and
 ``_highs_backend`` (highspy and scipy) run them; ``_certify`` holds the certificates and the
 simplex polish; ``_quiet`` the file-descriptor redirection; ``_counting`` the counters; ``_result``
 :class:`LPResult`.  This package re-exports every name other modules use.
@@ -64,11 +64,12 @@ from ._choice import (
     _use_highspy,
     max_linear,
     max_linear_dual,
+    max_linear_many,
     solve_lp,
     warm_highspy_preferred,
 )
 from ._counting import _COUNTERS, _tick, count_lps
-from ._daqp_backend import _DAQP_MAX_ROWS, _daqp, _daqp_lp, _daqp_max, _solve_daqp
+from ._daqp_backend import _DAQP_MAX_ROWS, _daqp, _daqp_lp, _daqp_max, _daqp_max_many, _solve_daqp
 from ._highs_backend import (
     _HIGHSPY_TOL,
     _highspy_add_cols,
@@ -82,9 +83,9 @@ from ._highs_backend import (
 )
 from ._result import BACKENDS, LPResult
 
-__all__ = ["LPResult", "solve_lp", "max_linear", "max_linear_dual", "count_lps", "BACKENDS"]
+__all__ = ["LPResult", "solve_lp", "max_linear", "max_linear_dual", "max_linear_many", "count_lps", "BACKENDS"]
 
 # the public objects are documented and pickled under the package's name, where they lived before
-for _obj in (LPResult, solve_lp, max_linear, max_linear_dual, count_lps, warm_highspy_preferred):
+for _obj in (LPResult, solve_lp, max_linear, max_linear_dual, max_linear_many, count_lps, warm_highspy_preferred):
     _obj.__module__ = __name__
 del _obj

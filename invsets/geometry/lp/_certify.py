@@ -59,6 +59,26 @@ def _certified(a, G, g, x, y, val, tol) -> bool:
 _max, _min, _abs = np.maximum.reduce, np.minimum.reduce, np.absolute
 
 
+def _certified_rows(C, G, g, X, Y, vals, tol):
+    """:func:`_certified` for many LPs over one system at once: row ``r`` is
+    ``vals[r] = max {C[r] . x : G x <= g}`` with the point ``X[r]`` and the multipliers ``Y[r]``;
+    the same inequalities, each LP's with its own scale (booleans, one per row)."""
+    k, d = C.shape
+    m = G.shape[0]
+    tv = tol * (1.0 + np.abs(vals))
+    good = (np.abs(np.einsum("ij,ij->i", C, X) - vals) <= tv) & (np.abs(Y @ g - vals) <= tv)
+    if m == 0:
+        return good & np.all(C == 0, axis=1)
+    P = X @ G.T
+    P -= g
+    good &= P.max(axis=1) <= tol * (1.0 + float(np.abs(g).max()))
+    good &= Y.min(axis=1) >= -tol
+    D = Y @ G
+    D -= C
+    good &= np.abs(D).max(axis=1) <= tol * (1.0 + np.abs(C).max(axis=1))
+    return good
+
+
 def _polish(a, G, g, basis, max_pivots, Binv=None):
     """Finish a nearly optimal simplex basis of ``max a . x s.t. G x <= g`` with a few pivots.
 

@@ -1,4 +1,5 @@
-"""Which back end takes an LP: :func:`solve_lp`, :func:`max_linear`, :func:`max_linear_dual`.
+"""Which back end takes an LP: :func:`solve_lp`, :func:`max_linear`, :func:`max_linear_dual`,
+:func:`max_linear_many`.
 
 DAQP first (:mod:`._daqp_backend`); what it does not settle goes to cddlib
 (:mod:`._cdd_backend`), or, when the LP is large (:func:`_use_highspy`), to HiGHS through
@@ -64,6 +65,20 @@ def max_linear_dual(a, A_ub, b_ub):
     """
     out = _db._daqp_max(a, A_ub, b_ub)
     return out if out is not None else _max_linear_dual_after_daqp(a, A_ub, b_ub)
+
+
+def max_linear_many(C, A_ub, b_ub):
+    """:func:`max_linear` for every row of ``C`` over the same rows: ``[(value, x), ...]``.
+
+    The DAQP calls run in one loop and their certificates are checked together
+    (:func:`._daqp_backend._daqp_max_many`); an answer DAQP does not settle goes on along
+    :func:`max_linear_dual`'s chain, so every value is the one :func:`max_linear` would give."""
+    out = []
+    for a, res in zip(C, _db._daqp_max_many(C, A_ub, b_ub)):
+        if res is None:
+            res = _max_linear_dual_after_daqp(a, A_ub, b_ub)
+        out.append(res[:2])
+    return out
 
 
 def _max_linear_dual_after_daqp(a, A_ub, b_ub):

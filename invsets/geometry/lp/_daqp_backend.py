@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...tolerance import DAQP_PRIMAL_TOL
-from ._certify import _CERT_TOL, _certified, _crossover, _lp_certified, _polish
+from ._certify import _CERT_TOL, _certified, _certified_rows, _crossover, _lp_certified, _polish
 from ._counting import _tick
 from ._result import LPResult
 
@@ -82,6 +82,11 @@ def _daqp_max(a, G, g):
     val = float(a @ x)
     if _certified(a, G, g, x, y, val, _CERT_TOL):
         return val, x, y
+    return _daqp_refused(a, G, g, x, y)
+
+
+def _daqp_refused(a, G, g, x, y):
+    """What :func:`_daqp_max` makes of a DAQP answer ``(x, y)`` that failed the certificate."""
     # DAQP's proximal iterations stopped inside an optimal face (fewer than d active rows, a
     # multiplier residual of 1e-7..1e-6): a vertex basis from its point and a few primal simplex
     # pivots finish it, in _CROSSOVER_DIMS variables
@@ -89,6 +94,34 @@ def _daqp_max(a, G, g):
         return None
     vertex = _crossover(a, G, g, x, np.flatnonzero(y > 0.0))
     return None if vertex is None else _polish(a, G, g, vertex[0], _POLISH_PIVOTS * a.shape[0], vertex[1])
+
+
+def _daqp_max_many(C, G, g):
+    """:func:`_daqp_max` for every row of ``C`` over the same system: one DAQP call per row in a
+    plain loop, the certificates of all answers checked together (:func:`_certified_rows`, the
+    inequalities of :func:`_certified` row by row), so that an LP costs little more than DAQP's
+    own solve.  Returns a list with ``(value, x, y)`` or None per row, as :func:`_daqp_max`."""
+    k = C.shape[0]
+    m = G.shape[0]
+    if _daqp is None or m == 0 or m > _DAQP_MAX_ROWS or k == 0:
+        return [None] * k
+    G = _daqp_array(G)
+    g = _daqp_array(g)
+    lower, sense = _one_sided(m)
+    Cn = _daqp_array(-C)
+    d = C.shape[1]
+    X = np.zeros((k, d))
+    Y = np.zeros((k, m))
+    ok = np.zeros(k, dtype=bool)
+    for r in range(k):
+        out = _daqp_lp(Cn[r], G, g, lower, sense)
+        if out is not None:
+            X[r], Y[r] = out
+            ok[r] = True
+    vals = [float(C[r] @ X[r]) for r in range(k)]  # as _daqp_max computes them
+    cert = ok & _certified_rows(C, G, g, X, Y, np.array(vals), _CERT_TOL)
+    return [(vals[r], X[r], Y[r]) if cert[r] else _daqp_refused(C[r], G, g, X[r], Y[r]) if ok[r] else None
+            for r in range(k)]
 
 
 # Measured on every LP of the 48 sliding domains of benchmarks/invsets.py whose DAQP answer failed
