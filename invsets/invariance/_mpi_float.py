@@ -117,7 +117,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
     # check of low-dimensional sets below; None once that check can no longer use them
     # (each row of the final iterate is a row of X or a candidate that was added, so its successor
     # was a candidate of the next step: kept, or dropped; the contraction rows are no such rows)
-    near = [] if n <= _EXACT_CHECK_DIM and G.shape[0] == F.shape[0] else None
+    near = [] if G.shape[0] == F.shape[0] else None
     margin = max(tol, 1e-9)  # a drop "with a clear margin" cuts by less than -margin
     last_reduced = G.shape[0]
     reason, k = "max_iter", 0
@@ -281,11 +281,12 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                 exact_possible = not (unit or unstable) or (contraction is not None and np.all(
                     (np.abs(np.abs(ev_all) - 1) > 1e-9) | (np.abs(ev_all - 1) <= 1e-7)))
                 exact_possible |= pruned_viol < -max(tol, 1e-9)
-                if pruned_viol <= 1e-10 and not exact_possible and n <= _EXACT_CHECK_DIM:
+                if pruned_viol <= 1e-10 and not exact_possible:
                     # the set may still be exactly invariant (e.g. X itself): the rows dropped without
-                    # a clear margin hold on it by tight LP certificates, or else its vertices decide
+                    # a clear margin hold on it by tight LP certificates, or else (in low dimension)
+                    # its vertices decide
                     exact_possible = near is not None and _near_rows_hold(G, g, near)
-                    if not exact_possible:
+                    if not exact_possible and n <= _VERTEX_CHECK_DIM:
                         final = _iterate(X, G, g, grown)
                         exact_possible = _vertex_violation(A, c, G, g, final) <= EXACT_INVARIANCE_SLACK
                 reason = "finitely determined" if pruned_viol <= 1e-10 and exact_possible else "tolerance"
@@ -326,9 +327,10 @@ _BATCH_LPS = 4
 _REDUCE_ROWS = 800
 
 
-#: the exactness check of a stop without a clear margin (the end of the iteration) runs up to this
-#: dimension (each successor row may exceed its offset by EXACT_INVARIANCE_SLACK there)
-_EXACT_CHECK_DIM = 4
+#: the exactness check of a stop without a clear margin (the end of the iteration) by the final
+#: set's vertices runs up to this dimension (each successor row may exceed its offset by
+#: EXACT_INVARIANCE_SLACK there); the check by LPs (_near_rows_hold) runs in any dimension
+_VERTEX_CHECK_DIM = 4
 #: a dropped row counts as dropped "with a clear margin" only beyond the certificate's accuracy
 #: (LP_CERT_REL, relative) on top of the margin
 _FAR_REL = 2 * LP_CERT_REL

@@ -121,7 +121,7 @@ def _warning_text(inf, tol, exact, size=float("nan")) -> str:
     else:
         msg = (
             f"max_positive_invariant stopped after {inf.iterations} steps with no row dropped as redundant "
-            f"cutting the set (largest cut {v:.2g} <= 0), but with a margin within the numerical accuracy "
+            f"cutting the set (largest cut {v + 0.0:.2g} <= 0), but with a margin within the numerical accuracy "
             f"(tol={tol:g}) of zero, so exact invariance is not claimed. "
         )
     unit, unstable = inf.unit_eigenvalues, inf.unstable_eigenvalues

@@ -34,14 +34,14 @@ only up to about ``tol``.  :func:`max_positive_invariant` records this in its
 diagnostics and warns.  Whatever the eigenvalues, a stop at which every dropped
 row was redundant with a clear margin (all cuts below ``-max(tol, 1e-9)``) is
 exact, since the margins carry over to the later steps: an invariant strip
-along an unstable direction, say.  In up to four dimensions a stop whose
-dropped rows cut by at most 1e-10 is also checked for exact invariance (to
-1e-12): the rows dropped without a clear margin are proved to hold on the final
-set by the duals of one LP each (every row of the final set is a row of ``X``
-or an added candidate, so its successor was a candidate of the next step), and
-where that proof fails, the vertices of the final set decide (a set such as a
-box that is invariant itself, or the two-input sliding domains, whose rows of
-the conserved quantity map onto themselves).
+along an unstable direction, say.  A stop whose dropped rows cut by at most
+1e-10 is also checked for exact invariance (to 1e-12): the rows dropped without
+a clear margin are proved to hold on the final set by the duals of one LP each
+(every row of the final set is a row of ``X`` or an added candidate, so its
+successor was a candidate of the next step), and where that proof fails, the
+vertices of the final set decide in up to four dimensions (a set such as a box
+that is invariant itself, or sliding domains whose rows of the conserved
+quantity map onto themselves).
 
 λ-contraction (``contraction=λ``, after Limon, Alvarado, Alamo & Camacho, "MPC
 for tracking piecewise constant references for constrained linear systems",

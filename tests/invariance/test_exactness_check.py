@@ -106,3 +106,31 @@ def test_the_lp_check_is_the_one_that_decides_somewhere(monkeypatch):
         max_positive_invariant(A, X, info=True, warn=False)
     assert calls["proved"] >= 3, calls
     assert calls["vertex"] == calls["lp"] - calls["proved"], calls
+
+
+def _support_highs(a, G, g):
+    from scipy.optimize import linprog
+
+    res = linprog(-a, A_ub=G, b_ub=g, bounds=(None, None), method="highs",
+                  options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
+    assert res.status == 0, res.message
+    return -res.fun
+
+
+@pytest.mark.parametrize("n", [5, 6, 7])
+def test_exact_stops_beyond_four_states_hold_by_independent_lps(n):
+    """Beyond four states there is no vertex check: an exact stop there rests on the LP check
+    alone, so every such claim is checked row by row by scipy's HiGHS (a route outside the code
+    under test): ``max (a_i A) x`` over the result is at most ``b_i`` to 1e-9."""
+    rng = np.random.default_rng(7000 + n)
+    exact = 0
+    for _ in range(8):
+        A = _unit_eigenvalue_system(rng, n)
+        O, inf = max_positive_invariant(A, _box(n), info=True, warn=False)
+        if inf.reason != "finitely determined":
+            continue
+        exact += 1
+        G, g = O.A, O.b
+        for i in range(G.shape[0]):
+            assert _support_highs(G[i] @ A, G, g) <= g[i] + 1e-9 * (1.0 + abs(g[i]))
+    assert exact >= 2, exact  # the check did claim exact stops here (not a vacuous test)

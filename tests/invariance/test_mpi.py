@@ -252,14 +252,25 @@ def test_complex_unit_eigenvalues_are_printed_as_complex_and_get_no_contraction_
 
 
 def test_a_non_positive_defect_is_never_printed_as_an_invariance_bound():
-    # A = I in R^5: every candidate row equals its predecessor (cut exactly 0); no vertex check
-    # beyond 4 states, so the stop is a tolerance stop -- with a defect of 0, not "up to about 0"
-    A = np.eye(5)
-    O, info, (msg,) = _run(A, Polytope.box([-1] * 5, [1] * 5))
+    # x+ = diag(1, 1, 1, 1, 1, 0) x on the box with x6 <= 0: every candidate row of x1..x5 equals
+    # its predecessor (cut exactly 0), and the row x6 <= 0 maps to the constant row 0 <= 0, which
+    # leaves the exactness check to the vertices, not computed beyond 4 states: a tolerance stop
+    # -- with a defect of 0, not "up to about 0"
+    A = np.diag([1.0, 1, 1, 1, 1, 0])
+    O, info, (msg,) = _run(A, Polytope.box([-1] * 6, [1, 1, 1, 1, 1, 0]))
     assert info.reason == "tolerance" and info.max_violation <= 0
     assert "invariant only up to about" not in msg
     assert "no row dropped as redundant cutting the set (largest cut 0 <= 0)" in msg
     assert "modulus 1 (1, 1, 1, 1, ...)" in msg
+
+
+def test_an_invariant_box_is_an_exact_stop_in_any_dimension():
+    # A = I in R^5 (and a rotation-free block with a unit eigenvalue in R^6): the box is invariant
+    # itself; the rows dropped with cut 0 are proved to hold by one LP each (no vertices needed)
+    for A, n in ((np.eye(5), 5), (np.diag([1.0, 0.5, -0.3, 0.9, 0.2, 1.0]), 6)):
+        O, info, msgs = _run(A, Polytope.box([-1] * n, [1] * n))
+        assert info.reason == "finitely determined" and not msgs
+        assert O.equals(Polytope.box([-1] * n, [1] * n))
 
 
 @pytest.mark.parametrize(
