@@ -537,3 +537,30 @@ def test_robust_pre_set_errors():
         robust_pre_set(DI_A, DI_B, "box", None, U, W_SMALL)
     with pytest.raises(ParameterError):
         robust_pre_set(DI_A, DI_B, BOX2, None, U, W_SMALL, method="nope")
+
+
+@pytest.mark.parametrize("n", [3, 5, 6])
+def test_an_exact_robust_stop_with_a_conserved_coordinate_in_any_dimension(n):
+    """x1 is conserved and undisturbed, the other coordinates decay under a disturbance: the rows
+    of x1 map onto themselves (cut 0), which the LP duals prove to hold on the result in any
+    dimension (the vertex check stops at 4); every row is checked robustly invariant by scipy's
+    HiGHS, a route outside the code under test."""
+    from scipy.optimize import linprog
+
+    rng = np.random.default_rng(40 + n)
+    B = rng.uniform(-0.5, 0.5, (n - 1, n - 1))
+    B *= 0.6 / np.abs(np.linalg.eigvals(B)).max()
+    A = np.zeros((n, n))
+    A[0, 0] = 1.0
+    A[1:, 1:] = B
+    half = np.r_[0.0, np.full(n - 1, 0.05)]
+    W = Polytope.box(-half, half)
+    X = Polytope.box([-1] * n, [1] * n)
+    O, inf = max_robust_positive_invariant(A, X, W, info=True, warn=False)
+    assert inf.reason == "finitely determined" and inf.max_violation <= 0 and not O.is_empty
+    G, g = O.A, O.b
+    for i in range(G.shape[0]):
+        res = linprog(-(G[i] @ A), A_ub=G, b_ub=g, bounds=(None, None), method="highs",
+                      options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
+        assert res.status == 0
+        assert -res.fun + np.abs(G[i]) @ half <= g[i] + 1e-9  # max over O and W of G_i (A x + w)
