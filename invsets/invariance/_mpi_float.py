@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry.lp import count_lps, max_linear, max_linear_dual, max_linear_many, warm_highspy_preferred
+from ..geometry.lp import count_lps, max_linear, max_linear_many, warm_highspy_preferred
 from ..geometry.polytope import Polytope
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
 from ..geometry.support_oracle import SupportOracle
-from ..tolerance import EXACT_INVARIANCE_SLACK, LP_CERT_REL, TIGHT_DUAL_REL, as_tolerance
+from ..tolerance import EXACT_INVARIANCE_SLACK, as_tolerance
+from ._exactness import NearRows
 from ._mpi_info import InvariantSetInfo
 from ._spectral import steady_state_projector
 
@@ -113,12 +114,9 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
     history = []
     final = None  # the last iterate as a Polytope, when the exactness check below built it
     grown = False  # whether a row was added to (or removed from) the rows of X
-    # candidate rows dropped without a clear margin, (row, offset, slack allowed), for the exactness
-    # check of low-dimensional sets below; None once that check can no longer use them
-    # (each row of the final iterate is a row of X or a candidate that was added, so its successor
-    # was a candidate of the next step: kept, or dropped; the contraction rows are no such rows)
-    near = [] if G.shape[0] == F.shape[0] else None
-    margin = max(tol, 1e-9)  # a drop "with a clear margin" cuts by less than -margin
+    # candidate rows dropped without a clear margin, for the exactness check at the stop (the
+    # contraction rows are no candidates' rows: with them the record proves nothing)
+    near = NearRows(tol, usable=G.shape[0] == F.shape[0])
     last_reduced = G.shape[0]
     reason, k = "max_iter", 0
     pruned_viol = -np.inf  # largest violation of a row dropped as redundant: the invariance defect
@@ -139,8 +137,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     break
                 # constant rows 0 <= off: satisfied (within tol), never cut again
                 pruned_viol = max(pruned_viol, float(np.max(-off[zero])))
-                if near is not None and np.any(off[zero] <= margin):
-                    near = None  # a nearly constant row near 0 <= 0: the vertex check decides
+                near.constant_rows(off[zero])
                 cn[zero] = 1.0
             cand, off = cand / cn[:, None], off / cn
             if not fixed_origin and (x0 is None or np.any(G @ x0 > g)):
@@ -231,12 +228,10 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                         new_wit[i] = x
                 else:
                     pruned_viol = max(pruned_viol, float(cut[i]))  # redundant for good (see docstring)
-                    if near is not None and not derived and cut[i] >= -margin - _FAR_REL * (1.0 + abs(off[i])):
+                    if not derived:
                         # (a row whose value came from its mirror's LP has its mirror's cut: the
                         # symmetric final set holds one exactly when it holds the other)
-                        near.append((cand[i], float(off[i]), EXACT_INVARIANCE_SLACK / float(cn[i])))
-                        if len(near) > _NEAR_MAX:
-                            near = None
+                        near.dropped(cand[i], off[i], cut[i], cn[i])
                     if oracle is not None:
                         oracle.drop(key)
                 if x is not None:
@@ -263,7 +258,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     break
                 G, g = red.A, red.b
                 if red.Ae.shape[0]:
-                    near = None  # equality rows of the reduced form are no candidates' rows
+                    near.give_up()  # equality rows of the reduced form are no candidates' rows
                     G = np.vstack([G, red.Ae, -red.Ae])
                     g = np.concatenate([g, red.be, -red.be])
                 last_reduced = G.shape[0]
@@ -285,7 +280,7 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                     # the set may still be exactly invariant (e.g. X itself): the rows dropped without
                     # a clear margin hold on it by tight LP certificates, or else (in low dimension)
                     # its vertices decide
-                    exact_possible = near is not None and _near_rows_hold(G, g, near)
+                    exact_possible = near.hold(G, g)
                     if not exact_possible and n <= _VERTEX_CHECK_DIM:
                         final = _iterate(X, G, g, grown)
                         exact_possible = _vertex_violation(A, c, G, g, final) <= EXACT_INVARIANCE_SLACK
@@ -329,35 +324,8 @@ _REDUCE_ROWS = 800
 
 #: the exactness check of a stop without a clear margin (the end of the iteration) by the final
 #: set's vertices runs up to this dimension (each successor row may exceed its offset by
-#: EXACT_INVARIANCE_SLACK there); the check by LPs (_near_rows_hold) runs in any dimension
+#: EXACT_INVARIANCE_SLACK there); the check by LPs (_exactness.NearRows) runs in any dimension
 _VERTEX_CHECK_DIM = 4
-#: a dropped row counts as dropped "with a clear margin" only beyond the certificate's accuracy
-#: (LP_CERT_REL, relative) on top of the margin
-_FAR_REL = 2 * LP_CERT_REL
-#: the near rows are checked one LP each; beyond this many the vertex check is cheaper
-_NEAR_MAX = 64
-
-
-def _near_rows_hold(G, g, near) -> bool:
-    """Whether every row ``r x <= off`` of ``near`` holds on ``{G x <= g}`` up to its slack, each
-    proved by the dual of one LP: ``y >= 0`` with ``y^T G = r`` (to
-    :data:`~invsets.tolerance.TIGHT_DUAL_REL`) and ``y^T g <= off + slack`` bound ``r x`` on the
-    whole set (LP duality).  A successor of a row of
-    the final iterate either is a row of it or was dropped: with a clear margin (its certified LP
-    value against a larger iterate bounds it), or near its offset and then in ``near``.  So this
-    proves the final iterate invariant to the slack, where the vertex check proves it on the
-    vertices; ``False`` means "not proved" (the vertex check decides then)."""
-    for r, off, slack in near:
-        val, x, y = max_linear_dual(r, G, g)
-        if y is None or not val <= off + slack:
-            return False
-        y = np.maximum(y, 0.0)
-        if not (float(y @ g) <= off + slack
-                and float(np.abs(y @ G - r).max()) <= TIGHT_DUAL_REL * (1.0 + float(np.abs(r).max()))):
-            return False
-    return True
-
-
 def _vertex_violation(A, c, G, g, P=None) -> float:
     """Largest ``G (A v + c) - g`` over the vertices ``v`` of ``{G x <= g}`` (inf if unbounded);
     ``P``: that set as a Polytope, when the caller has one (its vertices are then cached on it)."""

@@ -43,7 +43,8 @@ from ..geometry.polytope import Polytope
 from ..geometry.projection import PROJECTION_METHODS
 from ..progress import reporter
 from ..tolerance import EXACT_INVARIANCE_SLACK
-from ._mpi_float import _FAR_REL, _NEAR_MAX, _VERTEX_CHECK_DIM, _near_rows_hold
+from ._exactness import NearRows
+from ._mpi_float import _VERTEX_CHECK_DIM
 from .controllable import pre_set
 from .mpi import FiniteDeterminationWarning, _constraint_rows, _fmt_eigs, _marginal_and_unstable
 
@@ -367,11 +368,7 @@ def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable, prog=None):
     reason, k = "max_iter", 0
     pruned = -np.inf  # largest cut of a row dropped as redundant
     step_cut = np.inf
-    # candidate rows dropped without a clear margin (row, offset, slack), for the exactness check at
-    # the end (_mpi_float._near_rows_hold: each row of the final iterate is a row of X or an added
-    # candidate, so its successor, tightened by h_W, was a candidate of the next step)
-    near = []
-    margin = max(tol, 1e-9)
+    near = NearRows(tol)  # candidate rows dropped without a clear margin (_exactness)
     with count_lps() as counter:
         for k in range(1, max_iter + 1):
             o = o - R @ c - _support_rows(R, V)
@@ -383,8 +380,7 @@ def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable, prog=None):
                 break
             if np.any(zero):  # 0 <= o: satisfied everywhere, and by the pruning argument for ever
                 pruned = max(pruned, float(np.max(-o[zero])))
-                if np.any(o[zero] <= margin):
-                    near = None  # a nearly constant row near 0 <= 0: only the vertices can tell
+                near.constant_rows(o[zero])
             rn[zero] = 1.0
             R, o = R / rn[:, None], o / rn
             cut = np.full(R.shape[0], -np.inf)
@@ -402,10 +398,7 @@ def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable, prog=None):
                     add[i] = True
                 else:
                     pruned = max(pruned, float(cut[i]))
-                    if near is not None and cut[i] >= -margin - _FAR_REL * (1.0 + abs(o[i])):
-                        near.append((R[i].copy(), float(o[i]), EXACT_INVARIANCE_SLACK / float(rn[i])))
-                        if len(near) > _NEAR_MAX:
-                            near = None
+                    near.dropped(R[i], o[i], cut[i], rn[i])
                 if x is not None:
                     new_pts.append(x)
             if reason == "empty":
@@ -425,7 +418,7 @@ def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable, prog=None):
                     reason = "empty"
                     break
                 if red.Ae.shape[0]:
-                    near = None  # equality rows of the reduced form are no candidates' rows
+                    near.give_up()  # equality rows of the reduced form are no candidates' rows
                 G = np.vstack([red.A, red.Ae, -red.Ae])
                 g = np.concatenate([red.b, red.be, -red.be])
                 last_reduced = G.shape[0]
@@ -439,7 +432,7 @@ def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable, prog=None):
                     # artefact of nearly parallel rows; a clear margin, or the vertex test, settles it
                     exact = not (unit or unstable) or pruned < -max(tol, 1e-9)
                     if not exact:  # the near rows by LP duals (any dimension), else the vertices
-                        exact = near is not None and _near_rows_hold(G, g, near)
+                        exact = near.hold(G, g)
                     if not exact and n <= _VERTEX_CHECK_DIM:
                         exact = _robust_vertex_violation(A, c, V, G, g) <= EXACT_INVARIANCE_SLACK
                     if exact:

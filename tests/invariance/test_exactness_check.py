@@ -1,6 +1,6 @@
 """The exactness check at the end of the MPI iteration (``finitely determined`` against
 ``tolerance`` when a unit eigenvalue leaves rows dropped with a zero cut): the tight LP duals of
-the rows dropped without a clear margin (``_near_rows_hold``) must decide as the independent route
+the rows dropped without a clear margin (``_exactness.NearRows.hold``) must decide as the independent route
 does -- the vertices of the final set (cddlib, Qhull or the edge-graph proof) checked against
 every successor row."""
 
@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import invsets.invariance._mpi_float as mf
+from invsets.invariance._exactness import NearRows
 from invsets import (
     Polytope,
     SlidingDesign,
@@ -27,11 +28,23 @@ def test_near_rows_hold_on_a_box_by_hand():
     g = np.ones(4)
     d = np.array([1.0, 1.0]) / np.sqrt(2.0)
     # a facet and the diagonal row through the corner (1, 1) hold; either one moved in by 1e-10 does not
-    assert mf._near_rows_hold(G, g, [(np.array([1.0, 0.0]), 1.0, 1e-12)])
-    assert mf._near_rows_hold(G, g, [(d, np.sqrt(2.0), 1e-12)])
-    assert not mf._near_rows_hold(G, g, [(np.array([1.0, 0.0]), 1.0 - 1e-10, 1e-12)])
-    assert not mf._near_rows_hold(G, g, [(d, np.sqrt(2.0) - 1e-10, 1e-12)])
-    assert not mf._near_rows_hold(G, g, [(np.array([1.0, 0.0]), 1.0, 1e-12), (d, 1.0, 1e-12)])
+    def hold(*rows):
+        near = NearRows(1e-6)
+        near.rows = list(rows)
+        return near.hold(G, g)
+
+    assert hold((np.array([1.0, 0.0]), 1.0, 1e-12))
+    assert hold((d, np.sqrt(2.0), 1e-12))
+    assert not hold((np.array([1.0, 0.0]), 1.0 - 1e-10, 1e-12))
+    assert not hold((d, np.sqrt(2.0) - 1e-10, 1e-12))
+    assert not hold((np.array([1.0, 0.0]), 1.0, 1e-12), (d, 1.0, 1e-12))
+    # what the iterations record: near drops only, nothing once a nearly constant row appears
+    near = NearRows(1e-6)
+    near.dropped(np.array([1.0, 0.0]), 1.0, -1e-3, 1.0)  # a clear margin: not recorded
+    near.dropped(d, np.sqrt(2.0), 0.0, 2.0)
+    assert len(near.rows) == 1 and near.rows[0][2] == pytest.approx(0.5e-12) and near.hold(G, g)
+    near.constant_rows(np.array([1e-12]))
+    assert not near.usable and not near.hold(G, g)
 
 
 def _unit_eigenvalue_system(rng, n):
@@ -74,7 +87,7 @@ CASES = list(_cases())
 def test_lp_check_decides_as_the_vertices_do(monkeypatch, name, A, X):
     O, inf = max_positive_invariant(A, X, info=True, warn=False)
     with monkeypatch.context() as m:
-        m.setattr(mf, "_near_rows_hold", lambda G, g, near: False)  # the vertex route alone
+        m.setattr(NearRows, "hold", lambda self, G, g: False)  # the vertex route alone
         O2, inf2 = max_positive_invariant(A, X, info=True, warn=False)
     assert inf.reason == inf2.reason, name
     assert O.equals(O2)
@@ -88,11 +101,11 @@ def test_the_lp_check_is_the_one_that_decides_somewhere(monkeypatch):
     """The comparison above is not vacuous: on these cases the LP check proves exactness at least
     a few times (and then no vertex enumeration runs)."""
     calls = {"lp": 0, "proved": 0, "vertex": 0}
-    real_near, real_vertex = mf._near_rows_hold, mf._vertex_violation
+    real_near, real_vertex = NearRows.hold, mf._vertex_violation
 
-    def near(G, g, rows):
+    def near(self, G, g):
         calls["lp"] += 1
-        ok = real_near(G, g, rows)
+        ok = real_near(self, G, g)
         calls["proved"] += ok
         return ok
 
@@ -100,7 +113,7 @@ def test_the_lp_check_is_the_one_that_decides_somewhere(monkeypatch):
         calls["vertex"] += 1
         return real_vertex(*a, **k)
 
-    monkeypatch.setattr(mf, "_near_rows_hold", near)
+    monkeypatch.setattr(NearRows, "hold", near)
     monkeypatch.setattr(mf, "_vertex_violation", vertex)
     for _, A, X in CASES:
         max_positive_invariant(A, X, info=True, warn=False)
