@@ -63,7 +63,6 @@ def _certified_rows(C, G, g, X, Y, vals, tol):
     """:func:`_certified` for many LPs over one system at once: row ``r`` is
     ``vals[r] = max {C[r] . x : G x <= g}`` with the point ``X[r]`` and the multipliers ``Y[r]``;
     the same inequalities, each LP's with its own scale (booleans, one per row)."""
-    k, d = C.shape
     m = G.shape[0]
     tv = tol * (1.0 + np.abs(vals))
     good = (np.abs(np.einsum("ij,ij->i", C, X) - vals) <= tv) & (np.abs(Y @ g - vals) <= tv)
@@ -189,8 +188,7 @@ def _crossover(a, G, g, x, active):
         t.fill(np.inf)
         np.divide(np.maximum(slack, 0.0), Ge, out=t, where=blocks)
         r = int(t.argmin())
-        x = x + t[r] * e
-        slack -= t[r] * Ge
+        slack -= t[r] * Ge  # (the point itself is not needed: the vertex is Binv @ g[B])
         u = G[r] - M[i]  # row i of M becomes G[r]: Sherman-Morrison update of the inverse
         col = Binv[:, i]
         den = 1.0 + u @ col
