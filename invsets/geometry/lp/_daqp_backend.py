@@ -86,14 +86,83 @@ def _daqp_max(a, G, g):
 
 
 def _daqp_refused(a, G, g, x, y):
-    """What :func:`_daqp_max` makes of a DAQP answer ``(x, y)`` that failed the certificate."""
-    # DAQP's proximal iterations stopped inside an optimal face (fewer than d active rows, a
-    # multiplier residual of 1e-7..1e-6): a vertex basis from its point and a few primal simplex
-    # pivots finish it, in _CROSSOVER_DIMS variables
-    if not crossover_applies(a.shape[0]):
-        return None
+    """What :func:`_daqp_max` makes of a DAQP answer ``(x, y)`` that failed the certificate.
+
+    DAQP's proximal iterations stopped inside an optimal face (fewer than ``d`` active rows, a
+    multiplier residual of 1e-7..1e-6).  First the face LP (:func:`_face_lp`, one more DAQP call);
+    where that does not certify, in :data:`_CROSSOVER_DIMS` variables, a vertex basis from DAQP's
+    point and a few primal simplex pivots (:func:`~invsets.geometry.lp._certify._crossover`)."""
+    d = a.shape[0]
+    out = _face_lp(a, G, g, y) if _FACE_DIMS[0] <= d <= _FACE_DIMS[1] else None
+    if out is not None or not crossover_applies(d):
+        return out
     vertex = _crossover(a, G, g, x, np.flatnonzero(y > 0.0))
     return None if vertex is None else _polish(a, G, g, vertex[0], _POLISH_PIVOTS * a.shape[0], vertex[1])
+
+
+#: rounds of the face LP (each restricts to the rows with positive multipliers of the last one)
+_FACE_ROUNDS = 2
+_FACE_DIMS = (2, 10)
+
+
+def _face_lp(a, G, g, y):
+    """The optimum of ``max a . x s.t. G x <= g`` on the face where DAQP's uncertified answer
+    stopped: the rows ``I`` with positive multipliers ``y`` (fewer than ``d``) held as equalities
+    and the objective projected onto the face, ``p = a - G_I^T w`` (``G_I G_I^T w = G_I a``), scaled
+    to unit length, so that it is no longer nearly parallel to a row.  DAQP's multipliers
+    ``lam`` of that LP (``p = |p| G^T lam``) give ``a = G^T (|p| lam) + G_I^T w``: a dual certificate
+    of the original LP when it is non-negative.  Where it is not (the optimum lies off that face)
+    the rows with positive multipliers form the next face, up to :data:`_FACE_ROUNDS` times.
+    Returns ``(value, x, y)`` certified by :func:`_certified`, or None.
+
+    On the LPs of the 48 sliding domains of ``benchmarks/invsets.py`` whose DAQP answer failed
+    the certificate (537, 2-10 variables) it certifies 271 at 40-70 us each, against 100-150 us
+    for the crossover; DAQP itself fails on most of the others (it reports the slivers that
+    nearly parallel rows leave on the face infeasible, cycles or reaches its iteration limit),
+    measured 2026-12-24 (AMD EPYC)."""
+    m, d = G.shape
+    I = np.flatnonzero(y > 0.0)
+    for _ in range(_FACE_ROUNDS):
+        k = I.size
+        if k == 0 or k >= d:
+            return None
+        GI = G[I]
+        try:
+            w = np.linalg.solve(GI @ GI.T, GI @ a)
+        except np.linalg.LinAlgError:
+            return None
+        p = a - w @ GI
+        pn = float(np.sqrt(p @ p))
+        if not pn > _FACE_MIN_SLOPE * (1.0 + float(np.abs(a).max())):
+            return None  # a lies in the rows' span: nothing left to optimise on the face
+        sense = np.zeros(m, dtype=np.int32)
+        sense[I] = _DAQP_EQUALITY
+        lower = np.full(m, -_DAQP_INF)
+        lower[I] = g[I]
+        try:
+            x, _, flag, info = _daqp.solve(None, p / -pn, G, g, lower, sense, **_FACE_SETTINGS)
+        except Exception:  # noqa: BLE001 - the caller's next route decides
+            return None
+        _tick("daqp")
+        if flag != 1:
+            return None
+        lam = info["lam"]
+        yy = pn * lam
+        yy[I] += w
+        yp = np.maximum(yy, 0.0)
+        val = float(a @ x)
+        if _min(yy) >= -_CERT_TOL and _certified(a, G, g, x, yp, val, _CERT_TOL):
+            return val, x, yp
+        I = np.flatnonzero(yy > 0.0)
+    return None
+
+
+_DAQP_EQUALITY = 5  # DAQP's sense of an equality row: ACTIVE (1) | IMMUTABLE (4)
+# the face LPs above that DAQP solved took 10 iterations (median; 90 % within 32), while those it
+# does not solve run into the iteration limit at ~1 ms per 1000 iterations: a low limit
+_FACE_SETTINGS = {**_DAQP_LP_SETTINGS, "iter_limit": 100}
+_FACE_MIN_SLOPE = 1e-14  # a projected objective shorter than this (relative) is rounding
+_min = np.minimum.reduce
 
 
 def _daqp_max_many(C, G, g):
