@@ -47,7 +47,12 @@ When a removed row turns out to cut ``P_K`` (DAQP misclassifies rows of the 8- a
 domains of ``benchmarks/invsets.py`` that cut by 1e-9..2e-6), the cutting rows are put back
 among DAQP's kept ones and everything is certified again (up to :data:`_REPAIR_ROUNDS` rounds),
 with the LP route's rule (``tol.bound(b_j)``) for kept rows too, since DAQP's verdict is then in
-doubt.
+doubt.  From :data:`_EARLY_REMOVED_DIM` variables on, where that happens, the removed rows are
+certified first, against every kept row, so that a repair round wastes no kept-row certificate;
+their certificates stand afterwards unless they lean on a kept row dropped since (those rows
+are decided again over the rows that stay).  A removed row whose DAQP answer carries no
+certificate gets the face LP of that answer
+(:func:`~invsets.geometry.lp._daqp_backend._face_lp`) before one certified LP of its own.
 
 Within the rest of the tolerance band (``max a_j y`` between ``b_j + tol.atol``
 and ``b_j + tol.bound(b_j)``) DAQP's verdict stands, either way (a line 1.1e-9
@@ -79,7 +84,7 @@ from .lp import RowLPs, _tick
 from .planar import polygon_vertices
 # DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
 from .lp._daqp_backend import _DAQP_LP_SETTINGS as _DAQP_SETTINGS
-from .lp._daqp_backend import _daqp_array, _one_sided, crossover_applies
+from .lp._daqp_backend import _daqp_array, _face_lp, _one_sided, crossover_applies
 
 try:
     import daqp as _daqp
@@ -404,7 +409,7 @@ def _row_lps(G, g, AR, own=None):
     return X, Y, ok
 
 
-def _removed_by_lps(G, g, AR, bound):
+def _removed_by_lps(G, g, AR, bound, with_y: bool = False):
     """Rows ``r`` proved ``max AR[r] . y <= bound[r]`` over ``G y <= g``: one DAQP LP for a row,
     whose multipliers are checked as a Farkas certificate (:func:`_farkas_ok`), and its optimal
     basis ``B`` (``d`` rows) tried at once on every row still open: ``y = G_B^-T a_r >= 0`` with
@@ -416,11 +421,14 @@ def _removed_by_lps(G, g, AR, bound):
     normals are nearest to its own (a certificate over a subset of the rows is one over all of
     them; DAQP's cost grows with the rows: about 12 us at 25 rows, 55 us at 80, 230 us at 560),
     and on all rows only when that does not prove it (the local multipliers' bound is only a
-    filter here: every certificate is checked in full by :func:`_farkas_ok` at the end)."""
+    filter here: every certificate is checked in full by :func:`_farkas_ok` at the end).
+    ``with_y``: ``(proved, Y)``, with ``Y[r]`` the certificate of a proved row over ``G`` and, for
+    a row DAQP answered without a certificate, its multipliers (their support is the face where
+    DAQP stopped, for :func:`~invsets.geometry.lp._daqp_backend._face_lp`)."""
     r, d = AR.shape
     proved = np.zeros(r, dtype=bool)
     if _daqp_lps is None or r == 0 or G.shape[0] == 0:
-        return proved
+        return (proved, np.zeros((r, G.shape[0]))) if with_y else proved
     m = G.shape[0]
     G = _daqp_array(G)
     g = _daqp_array(g)
@@ -485,9 +493,11 @@ def _removed_by_lps(G, g, AR, bound):
             done = rest[ok]
             proved[done] = True
             opened[done] = False
+            if with_y:
+                Y[np.ix_(done, S)] = Yp[:, ok].T
     if lp_done.any():
         proved[lp_done] = _farkas_ok(G, g, AR[lp_done], bound[lp_done], Y[lp_done])
-    return proved
+    return (proved, Y) if with_y else proved
 
 
 def _farkas_ok(G, g, AR, bound, Y):
@@ -757,6 +767,12 @@ def _certify_planar(A, b, kept, tol: Tolerance):
     return np.sort(idx)
 
 
+#: from this dimension on the removed rows are certified before the kept ones (_certify): DAQP's
+#: classification removed cutting rows in 10 of the 17 final sets of 7-10 dimensions among the
+#: sliding domains of benchmarks/invsets.py (1 of 17 below), and a repair round redid the kept
+#: rows' certificates (measured 2026-12-24)
+_EARLY_REMOVED_DIM = 7
+
 #: repair rounds of a DAQP classification that removed cutting rows (each puts them back; on the
 #: benchmark's 8- and 10-D sliding domains one or two rounds settle it, measured 2026-12-24)
 _REPAIR_ROUNDS = 3
@@ -782,6 +798,19 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
         tK = np.full(K.size, float(tol.atol))  # the usual case: the same threshold for every row
     else:
         tK = np.maximum(tol.atol, _ROUND_TOL * (1.0 + np.abs(bK)))
+    if R.size:
+        AR = A[R]
+        bR = b[R] + tol.bound(b[R])  # the rule of the LP route: redundant to tol.bound(b_j)
+    early = None
+    if R.size and not repaired and d >= _EARLY_REMOVED_DIM:
+        # the removed rows first, against every kept row: DAQP removes rows that cut the set in
+        # these dimensions (the 8- and 10-D sliding domains), and a repair round needs nothing
+        # of the kept rows' certificates, which cost most here
+        early = _removed_rows(AK, bK, AR, bR, y0, iters)
+        if early is None:
+            return None
+        if isinstance(early[0], str):
+            return K, R[early[1]]
     wit, hb, tb = _kept_witnessed(AK, sK, tK, blocks=True)
     if not wit.all():
         todo = (~wit).nonzero()[0]
@@ -821,48 +850,78 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
             if value <= bK[i] + tK[i]:
                 keep[i] = False  # DAQP kept a row that the rest implies
                 lps.drop(i)
-    if not keep.all():
-        K, AK, bK = K[keep], AK[keep], bK[keep]
     if R.size == 0:
+        return K[keep]
+    if early is not None:
+        # the certificates of the early pass hold over the rows still kept unless they lean on
+        # a row dropped since; those rows are decided again
+        proved, Y = early
+        if not keep.all():
+            proved = proved & Y.any(axis=1) & ~np.any(Y[:, ~keep] > 0.0, axis=1)
+    else:
+        proved = np.zeros(R.size, dtype=bool)
+    K, AK, bK = K[keep], AK[keep], bK[keep]
+    if proved.all():
         return K
-    AR = A[R]
-    bR = b[R] + tol.bound(b[R])  # the rule of the LP route: redundant to tol.bound(b_j)
-    proved = None
-    if _batch_pays(R.size, K.size, d):
+    todo = (~proved).nonzero()[0]
+    out = _removed_rows(AK, bK, AR[todo], bR[todo], y0, iters)
+    if out is None:
+        return None
+    if isinstance(out[0], str):
+        return K, R[todo[out[1]]]
+    return K  # increasing: K is a subsequence of the sorted nonzero() indices
+
+
+def _removed_rows(AK, bK, AR, bR, y0, iters):
+    """The removed rows' certificates over ``P_K = {y : AK y <= bK}`` (module docstring): ``None``
+    when an LP fails, ``("cut", rows)`` when some of them cut ``P_K`` (beyond ``bR``), else
+    ``(proved, Y)`` with every row proved and ``Y[r]`` its Farkas certificate over ``AK`` (a zero
+    row where the batched dual simplex method proved it: its certificates are not kept)."""
+    k, d = AK.shape
+    r = AR.shape[0]
+    Y = np.zeros((r, k))
+    if _batch_pays(r, k, d):
         # a box around P_K, from 2 d certified LPs: valid rows, so a certificate may use them,
         # and a start closer to the optimum than a big box (d pivots fewer; 1.4-3x faster than
         # the big box on the 2000-row benchmark rows, measured, also with 1600 kept rows)
         # (one DAQP call per direction; each bound is the dual bound b_K . y of a checked
         # Farkas certificate, so it holds whatever DAQP's primal answer)
         E = np.vstack([np.eye(d), -np.eye(d)])
-        _, Y, ok = _row_lps(AK, bK, E)
-        ok[ok] = _farkas_ok(AK, bK, E[ok], np.full(int(ok.sum()), np.inf), Y[ok])
+        _, YE, ok = _row_lps(AK, bK, E)
+        ok[ok] = _farkas_ok(AK, bK, E[ok], np.full(int(ok.sum()), np.inf), YE[ok])
         if not ok.all():
             return None
-        ub = np.maximum(Y, 0.0) @ bK
+        ub = np.maximum(YE, 0.0) @ bK
         hi, lo = ub[:d], -ub[d:]
         pad = _CERT_TOL * (1.0 + np.maximum(np.abs(hi), np.abs(lo)))
         proved, above, _ = _batched_dual_simplex(AK, bK, AR, bR, y0, iters, box_bounds=(hi + pad, lo - pad))
         if np.any(above):
-            return K, R[above]  # removed rows above their bound: back among the kept ones
+            return "cut", above.nonzero()[0]  # removed rows above their bound: back among the kept ones
         rest = (~proved).nonzero()[0]
         if rest.size:
             # one DAQP LP each; its multipliers are checked as Farkas certificates
-            proved[rest[_removed_by_lps(AK, bK, AR[rest], bR[rest])]] = True
+            pr, Y[rest] = _removed_by_lps(AK, bK, AR[rest], bR[rest], with_y=True)
+            proved[rest[pr]] = True
     else:
-        proved = _removed_by_lps(AK, bK, AR, bR)
+        proved, Y = _removed_by_lps(AK, bK, AR, bR, with_y=True)
     if not proved.all():
         cutting = []
         lps = RowLPs(AK, bK)
-        # without its local LPs, _removed_by_lps asked DAQP this very LP already; asking again
-        # pays only where the LP facade finishes an uncertified DAQP answer by a crossover
-        again = K.size >= max(3 * (_LOCAL_PER_DIM * d + 2), _LOCAL_MIN_ROWS) or crossover_applies(d)
+        # without its local LPs, _removed_by_lps asked DAQP this very LP already: its answer's
+        # face goes to the face LP at once (no second DAQP call); asking DAQP again pays only
+        # where the LP facade finishes an uncertified answer by a crossover
+        again = k >= max(3 * (_LOCAL_PER_DIM * d + 2), _LOCAL_MIN_ROWS) or crossover_applies(d)
         for i in (~proved).nonzero()[0]:
-            value, x, _ = lps.max(AR[i], daqp=again)
+            out = _face_lp(AR[i], AK, bK, Y[i]) if Y[i].any() else None
+            value, x, y = out if out is not None else lps.max(AR[i], daqp=again)
             if x is None:
                 return None  # the LP failed: the caller's route decides
             if value > bR[i]:
-                cutting.append(R[i])  # DAQP removed a row that cuts the set
+                cutting.append(i)  # DAQP removed a row that cuts the set
+            else:
+                # a certified optimum at most bR: y is a Farkas certificate over AK (scipy's
+                # HiGHS, the last fallback, gives none: the row keeps no certificate)
+                Y[i] = 0.0 if y is None else y
         if cutting:
-            return K, np.array(cutting)
-    return K  # increasing: K is a subsequence of the sorted nonzero() indices
+            return "cut", np.array(cutting)
+    return np.ones(r, dtype=bool), Y

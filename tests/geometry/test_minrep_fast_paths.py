@@ -307,3 +307,62 @@ def test_implied_together_composes_chains_of_certificates():
     np.testing.assert_array_equal(minrep._implied_together(G, g, thr, rows, Y, wit), [1, 2, 3])
     Y[1, 3] = 0.5  # row 2's certificate no longer reproduces its normal: rows 1 and 2 stay
     np.testing.assert_array_equal(minrep._implied_together(G, g, thr, rows, Y, wit), [3])
+
+
+@pytest.mark.parametrize("d, m", [(7, 60), (8, 90), (8, 400)])
+def test_removed_facets_in_high_dimension_are_caught_before_the_kept_rows(monkeypatch, d, m):
+    # from 7 variables on the removed rows are certified first, against every kept row: a facet
+    # DAQP removed sends the classification to the repair round before any kept row gets its
+    # certificate (no witness ray, LP or RowLPs query of the first round), and the rows kept in
+    # the end are the naive baseline's
+    A, b = random_offset_system(7700 + d + m, m, d)
+    K, _ = _kept(A, b)
+    mask = np.ones(m, dtype=int)
+    mask[K] = 0
+    mask[K[:2]] = 1
+    fake_minrep(monkeypatch, minrep, mask)
+    rounds, witnessed = [], []
+    certify, rays = minrep._certify, minrep._kept_witnessed
+    monkeypatch.setattr(minrep, "_certify", lambda *a, **k: rounds.append(k) or certify(*a, **k))
+    monkeypatch.setattr(minrep, "_kept_witnessed",
+                        lambda *a, **k: witnessed.append(rounds[-1]["repaired"]) or rays(*a, **k))
+    y0, _ = chebyshev_ball(A, b)
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    assert len(rounds) >= 2 and not rounds[0]["repaired"] and all(r["repaired"] for r in rounds[1:])
+    assert False not in witnessed  # the first round stopped at the removed rows
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+
+
+@pytest.mark.parametrize("d", [7, 8, 9])
+def test_early_certificates_leaning_on_dropped_kept_rows_are_redone(monkeypatch, d):
+    # redundant rows claimed as kept (the kept rows' LPs drop them) and the removed rows proved
+    # first against every kept row; the early certificates of some removed rows are made to lean
+    # on a claimed row (a positive multiplier on it): exactly those rows must be decided again,
+    # over the rows that stay, and the result is the naive baseline's
+    A, b = random_offset_system(7800 + d, 80, d)
+    K, R = _kept(A, b)
+    claimed = R[: R.size // 2]  # redundant rows claimed as kept
+    mask = np.ones(A.shape[0], dtype=int)
+    mask[K] = 0
+    mask[claimed] = 0
+    fake_minrep(monkeypatch, minrep, mask)
+    kept_rows = np.flatnonzero(mask == 0)
+    lean_on = int(np.searchsorted(kept_rows, claimed[0]))  # its position among the kept rows
+    calls = []
+    removed_rows = minrep._removed_rows
+
+    def spied(AK, bK, AR, bR, y0, iters):
+        out = removed_rows(AK, bK, AR, bR, y0, iters)
+        calls.append(AR.copy())
+        if len(calls) == 1 and out is not None and not isinstance(out[0], str):
+            out[1][::2, lean_on] += 1e-3  # every other certificate now leans on a dropped row
+        return out
+
+    monkeypatch.setattr(minrep, "_removed_rows", spied)
+    y0, _ = chebyshev_ball(A, b)
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+    removed = np.flatnonzero(mask == 1)
+    assert len(calls) == 2
+    np.testing.assert_array_equal(calls[0], A[removed])  # first against every kept row
+    np.testing.assert_array_equal(calls[1], A[removed[::2]])  # then only the rows leaning on it
