@@ -116,10 +116,10 @@ def _face_lp(a, G, g, y):
     Returns ``(value, x, y)`` certified by :func:`_certified`, or None.
 
     On the LPs of the 48 sliding domains of ``benchmarks/invsets.py`` whose DAQP answer failed
-    the certificate (537, 2-10 variables) it certifies 271 at 40-70 us each, against 100-150 us
-    for the crossover; DAQP itself fails on most of the others (it reports the slivers that
-    nearly parallel rows leave on the face infeasible, cycles or reaches its iteration limit),
-    measured 2026-12-24 (AMD EPYC)."""
+    the certificate (537, 2-10 variables) it certifies 269 (137 of 145 in 2-6 variables, 132 of
+    392 in 7-10) at 50-70 us each on average, against 100-150 us for the crossover; DAQP itself
+    fails on most of the others (it reports the slivers that nearly parallel rows leave on the
+    face infeasible, cycles or reaches its iteration limit), measured 2026-12-24 (AMD EPYC)."""
     m, d = G.shape
     I = np.flatnonzero(y > 0.0)
     for _ in range(_FACE_ROUNDS):
