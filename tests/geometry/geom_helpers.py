@@ -161,3 +161,25 @@ def tangent_line_depths(theta):
     a = np.where(a > t, a - 2 * np.pi, a)
     c = np.where(c < t, c + 2 * np.pi, c)
     return np.cos(t - (a + c) / 2) / np.cos((c - a) / 2) - 1
+
+
+def highs_max_tight(a, G, g):
+    """``max a . x  s.t.  G x <= g`` by scipy's HiGHS at tight tolerances (at its default 1e-7 it
+    stops up to ~1e-7 below the optimum of nearly degenerate LPs); the LP must have an optimum."""
+    res = linprog(-a, A_ub=G, b_ub=g, bounds=(None, None), method="highs",
+                  options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
+    assert res.status == 0, res.message
+    return -res.fun
+
+
+def near_parallel_lp(rng, d, m):
+    """Families of nearly parallel unit rows (as an MPI iteration leaves them), a box around them,
+    and an objective within 1e-7 of one of them: DAQP's proximal LP iterations stop inside the
+    optimal face there, with multipliers that miss a 1e-9 certificate.  ``(a, G, g)``."""
+    base = rng.standard_normal((m // 4, d))
+    G = np.vstack([base + 1e-6 * rng.standard_normal(base.shape) for _ in range(4)])
+    G = np.vstack([G, np.eye(d), -np.eye(d)])
+    G /= np.linalg.norm(G, axis=1)[:, None]
+    g = 1.0 + 0.01 * rng.random(G.shape[0])
+    a = G[0] + 1e-7 * rng.standard_normal(d)
+    return a, np.ascontiguousarray(G), g

@@ -6,23 +6,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from geom_helpers import highs_max_tight, near_parallel_lp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scipy.optimize import linprog
+from lp_helpers import near_parallel_answers
 
 import invsets.geometry.lp._daqp_backend as db
 from invsets.geometry.lp._certify import _CERT_TOL, _certified, _crossover, _polish
 
 pytestmark = pytest.mark.skipif(not db.available(), reason="DAQP not installed")
-
-
-def _highs_max(a, G, g):
-    # HiGHS at tight tolerances (at its default 1e-7 it stops up to ~1e-7 below the optimum of
-    # these nearly degenerate LPs)
-    res = linprog(-a, A_ub=G, b_ub=g, bounds=(None, None), method="highs",
-                  options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
-    assert res.status == 0, res.message
-    return -res.fun
 
 
 def _box(d):
@@ -55,37 +47,26 @@ def test_crossover_refuses_an_unbounded_direction():
     assert _crossover(np.array([1.0, 1.0]), G, np.ones(1), np.array([1.0, 0.0]), [0]) is None
 
 
-def _near_parallel_lp(rng, d, m):
-    """Rows that come in families of nearly parallel normals (as an MPI iteration leaves them),
-    and an objective within 1e-7 of one of them: DAQP's proximal LP mode stops inside the optimal
-    face there, with a multiplier residual that fails the 1e-9 certificate."""
-    base = rng.standard_normal((m // 4, d))
-    G = np.vstack([base + 1e-6 * rng.standard_normal(base.shape) for _ in range(4)])
-    G = np.vstack([G, np.eye(d), -np.eye(d)])
-    G /= np.linalg.norm(G, axis=1)[:, None]
-    g = 1.0 + 0.01 * rng.random(G.shape[0])
-    a = G[0] + 1e-7 * rng.standard_normal(d)
-    return a, np.ascontiguousarray(G), g
-
-
 @pytest.mark.parametrize("d", [4, 5, 6])
-def test_daqp_answers_finished_by_the_crossover_agree_with_highs(d):
-    rng = np.random.default_rng(1000 + d)
+def test_refused_daqp_answers_finished_by_the_crossover_agree_with_highs(d):
+    # the crossover on its own (in _daqp_max the face LP goes first and finishes many of them):
+    # from DAQP's point and active rows to a vertex, then the polish; whatever certifies is the
+    # optimum, and the facade's answer (face LP, crossover or next back end) is too
     finished = 0
-    for _ in range(40):
-        a, G, g = _near_parallel_lp(rng, d, 40)
-        lower, sense = db._one_sided(G.shape[0])
-        out = db._daqp_lp(-a, G, g, lower, sense)
+    for a, G, g, out in near_parallel_answers(1000 + d, d):
         assert out is not None
-        x, y = out
-        refused = not _certified(a, G, g, x, y, float(a @ x), _CERT_TOL)
-        res = db._daqp_max(a, G, g)
-        if res is None:
-            continue  # left to the next back end (cddlib / HiGHS), as before
-        val, xo, yo = res
-        assert _certified(a, G, g, xo, yo, val, _CERT_TOL)
-        assert val == pytest.approx(_highs_max(a, G, g), abs=1e-8)
-        finished += refused
+        x, y, refused = out
+        best = highs_max_tight(a, G, g)
+        if refused:
+            vertex = _crossover(a, G, g, x, np.flatnonzero(y > 0.0))
+            res = None if vertex is None else _polish(a, G, g, vertex[0], db._POLISH_PIVOTS * d, vertex[1])
+            if res is not None:
+                assert _certified(a, G, g, res[1], res[2], res[0], _CERT_TOL)
+                assert res[0] == pytest.approx(best, abs=1e-8)
+                finished += 1
+        facade = db._daqp_max(a, G, g)
+        if facade is not None:
+            assert facade[0] == pytest.approx(best, abs=1e-8)
     assert finished >= 5, finished  # the crossover did run and certify (not a vacuous check)
 
 
@@ -95,7 +76,7 @@ def test_no_crossover_outside_its_dimensions(monkeypatch):
     rng = np.random.default_rng(7)
     for d in (2, 3, 7, 8):
         for _ in range(10):
-            db._daqp_max(*_near_parallel_lp(rng, d, 40))
+            db._daqp_max(*near_parallel_lp(rng, d, 40))
     assert calls == []
     assert not db.crossover_applies(3) and db.crossover_applies(4) and db.crossover_applies(6)
     assert not db.crossover_applies(7)
@@ -137,7 +118,7 @@ def test_crossover_and_polish_from_any_face_point_reach_the_optimum(seed, d, k):
     res = _polish(a, G, g, B, 10 * d, Binv)
     if res is not None:
         assert _certified(a, G, g, res[1], res[2], res[0], _CERT_TOL)
-        assert res[0] == pytest.approx(_highs_max(a, G, g), abs=1e-8)
+        assert res[0] == pytest.approx(highs_max_tight(a, G, g), abs=1e-8)
 
 
 @pytest.mark.parametrize("d", [2, 3, 5, 8])
@@ -148,7 +129,7 @@ def test_max_linear_many_gives_what_max_linear_gives(d):
     from invsets.geometry.lp import count_lps, max_linear, max_linear_many
 
     rng = np.random.default_rng(500 + d)
-    a0, G, g = _near_parallel_lp(rng, d, 40)
+    a0, G, g = near_parallel_lp(rng, d, 40)
     C = np.vstack([a0, G[:6] + 1e-7 * rng.standard_normal((6, d)), rng.standard_normal((5, d))])
     with count_lps() as many:
         batch = max_linear_many(C, G, g)
@@ -157,7 +138,7 @@ def test_max_linear_many_gives_what_max_linear_gives(d):
     assert many.total == single.total  # the same LPs, the same back ends
     for c, (v1, x1), (v2, x2) in zip(C, batch, one):
         assert v1 == v2 and np.array_equal(x1, x2)
-        assert v1 == pytest.approx(_highs_max(c, G, g), abs=1e-8)
+        assert v1 == pytest.approx(highs_max_tight(c, G, g), abs=1e-8)
 
 
 def test_certified_rows_is_certified_row_by_row():

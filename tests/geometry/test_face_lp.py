@@ -6,33 +6,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from geom_helpers import highs_max_tight, near_parallel_lp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scipy.optimize import linprog
+from lp_helpers import near_parallel_answers
 
 import invsets.geometry.lp._daqp_backend as db
 from invsets.geometry.lp._certify import _CERT_TOL, _certified
 
 pytestmark = pytest.mark.skipif(not db.available(), reason="DAQP not installed")
-
-
-def _highs_max(a, G, g):
-    res = linprog(-a, A_ub=G, b_ub=g, bounds=(None, None), method="highs",
-                  options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
-    assert res.status == 0, res.message
-    return -res.fun
-
-
-def _near_parallel_lp(rng, d, m):
-    """Families of nearly parallel rows (as an MPI iteration leaves them) and an objective within
-    1e-7 of one of them: DAQP's proximal LP iterations stop inside the optimal face there."""
-    base = rng.standard_normal((m // 4, d))
-    G = np.vstack([base + 1e-6 * rng.standard_normal(base.shape) for _ in range(4)])
-    G = np.vstack([G, np.eye(d), -np.eye(d)])
-    G /= np.linalg.norm(G, axis=1)[:, None]
-    g = 1.0 + 0.01 * rng.random(G.shape[0])
-    a = G[0] + 1e-7 * rng.standard_normal(d)
-    return a, np.ascontiguousarray(G), g
 
 
 def test_face_lp_on_a_facet_of_the_cube_by_hand():
@@ -66,23 +48,17 @@ def test_face_lp_refuses_when_there_is_no_face():
 
 @pytest.mark.parametrize("d", [2, 3, 4, 5, 6, 8, 10])
 def test_refused_daqp_answers_finished_by_the_face_lp_agree_with_highs(d):
-    rng = np.random.default_rng(2000 + d)
     finished = 0
-    for _ in range(40):
-        a, G, g = _near_parallel_lp(rng, d, 40)
-        lower, sense = db._one_sided(G.shape[0])
-        out = db._daqp_lp(-a, G, g, lower, sense)
-        if out is None:
-            continue
-        x, y = out
-        if _certified(a, G, g, x, y, float(a @ x), _CERT_TOL):
-            continue  # DAQP's own answer holds: no face LP
+    for a, G, g, out in near_parallel_answers(2000 + d, d):
+        if out is None or not out[2]:
+            continue  # no answer, or DAQP's own answer holds: no face LP
+        y = out[1]
         res = db._face_lp(a, G, g, y)
         if res is None:
             continue  # left to the crossover or the next back end
         val, xo, yo = res
         assert _certified(a, G, g, xo, yo, val, _CERT_TOL)
-        assert val == pytest.approx(_highs_max(a, G, g), abs=1e-8)
+        assert val == pytest.approx(highs_max_tight(a, G, g), abs=1e-8)
         finished += 1
     assert finished >= 3, finished  # the face LP did run and certify (not a vacuous check)
 
@@ -107,10 +83,10 @@ def test_the_face_lp_goes_before_the_crossover(monkeypatch):
     monkeypatch.setattr(db, "_crossover", counted_cross)
     rng = np.random.default_rng(11)
     for _ in range(40):
-        a, G, g = _near_parallel_lp(rng, 5, 40)
+        a, G, g = near_parallel_lp(rng, 5, 40)
         res = db._daqp_max(a, G, g)
         if res is not None:
-            assert res[0] == pytest.approx(_highs_max(a, G, g), abs=1e-8)
+            assert res[0] == pytest.approx(highs_max_tight(a, G, g), abs=1e-8)
     assert calls["face_ok"] >= 3
     assert calls["crossover"] == calls["face"] - calls["face_ok"]
 
@@ -133,4 +109,4 @@ def test_face_lp_from_any_face_reaches_the_optimum_or_refuses(seed, d, k):
     if out is not None:
         val, x, yo = out
         assert _certified(a, G, g, x, yo, val, _CERT_TOL)
-        assert val == pytest.approx(_highs_max(a, G, g), abs=1e-8)
+        assert val == pytest.approx(highs_max_tight(a, G, g), abs=1e-8)
