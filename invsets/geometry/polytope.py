@@ -32,7 +32,7 @@ from ..errors import ArgumentTypeError, DimensionError, NonFiniteError, Unbounde
 from ..tolerance import Tolerance, as_tolerance
 from . import cddwrap, planar
 from .lp import solve_lp
-from .redundancy import MinimalHRep, canonical_of_facets, minimal_hrep
+from .redundancy import MinimalHRep, box_hrep, canonical_of_facets, minimal_hrep
 
 __all__ = ["Polytope"]
 
@@ -238,6 +238,10 @@ class Polytope:
     def box(cls, lo, hi) -> Polytope:
         """The axis-aligned box ``{x : lo <= x <= hi}``.
 
+        Its canonical form (:meth:`minimal`) is written without an LP: the ``2 n`` rows are its
+        facets and ``(lo + hi) / 2`` a Chebyshev centre -- unless the box is empty or so thin
+        that the tolerance makes it flat, which the general route decides (with its warning).
+
         >>> Polytope.box([-1, -1], [1, 1]).n_facets
         4
         """
@@ -248,7 +252,11 @@ class Polytope:
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
             raise NonFiniteError("box bounds must be finite; for a half-space use Polytope(A, b)")
         n = lo.size
-        return cls(np.vstack([np.eye(n), -np.eye(n)]), np.concatenate([hi, 0.0 - lo]))  # 0.0 - 0.0 is +0.0
+        P = cls(np.vstack([np.eye(n), -np.eye(n)]), np.concatenate([hi, 0.0 - lo]))  # 0.0 - 0.0 is +0.0
+        can = box_hrep(lo, hi, as_tolerance(None))  # its canonical form needs no LP
+        if can is not None:
+            P.__dict__["_canonical"] = can
+        return P
 
     @classmethod
     def empty(cls, n: int) -> Polytope:

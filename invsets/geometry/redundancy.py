@@ -484,16 +484,7 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
         Ar, br = Ar[~const] / norms[~const, None], br[~const] / norms[~const]
     # merge duplicate rows (same normal up to rounding): keep the tightest offset
     if Ar.shape[0] > 1:
-        key = np.round(Ar, 10)
-        order = np.lexsort(np.vstack([br, key.T[::-1]]))
-        key = key[order]
-        first = np.ones(order.size, dtype=bool)
-        first[1:] = np.any(key[1:] != key[:-1], axis=1)
-        if not first.all():
-            sel = order[first]
-            Ar, br = Ar[sel], br[sel]
-        else:
-            Ar, br = Ar[order], br[order]
+        Ar, br = _merged_rows(Ar, br)
     if d == 0:
         center = x0
         if np.any(br < -tol.bound(br)):
@@ -570,6 +561,36 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     Ak = Ar[keep] @ Z.T  # back to x coordinates, orthogonal to the equality normals
     bk = br[keep] + Ak @ x0
     return MinimalHRep(Ak, bk, E, e, False, x0 + Z @ y0, radius)
+
+
+def _merged_rows(Ar, br):
+    """Unit rows in the canonical order (normals rounded to 10 digits, sorted, then by offset),
+    duplicate normals merged to the tightest offset."""
+    key = np.round(Ar, 10)
+    order = np.lexsort(np.vstack([br, key.T[::-1]]))
+    key = key[order]
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = np.any(key[1:] != key[:-1], axis=1)
+    sel = order[first] if not first.all() else order
+    return Ar[sel], br[sel]
+
+
+def box_hrep(lo, hi, tol: Tolerance) -> MinimalHRep | None:
+    """The canonical form of the box ``{x : lo <= x <= hi}`` without an LP: its ``2 n`` rows are
+    its facets, in the order :func:`minimal_hrep` gives them, the centre ``(lo + hi) / 2`` (a
+    Chebyshev centre) and the radius ``min (hi - lo) / 2``.  ``None`` where the box is empty or
+    so thin that :func:`minimal_hrep`'s flat-set rule (its implicit equalities, its warning on a
+    collapse by scale) must decide."""
+    n = lo.size
+    Ar, br = _merged_rows(np.vstack([np.eye(n), -np.eye(n)]), np.concatenate([hi, 0.0 - lo]))
+    if Ar.shape[0] != 2 * n:
+        return None
+    center = 0.5 * (lo + hi)
+    radius = 0.5 * float(np.min(hi - lo))
+    floor = ROUNDING_REL * (1.0 + float(np.abs(center).max()))
+    if not radius > max(FLAT_FACTOR * tol.bound(float(np.abs(br).max())), floor):
+        return None
+    return MinimalHRep(Ar, br + 0.0, np.zeros((0, n)), np.zeros(0), False, center, radius)
 
 
 def canonical_of_facets(A, b, Ae, be) -> MinimalHRep:

@@ -254,3 +254,42 @@ def test_minimal_form_writes_no_negative_zero_offsets():
               Polytope(np.array([[1.0], [-1.0]]), np.array([2.0, -0.0]))):
         b = P.minimal().b
         assert not np.any(np.signbit(b) & (b == 0)), b
+
+
+@pytest.mark.parametrize("lo, hi", [([-1, -1], [1, 1]), ([0, 0], [2, 4]), ([-0.6] * 4, [1] * 4),
+                                    ([-1, -2, -3], [3, 2, 1]), ([5.0], [5.5]), ([-1e-3] * 3, [2e-3] * 3)])
+def test_a_box_knows_its_canonical_form_without_an_lp(lo, hi):
+    # Polytope.box writes its canonical form itself (its 2 n rows are its facets); it must be
+    # what minimal() computes from the same rows by LPs: the same rows in the same order, a
+    # Chebyshev ball of the same radius, and the centre inside with that clearance
+    from invsets.geometry.lp import count_lps
+
+    with count_lps() as c:
+        P = Polytope.box(lo, hi)
+        can = P._canon()
+    assert c.total == 0
+    Q = Polytope(P.A, P.b)  # the same rows, no canonical form attached
+    ref = Q._canon()
+    np.testing.assert_array_equal(can.A, ref.A)
+    np.testing.assert_array_equal(can.b, ref.b)
+    assert can.radius == pytest.approx(ref.radius, rel=1e-12)
+    assert np.all(can.b - can.A @ can.center >= can.radius - 1e-12)
+    assert P.minimal() is P or np.array_equal(P.minimal().A, ref.A)
+
+
+@pytest.mark.parametrize("lo, hi", [([-1e-9, -1e-9], [1e-9, 1e-9]), ([1e8, 1e8], [1e8 + 1, 1e8 + 1]),
+                                    ([0.0, 1.0], [0.0, 2.0])])
+def test_thin_or_flat_boxes_still_go_through_the_flat_set_rule(lo, hi):
+    # a box the tolerance makes flat keeps minimal_hrep's handling (implicit equalities, and the
+    # ScaleWarning where the collapse comes from the tolerance, not from the data)
+    import warnings
+
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        P = Polytope.box(lo, hi)
+        assert P.n_equalities >= 1
+    ref = Polytope(P.A, P.b)
+    with warnings.catch_warnings(record=True) as w2:
+        warnings.simplefilter("always")
+        assert ref.n_equalities == P.n_equalities
+    assert [type(x.message) for x in w] == [type(x.message) for x in w2]
