@@ -117,15 +117,21 @@ def _polish(a, G, g, basis, max_pivots, Binv=None):
             return None  # unbounded along e: not this routine's business
         t = np.maximum(g[up] - G[up] @ x, 0.0) / Ge[up]
         k = int(up[t.argmin()])
-        # row i of G_B becomes G_k: rank-one update of the inverse (Sherman-Morrison)
-        u = G[k] - G[B[i]]
-        col = Binv[:, i]
-        den = 1.0 + u @ col
-        if abs(den) < BASIS_UPDATE_MIN:
+        Binv = _replace_row(Binv, i, G[k] - G[B[i]])  # row i of G_B becomes G_k
+        if Binv is None:
             return None
-        Binv = Binv - np.outer(col, u @ Binv) / den
         B[i] = k
     return None
+
+
+def _replace_row(Binv, i, u):
+    """The inverse of a basis matrix whose row ``i`` changed by ``u``, from its inverse ``Binv``
+    (rank-one Sherman-Morrison update), or None when the new basis is nearly singular."""
+    col = Binv[:, i]
+    den = 1.0 + u @ col
+    if abs(den) < BASIS_UPDATE_MIN:
+        return None
+    return Binv - np.outer(col, u @ Binv) / den
 
 
 def _crossover(a, G, g, x, active):
@@ -189,12 +195,9 @@ def _crossover(a, G, g, x, active):
         np.divide(np.maximum(slack, 0.0), Ge, out=t, where=blocks)
         r = int(t.argmin())
         slack -= t[r] * Ge  # (the point itself is not needed: the vertex is Binv @ g[B])
-        u = G[r] - M[i]  # row i of M becomes G[r]: Sherman-Morrison update of the inverse
-        col = Binv[:, i]
-        den = 1.0 + u @ col
-        if abs(den) < BASIS_UPDATE_MIN:
+        Binv = _replace_row(Binv, i, G[r] - M[i])  # row i of M becomes G[r]
+        if Binv is None:
             return None
-        Binv = Binv - np.outer(col, u @ Binv) / den
         M[i] = G[r]
         B[i] = r
         free[r] = False

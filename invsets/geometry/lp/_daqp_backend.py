@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...tolerance import DAQP_PRIMAL_TOL
-from ._certify import _CERT_TOL, _certified, _certified_rows, _crossover, _lp_certified, _polish
+from ._certify import _CERT_TOL, _certified, _certified_rows, _crossover, _lp_certified, _min, _polish
 from ._counting import _tick
 from ._result import LPResult
 
@@ -30,6 +30,7 @@ _DAQP_MAX_ROWS = 4000
 # early and goes to the next back end instead of spending DAQP's default 10 000 iterations.
 _DAQP_LP_SETTINGS = {"primal_tol": DAQP_PRIMAL_TOL, "iter_limit": 2000}
 _DAQP_INF = 1e30  # DAQP reads bounds at or beyond +-1e30 as absent
+_DAQP_EQUALITY = 5  # DAQP's sense of an equality row: ACTIVE (1) | IMMUTABLE (4)
 
 
 def _daqp_array(x):
@@ -46,15 +47,16 @@ def available() -> bool:
     return _daqp is not None
 
 
-def _daqp_lp(c, A, bu, bl, sense):
+def _daqp_lp(c, A, bu, bl, sense, settings=None):
     """``min c . x  s.t.  bl <= A x <= bu`` by DAQP: ``(x, lam)`` when it reports an optimum, else None.
 
     ``lam`` are DAQP's multipliers (``c + A^T lam = 0``; positive on rows at their upper bound,
-    negative at the lower, free on equalities).  The caller certifies the answer."""
+    negative at the lower, free on equalities).  The caller certifies the answer.  ``settings``:
+    DAQP's settings, :data:`_DAQP_LP_SETTINGS` by default."""
     if _daqp is None:
         return None
     try:
-        x, _, flag, info = _daqp.solve(None, c, A, bu, bl, sense, **_DAQP_LP_SETTINGS)
+        x, _, flag, info = _daqp.solve(None, c, A, bu, bl, sense, **(settings or _DAQP_LP_SETTINGS))
     except Exception:  # noqa: BLE001 - any failure is settled by the caller's next back end
         return None
     _tick("daqp")
@@ -142,14 +144,10 @@ def _face_lp(a, G, g, y):
         sense[I] = _DAQP_EQUALITY
         lower = np.full(m, -_DAQP_INF)
         lower[I] = g[I]
-        try:
-            x, _, flag, info = _daqp.solve(None, p / -pn, G, g, lower, sense, **_FACE_SETTINGS)
-        except Exception:  # noqa: BLE001 - the caller's next route decides
-            return None
-        _tick("daqp")
-        if flag != 1:
-            return None
-        lam = info["lam"]
+        out = _daqp_lp(p / -pn, G, g, lower, sense, _FACE_SETTINGS)
+        if out is None:
+            return None  # the caller's next route decides
+        x, lam = out
         yy = pn * lam
         yy[I] += w
         yp = np.maximum(yy, 0.0)
@@ -160,12 +158,10 @@ def _face_lp(a, G, g, y):
     return None
 
 
-_DAQP_EQUALITY = 5  # DAQP's sense of an equality row: ACTIVE (1) | IMMUTABLE (4)
 # the face LPs above that DAQP solved took 10 iterations (median; 90 % within 32), while those it
 # does not solve run into the iteration limit at ~1 ms per 1000 iterations: a low limit
 _FACE_SETTINGS = {**_DAQP_LP_SETTINGS, "iter_limit": 100}
 _FACE_MIN_SLOPE = 1e-14  # a projected objective shorter than this (relative) is rounding
-_min = np.minimum.reduce
 
 
 def _daqp_max_many(C, G, g):
@@ -240,7 +236,7 @@ def _solve_daqp(c, A_ub, b_ub, A_eq, b_eq):
     A = _daqp_array(np.vstack([A_ub, A_eq]) if p else A_ub)
     bu = np.concatenate([b_ub, b_eq]).astype(float)
     bl = np.concatenate([np.full(m, -_DAQP_INF), b_eq]).astype(float)
-    sense = np.concatenate([np.zeros(m, dtype=np.int32), np.full(p, 5, dtype=np.int32)])
+    sense = np.concatenate([np.zeros(m, dtype=np.int32), np.full(p, _DAQP_EQUALITY, dtype=np.int32)])
     out = _daqp_lp(_daqp_array(c), A, bu, bl, sense)
     if out is None:
         return None
