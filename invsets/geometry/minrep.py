@@ -51,8 +51,9 @@ doubt.  From :data:`_EARLY_REMOVED_DIM` variables on, where that happens, the re
 certified first, against every kept row, so that a repair round wastes no kept-row certificate;
 their certificates stand afterwards unless they lean on a kept row dropped since (those rows
 are decided again over the rows that stay).  A removed row whose DAQP answer carries no
-certificate gets the face LP of that answer
-(:func:`~invsets.geometry.lp._daqp_backend._face_lp`) before one certified LP of its own.
+certificate is finished as the LP facade finishes an uncertified DAQP answer (the face LP,
+:func:`~invsets.geometry.lp._daqp_backend._face_lp`, then a crossover) before one certified LP
+of its own, without asking DAQP the same LP twice.
 
 Within the rest of the tolerance band (``max a_j y`` between ``b_j + tol.atol``
 and ``b_j + tol.bound(b_j)``) DAQP's verdict stands, either way (a line 1.1e-9
@@ -84,7 +85,8 @@ from .lp import RowLPs, _tick
 from .planar import polygon_vertices
 # DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
 from .lp._daqp_backend import _DAQP_LP_SETTINGS as _DAQP_SETTINGS
-from .lp._daqp_backend import _daqp_array, _face_lp, _one_sided, crossover_applies
+from .lp._certify import _certified
+from .lp._daqp_backend import _daqp_array, _daqp_refused, _one_sided
 
 try:
     import daqp as _daqp
@@ -422,13 +424,17 @@ def _removed_by_lps(G, g, AR, bound, with_y: bool = False):
     them; DAQP's cost grows with the rows: about 12 us at 25 rows, 55 us at 80, 230 us at 560),
     and on all rows only when that does not prove it (the local multipliers' bound is only a
     filter here: every certificate is checked in full by :func:`_farkas_ok` at the end).
-    ``with_y``: ``(proved, Y)``, with ``Y[r]`` the certificate of a proved row over ``G`` and, for
-    a row DAQP answered without a certificate, its multipliers (their support is the face where
-    DAQP stopped, for :func:`~invsets.geometry.lp._daqp_backend._face_lp`)."""
+    ``with_y``: ``(proved, Y, X, asked, full)``: ``Y[r]`` the certificate of a proved row over
+    ``G``; for the others, ``asked`` where the LP over all of ``G`` was asked of DAQP and ``full``
+    where DAQP answered it (its point ``X[r]`` and multipliers ``Y[r]``, uncertified), so that the
+    caller can finish that answer without asking DAQP the same LP again."""
     r, d = AR.shape
     proved = np.zeros(r, dtype=bool)
+    X = np.zeros((r, d))
+    asked = np.zeros(r, dtype=bool)
+    full = np.zeros(r, dtype=bool)
     if _daqp_lps is None or r == 0 or G.shape[0] == 0:
-        return (proved, np.zeros((r, G.shape[0]))) if with_y else proved
+        return (proved, np.zeros((r, G.shape[0])), X, asked, full) if with_y else proved
     m = G.shape[0]
     G = _daqp_array(G)
     g = _daqp_array(g)
@@ -462,14 +468,17 @@ def _removed_by_lps(G, g, AR, bound, with_y: bool = False):
                 lam = info["lam"]
                 Y[j, nj] = lam
         if lam is None:
+            asked[j] = True
             try:
-                _, _, flag, info = solve(None, C[j], G, g, bl, sense, **_DAQP_SETTINGS)
+                x, _, flag, info = solve(None, C[j], G, g, bl, sense, **_DAQP_SETTINGS)
             except Exception:  # noqa: BLE001 - the row is left to the LP route
                 continue
             _tick("daqp")
             if flag != 1:
                 continue
             Y[j] = info["lam"]
+            X[j] = x
+            full[j] = True
         lp_done[j] = True
         if tries >= 2 and 2 * wins < tries:
             continue  # the bases do not carry over here: one LP per row is cheaper
@@ -497,7 +506,7 @@ def _removed_by_lps(G, g, AR, bound, with_y: bool = False):
                 Y[np.ix_(done, S)] = Yp[:, ok].T
     if lp_done.any():
         proved[lp_done] = _farkas_ok(G, g, AR[lp_done], bound[lp_done], Y[lp_done])
-    return (proved, Y) if with_y else proved
+    return (proved, Y, X, asked, full) if with_y else proved
 
 
 def _farkas_ok(G, g, AR, bound, Y):
@@ -880,6 +889,9 @@ def _removed_rows(AK, bK, AR, bR, y0, iters):
     k, d = AK.shape
     r = AR.shape[0]
     Y = np.zeros((r, k))
+    X = np.zeros((r, d))
+    asked = np.zeros(r, dtype=bool)
+    full = np.zeros(r, dtype=bool)
     if _batch_pays(r, k, d):
         # a box around P_K, from 2 d certified LPs: valid rows, so a certificate may use them,
         # and a start closer to the optimum than a big box (d pivots fewer; 1.4-3x faster than
@@ -900,20 +912,24 @@ def _removed_rows(AK, bK, AR, bR, y0, iters):
         rest = (~proved).nonzero()[0]
         if rest.size:
             # one DAQP LP each; its multipliers are checked as Farkas certificates
-            pr, Y[rest] = _removed_by_lps(AK, bK, AR[rest], bR[rest], with_y=True)
+            pr, Y[rest], X[rest], asked[rest], full[rest] = _removed_by_lps(
+                AK, bK, AR[rest], bR[rest], with_y=True)
             proved[rest[pr]] = True
     else:
-        proved, Y = _removed_by_lps(AK, bK, AR, bR, with_y=True)
+        proved, Y, X, asked, full = _removed_by_lps(AK, bK, AR, bR, with_y=True)
     if not proved.all():
         cutting = []
         lps = RowLPs(AK, bK)
-        # without its local LPs, _removed_by_lps asked DAQP this very LP already: its answer's
-        # face goes to the face LP at once (no second DAQP call); asking DAQP again pays only
-        # where the LP facade finishes an uncertified answer by a crossover
-        again = k >= max(3 * (_LOCAL_PER_DIM * d + 2), _LOCAL_MIN_ROWS) or crossover_applies(d)
         for i in (~proved).nonzero()[0]:
-            out = _face_lp(AR[i], AK, bK, Y[i]) if Y[i].any() else None
-            value, x, y = out if out is not None else lps.max(AR[i], daqp=again)
+            out = None
+            if full[i]:
+                # DAQP's answer to this very LP, whose multipliers did not prove the row: its
+                # optimum if certified (the row cuts), else finished as the LP facade finishes
+                # it (face LP, crossover) -- DAQP is not asked the same LP again
+                v = float(AR[i] @ X[i])
+                out = (v, X[i], Y[i]) if _certified(AR[i], AK, bK, X[i], Y[i], v, _CERT_TOL) else \
+                    _daqp_refused(AR[i], AK, bK, X[i], Y[i])
+            value, x, y = out if out is not None else lps.max(AR[i], daqp=not asked[i])
             if x is None:
                 return None  # the LP failed: the caller's route decides
             if value > bR[i]:
