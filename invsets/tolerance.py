@@ -104,6 +104,10 @@ BASIS_UPDATE_MIN = 1e-10
 #: margin): every successor row may exceed its offset by at most this (rows of the iterate, in
 #: their own scale), on the vertices or by an LP's dual bound.
 EXACT_INVARIANCE_SLACK = 1e-12
+#: A row an MPI iteration drops as redundant is dropped "with a clear margin" when it misses the
+#: iterate by more than ``max(tol, CLEAR_MARGIN_MIN)``: such margins carry over to the later steps,
+#: so a stop with them is exact whatever the eigenvalues (invariance.mpi, invariance._exactness).
+CLEAR_MARGIN_MIN = 1e-9
 #: The dual bound of that check counts only when ``y >= 0`` solves ``y^T G = r`` to this
 #: (relative to ``|r|``): tight enough that the rounding of the bound stays below the slack.
 TIGHT_DUAL_REL = 1e-14

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.lp import max_linear_dual
-from ..tolerance import EXACT_INVARIANCE_SLACK, LP_CERT_REL, TIGHT_DUAL_REL
+from ..tolerance import CLEAR_MARGIN_MIN, EXACT_INVARIANCE_SLACK, LP_CERT_REL, TIGHT_DUAL_REL
 
 #: a dropped row counts as dropped "with a clear margin" only beyond the certificate's accuracy
 #: (LP_CERT_REL, relative) on top of the margin
@@ -21,13 +21,18 @@ _FAR_REL = 2 * LP_CERT_REL
 _NEAR_MAX = 64
 
 
+def clear_margin(tol: float) -> float:
+    """How far a dropped row must miss the iterate to count as dropped with a clear margin."""
+    return max(tol, CLEAR_MARGIN_MIN)
+
+
 class NearRows:
-    """The rows an iteration dropped without a clear margin (``cut >= -max(tol, 1e-9)``), each with
+    """The rows an iteration dropped without a clear margin (``cut >= -clear_margin(tol)``), each with
     its offset and the slack it may exceed it by; :attr:`usable` is False once the record can no
     longer prove anything (the caller's vertex check, if any, decides then)."""
 
     def __init__(self, tol: float, usable: bool = True):
-        self.margin = max(tol, 1e-9)
+        self.margin = clear_margin(tol)
         self.rows = [] if usable else None
 
     @property

@@ -11,7 +11,7 @@ from ..geometry.polytope import Polytope
 from ..geometry.redundancy import _chebyshev, central_partners, minimal_hrep
 from ..geometry.support_oracle import SupportOracle
 from ..tolerance import EXACT_INVARIANCE_SLACK, as_tolerance
-from ._exactness import NearRows
+from ._exactness import NearRows, clear_margin
 from ._mpi_info import InvariantSetInfo
 from ._spectral import steady_state_projector
 
@@ -270,12 +270,12 @@ def _mpi_float(A, X, c, tol, max_iter, contraction, unit, ev_all, unstable=(), p
                 # an exact stop is claimed only where the theory allows one: with an eigenvalue of
                 # modulus >= 1 and no contraction the set is in general not finitely determined, and a
                 # row that cuts "nothing" in floating point is an artefact of nearly parallel rows.
-                # Rows dropped with a clear margin (every cut < -max(tol, 1e-9)) are no such artefact:
+                # Rows dropped with a clear margin (every cut < -clear_margin(tol)) are no such artefact:
                 # their successors stay redundant with that margin (module docstring), so the stop is
                 # exact whatever the eigenvalues (e.g. an invariant strip along an unstable direction)
                 exact_possible = not (unit or unstable) or (contraction is not None and np.all(
                     (np.abs(np.abs(ev_all) - 1) > 1e-9) | (np.abs(ev_all - 1) <= 1e-7)))
-                exact_possible |= pruned_viol < -max(tol, 1e-9)
+                exact_possible |= pruned_viol < -clear_margin(tol)
                 if pruned_viol <= 1e-10 and not exact_possible:
                     # the set may still be exactly invariant (e.g. X itself): the rows dropped without
                     # a clear margin hold on it by tight LP certificates, or else (in low dimension)
@@ -326,6 +326,8 @@ _REDUCE_ROWS = 800
 #: set's vertices runs up to this dimension (each successor row may exceed its offset by
 #: EXACT_INVARIANCE_SLACK there); the check by LPs (_exactness.NearRows) runs in any dimension
 _VERTEX_CHECK_DIM = 4
+
+
 def _vertex_violation(A, c, G, g, P=None) -> float:
     """Largest ``G (A v + c) - g`` over the vertices ``v`` of ``{G x <= g}`` (inf if unbounded);
     ``P``: that set as a Polytope, when the caller has one (its vertices are then cached on it)."""

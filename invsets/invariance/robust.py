@@ -43,7 +43,7 @@ from ..geometry.polytope import Polytope
 from ..geometry.projection import PROJECTION_METHODS
 from ..progress import reporter
 from ..tolerance import EXACT_INVARIANCE_SLACK
-from ._exactness import NearRows
+from ._exactness import NearRows, clear_margin
 from ._mpi_float import _VERTEX_CHECK_DIM
 from .controllable import pre_set
 from .mpi import FiniteDeterminationWarning, _constraint_rows, _fmt_eigs, _marginal_and_unstable
@@ -430,7 +430,7 @@ def _mrpi_float(A, X, V, c, tol, max_iter, unit, unstable, prog=None):
                 if pruned <= _EXACT_CUT:
                     # with an eigenvalue of modulus >= 1 a cut of "zero" in floating point may be an
                     # artefact of nearly parallel rows; a clear margin, or the vertex test, settles it
-                    exact = not (unit or unstable) or pruned < -max(tol, 1e-9)
+                    exact = not (unit or unstable) or pruned < -clear_margin(tol)
                     if not exact:  # the near rows by LP duals (any dimension), else the vertices
                         exact = near.hold(G, g)
                     if not exact and n <= _VERTEX_CHECK_DIM:
