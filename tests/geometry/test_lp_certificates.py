@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from geom_helpers import highs_max_tight
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog
@@ -98,7 +99,7 @@ def test_a_stalled_criss_cross_run_is_silent_and_re_solved(monkeypatch, capfd):
     """An 88 x 7 LP from a sliding domain of benchmarks/invsets.py (random MIMO, n = 7) on which
     cddlib's criss-cross method gives up after 8000 pivots.  Called raw, cddlib writes a line to
     the C stderr; through the facade that line is gone, file descriptor 2 works again afterwards,
-    and the answer (from HiGHS) matches scipy's linprog called directly."""
+    and the answer (from HiGHS) matches scipy's HiGHS at tight tolerances."""
     import cdd
 
     a, G, g = _stall_lp()
@@ -115,7 +116,8 @@ def test_a_stalled_criss_cross_run_is_silent_and_re_solved(monkeypatch, capfd):
     os.write(2, b"fd 2 restored\n")
     err = capfd.readouterr().err
     assert err == "fd 2 restored\n"
-    ref = linprog(-a, A_ub=G, b_ub=g, bounds=[(None, None)] * a.size, method="highs")
-    assert ref.status == 0 and abs(val + ref.fun) <= 1e-9 * (1 + abs(ref.fun))
+    # (scipy's HiGHS at its default 1e-7 tolerances stops 1.5e-8 below this LP's optimum)
+    ref = highs_max_tight(a, G, g)
+    assert abs(val - ref) <= 1e-9 * (1 + abs(ref))
     assert np.all(G @ x <= g + 1e-9)
     assert c.by_backend["cdd"] == 1 and c.by_backend["cdd"] < c.total  # cddlib tried, HiGHS answered

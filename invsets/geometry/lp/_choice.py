@@ -182,6 +182,12 @@ def solve_lp(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, backend: str | No
     return res
 
 
+#: refused DAQP answers a :class:`RowLPs` finishes (face LP, crossover) before its record decides
+#: whether that is still worth it: on the near-parallel rows of 8-10-D sliding domains the face LP
+#: certifies few of them, and a warm HiGHS solve is cheaper than a failed face LP followed by it
+_ROWLPS_TRIAL = 3
+
+
 class RowLPs:
     """``max a . x  s.t.  G x <= g`` over subsets of one system's rows, one row possibly raised:
     the one-at-a-time LPs of a redundancy removal (:mod:`invsets.geometry.minrep`).
@@ -191,13 +197,20 @@ class RowLPs:
     query: a row leaves by fixing its column at 0, a raise changes its column's cost, and each
     solve starts from the previous optimal basis, cheaper than a model built per LP.  An answer
     neither certifies goes on along :func:`max_linear_dual`'s chain without DAQP (cddlib or a
-    cold highspy model, scipy's HiGHS)."""
+    cold highspy model, scipy's HiGHS).
+
+    A refused DAQP answer is finished as the facade finishes it (face LP, crossover) while that
+    works on this system: after :data:`_ROWLPS_TRIAL` tries, only if at least a third of them
+    were finished.  On the final systems of the 10-D sliding domains of ``benchmarks/invsets.py``
+    the face LP finished 0-8 of 10-36 refused answers per model, at about 200 us each, while in
+    8 variables it finished all 12 (measured 2026-12-24)."""
 
     def __init__(self, G, g):
         self.G = np.array(G, dtype=float)  # own, writable copies (DAQP refuses read-only buffers)
         self.g = np.array(g, dtype=float)
         self.live = np.ones(self.G.shape[0], dtype=bool)
         self._h = None
+        self._tried = self._finished = 0  # refused DAQP answers given to _daqp_refused, and finished
 
     def drop(self, i: int) -> None:
         """Row ``i`` leaves the system for the later queries."""
@@ -214,9 +227,16 @@ class RowLPs:
         if raise_row is not None:
             g = g.copy()
             g[np.count_nonzero(live[:raise_row])] += 1.0
-        out = _db._daqp_max(a, G, g) if daqp else None
-        if out is not None:
-            return out
+        if daqp:
+            out = _db._daqp_answer(a, G, g)
+            if out is not None and len(out) == 3:
+                return out
+            if out is not None and (self._tried < _ROWLPS_TRIAL or 3 * self._finished >= self._tried):
+                self._tried += 1
+                out = _db._daqp_refused(a, _db._daqp_array(G), _db._daqp_array(g), *out)
+                if out is not None:
+                    self._finished += 1
+                    return out
         # from here on DAQP's answer is refused: the chain goes on without asking it again
         if _hb._hs is None or not _use_highspy(a.shape[0], G.shape[0]):
             return _max_linear_dual_after_daqp(a, G, g)

@@ -71,6 +71,15 @@ def _daqp_lp(c, A, bu, bl, sense, settings=None):
 
 def _daqp_max(a, G, g):
     """``max a . x  s.t.  G x <= g`` by DAQP, certified (:func:`_certified`): ``(value, x, y)`` or None."""
+    out = _daqp_answer(a, G, g)
+    if out is None or len(out) == 3:
+        return out
+    return _daqp_refused(a, _daqp_array(G), _daqp_array(g), *out)
+
+
+def _daqp_answer(a, G, g):
+    """DAQP's answer to ``max a . x  s.t.  G x <= g``: ``(value, x, y)`` when it is certified,
+    ``(x, y)`` when it is not (for :func:`_daqp_refused`), None when DAQP has no optimum."""
     m = G.shape[0]
     if _daqp is None or m == 0 or m > _DAQP_MAX_ROWS:
         return None
@@ -84,7 +93,7 @@ def _daqp_max(a, G, g):
     val = float(a @ x)
     if _certified(a, G, g, x, y, val, _CERT_TOL):
         return val, x, y
-    return _daqp_refused(a, G, g, x, y)
+    return x, y
 
 
 def _daqp_refused(a, G, g, x, y):

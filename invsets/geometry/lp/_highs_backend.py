@@ -13,7 +13,7 @@ from scipy.optimize import linprog as _scipy_linprog
 
 from ...errors import SolverError
 from ...tolerance import HIGHS_FEAS_TOL
-from ._certify import _CERT_TOL, _certified, _lp_certified
+from ._certify import _CERT_TOL, _certified, _lp_certified, _polish
 from ._counting import _tick
 from ._quiet import silenced
 from ._result import LPResult
@@ -87,11 +87,13 @@ def _highspy_solve(h, a, G, g, live=None):
     """
     d = a.shape[0]
     h.changeRowsBounds(d, np.arange(d, dtype=np.int32), a, a)
-    try:
-        h.run()
-        ok = h.getModelStatus() == _hs.HighsModelStatus.kOptimal
-    except Exception:  # noqa: BLE001 - any solver failure is settled by the caller's fallback
-        ok = False
+    ok = _highspy_run(h)
+    if not ok and h.getModelStatus() == _hs.HighsModelStatus.kNotset:
+        # HiGHS 1.16 sometimes stops with an error before its first iteration when a model
+        # whose columns were fixed at 0 (RowLPs' dropped rows) starts from the previous basis;
+        # asked once more, it starts afresh and solves (8 of ~90 warm solves of a 238-row 10-D
+        # redundancy removal, each otherwise handed on to a cold model and scipy's HiGHS)
+        ok = _highspy_run(h)
     _tick("highspy")
     if not ok:
         return None
@@ -101,7 +103,31 @@ def _highspy_solve(h, a, G, g, live=None):
     if live is not None:
         y = y[live]
     val = float(h.getInfo().objective_function_value)
-    return (val, x, y) if _certified(a, G, g, x, y, val, _CERT_TOL) else None
+    if _certified(a, G, g, x, y, val, _CERT_TOL):
+        return val, x, y
+    # HiGHS' row duals (the maximiser) can miss primal feasibility by 1e-8..1e-5 on the
+    # near-parallel rows of MPI sets while its basis is right: the vertex of that basis, finished
+    # by a few primal simplex pivots, is certified or not on its own
+    status = np.asarray(h.getBasis().col_status, dtype=object)
+    if live is not None:
+        status = status[live]
+    basis = np.flatnonzero(status == _hs.HighsBasisStatus.kBasic)
+    if basis.size != d:
+        return None
+    return _polish(a, G, g, basis, _HIGHSPY_POLISH_PIVOTS * d)
+
+
+#: primal simplex pivots per variable that :func:`_highspy_solve` spends on HiGHS' basis
+_HIGHSPY_POLISH_PIVOTS = 2
+
+
+def _highspy_run(h) -> bool:
+    """Run the model; whether HiGHS reports an optimum (any solver exception: no)."""
+    try:
+        h.run()
+        return h.getModelStatus() == _hs.HighsModelStatus.kOptimal
+    except Exception:  # noqa: BLE001 - any solver failure is settled by the caller's fallback
+        return False
 
 
 def _highspy_fix_zero(h, idx) -> None:
