@@ -19,7 +19,8 @@ the irredundant rows ``K``; nothing it says is taken on trust:
   simplex method of :func:`_batched_dual_simplex` first), and the optima are
   checked as witness points, all at once (:func:`_witness_ok`); what is left
   gets one certified LP each (:class:`invsets.geometry.lp.RowLPs`, one warm-started model,
-  against the rows still kept, so that of two nearly equal rows one stays).  A
+  against the rows still kept, so that of two nearly equal rows one stays; until a row goes,
+  the LP is the one DAQP answered before, and that answer is finished rather than asked again).  A
   kept row is dropped only when the others imply it to the absolute tolerance
   (``max a_j y <= b_j + tol.atol``).
 * a **removed** row ``j`` is proved redundant for ``P_K`` by a Farkas
@@ -826,6 +827,7 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
         if _walk_pays(todo.size, K.size):
             wit |= _walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo])
     gone = np.zeros(0, dtype=int)  # kept rows shown implied together by their LP certificates
+    asked = {}  # kept row -> DAQP's answer (x, y) to its LP over all kept rows (raised by 1)
     if not wit.all():
         todo = (~wit).nonzero()[0]
         implied = np.zeros(K.size, dtype=bool)  # DAQP's verdict in doubt: decided one by one below
@@ -844,21 +846,25 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
             wit[jo[_witness_ok(AK, bK, jo, X[ok], tK[jo])]] = True
             left = ok & ~wit[todo]
             gone = _implied_together(AK, bK, tK, todo[left], Y[left], wit)
+            asked = {int(j): (X[r], Y[r]) for r, j in enumerate(todo) if ok[r]}
     keep = np.ones(K.size, dtype=bool)
     keep[gone] = False
     if not (wit | ~keep).all():
         # one certified LP each, against the rows still kept: of two (nearly) equal rows only one
-        # may go (one warm-started model for all of them)
+        # may go (one warm-started model for all of them); until a row goes, a row's LP is the one
+        # DAQP answered above, and that answer is finished instead of asking DAQP again
         lps = RowLPs(AK, bK)
+        same = gone.size == 0
         for i in (~keep).nonzero()[0]:
             lps.drop(i)
         for i in (~wit & keep).nonzero()[0]:
-            value, x, _ = lps.max(AK[i], raise_row=i)
+            value, x, _ = lps.max(AK[i], raise_row=i, answer=asked.get(int(i)) if same else None)
             if x is None:
                 return None
             if value <= bK[i] + tK[i]:
                 keep[i] = False  # DAQP kept a row that the rest implies
                 lps.drop(i)
+                same = False
     if R.size == 0:
         return K[keep]
     if early is not None:

@@ -155,3 +155,21 @@ def test_row_lps_keeps_finishing_when_it_pays(monkeypatch):
     for i in range(10):
         rows.max(G[i], raise_row=i)
     assert len(calls) == 10  # every refused answer finished: the record says it works
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_row_lps_takes_the_callers_daqp_answer(monkeypatch, seed):
+    # minrep's kept rows: DAQP answered the LP before (its multipliers missed the witness check);
+    # RowLPs uses that answer -- certified as it is, or finished -- and does not ask DAQP again
+    rng = np.random.default_rng(200 + seed)
+    a, G, g = near_parallel_lp(rng, 5, 40) if seed % 2 else _lp(seed, d=5, m=40)
+    lower, sense = db._one_sided(G.shape[0])
+    x, y = db._daqp_lp(-a, G, g, lower, sense)
+
+    def no_daqp(*args):
+        raise AssertionError("DAQP asked again")
+
+    monkeypatch.setattr(db, "_daqp_answer", no_daqp)
+    value, xo, yo = RowLPs(G, g).max(a, answer=(x, y))
+    assert _certified(a, G, g, xo, yo, value, _CERT_TOL)
+    assert abs(value - highs_max_tight(a, G, g)) <= 1e-8 * (1 + abs(value))

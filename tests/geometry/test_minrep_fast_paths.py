@@ -366,3 +366,36 @@ def test_early_certificates_leaning_on_dropped_kept_rows_are_redone(monkeypatch,
     assert len(calls) == 2
     np.testing.assert_array_equal(calls[0], A[removed])  # first against every kept row
     np.testing.assert_array_equal(calls[1], A[removed[::2]])  # then only the rows leaning on it
+
+
+@pytest.mark.parametrize("m", [40, 120])
+def test_no_lp_is_asked_of_daqp_twice(monkeypatch, m):
+    # kept rows whose DAQP answers prove nothing go to the one-at-a-time loop (here all of them:
+    # no certificates taken together); the loop's first LP is the one DAQP answered already, and
+    # that answer is finished, not asked for again -- and the rows are the naive baseline's
+    import daqp
+
+    A, b = random_offset_system(7600 + m, m, 5)
+    K, R = _kept(A, b)
+    mask = np.ones(m, dtype=int)
+    mask[K] = 0
+    mask[R[:4]] = 0
+    fake_minrep(monkeypatch, minrep, mask)
+    monkeypatch.setattr(minrep, "_implied_together", lambda *args: np.zeros(0, dtype=int))
+    monkeypatch.setattr(minrep, "_walk_pays", lambda r, k: False)  # more rows for the LPs
+    seen, repeated = set(), []
+    solve = daqp.solve
+
+    def counted(H, f, A_, bu, bl=None, sense=None, **kw):
+        key = (np.asarray(f).tobytes(), np.asarray(A_).tobytes(), np.asarray(bu).tobytes(),
+               None if sense is None else np.asarray(sense).tobytes())
+        if key in seen:
+            repeated.append(key)
+        seen.add(key)
+        return solve(H, f, A_, bu, bl, sense, **kw)
+
+    monkeypatch.setattr(daqp, "solve", counted)
+    y0, _ = chebyshev_ball(A, b)
+    keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
+    np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
+    assert seen and not repeated

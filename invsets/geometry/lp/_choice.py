@@ -218,17 +218,19 @@ class RowLPs:
         if self._h is not None:
             _hb._highspy_fix_zero(self._h, [i])
 
-    def max(self, a, raise_row=None, daqp: bool = True):
+    def max(self, a, raise_row=None, daqp: bool = True, answer=None):
         """``(value, x, y)`` as :func:`max_linear_dual`, over the live rows with row ``raise_row``
         (a live row, if given) raised by 1; ``y`` holds the live rows' multipliers.
-        ``daqp=False``: the caller already had DAQP's answer to this very LP refused."""
+        ``daqp=False``: the caller already had DAQP's answer to this very LP refused.
+        ``answer``: DAQP's answer ``(x, y)`` to this very LP (over the live rows), which the
+        caller has: it is used as DAQP's (certified, or finished) instead of asking again."""
         live = self.live
         G, g = self.G[live], self.g[live]
         if raise_row is not None:
             g = g.copy()
             g[np.count_nonzero(live[:raise_row])] += 1.0
         if daqp:
-            out = _db._daqp_answer(a, G, g)
+            out = _db._daqp_answer(a, G, g) if answer is None else _db._sorted_answer(a, G, g, *answer)
             if out is not None and len(out) == 3:
                 return out
             if out is not None and (self._tried < _ROWLPS_TRIAL or 3 * self._finished >= self._tried):

@@ -87,9 +87,11 @@ def _daqp_answer(a, G, g):
     g = _daqp_array(g)
     lower, sense = _one_sided(m)
     out = _daqp_lp(_daqp_array(-a), G, g, lower, sense)
-    if out is None:
-        return None
-    x, y = out
+    return None if out is None else _sorted_answer(a, G, g, *out)
+
+
+def _sorted_answer(a, G, g, x, y):
+    """A DAQP answer ``(x, y)`` to ``max a . x  s.t.  G x <= g`` in :func:`_daqp_answer`'s form."""
     val = float(a @ x)
     if _certified(a, G, g, x, y, val, _CERT_TOL):
         return val, x, y
