@@ -155,11 +155,16 @@ def _band_rows(A, b, keep_naive):
     return out
 
 
-def timed_pair(fn, ref, reps):
+def timed_pair(fn, ref, reps, middle=None):
     """``fn`` and ``ref`` run alternately ``reps`` times each; returns ``timed``'s tuple for ``fn``
-    followed by the median seconds and the last result of ``ref``."""
-    times, rtimes = [], []
-    for _ in range(reps):
+    followed by the median seconds and the last result of ``ref``.  ``middle``: a callable run
+    once after the first half of the repetitions (the naive baseline), so that ``fn``'s times
+    come from before and after it, as the load of the machine was around it; its result is
+    appended to the tuple."""
+    times, rtimes, mid = [], [], None
+    for k in range(reps):
+        if middle is not None and k == (reps + 1) // 2:
+            mid = middle()
         with count_lps() as c:
             t0 = time.perf_counter()
             out = fn()
@@ -167,8 +172,9 @@ def timed_pair(fn, ref, reps):
         t0 = time.perf_counter()
         rout = ref()
         rtimes.append(time.perf_counter() - t0)
-    return (statistics.median(times), reps, out, c.total, c.by_backend["highs"],
-            statistics.median(rtimes), rout)
+    res = (statistics.median(times), reps, out, c.total, c.by_backend["highs"],
+           statistics.median(rtimes), rout)
+    return res if middle is None else res + (mid,)
 
 
 def _match_rows(A, b, Ak, bk):
@@ -193,14 +199,16 @@ def bench_redundancy():
                 A, b = make(m, n, seed)
                 while True:
                     # toolkit and daqp.minrep alternate, repetition by repetition, so that both
-                    # see the same load (their ratio is the bar of issue 14)
+                    # see the same load (their ratio is the bar of issue 14); the naive baseline
+                    # runs between the toolkit's first and last repetitions (a slow stretch of the
+                    # machine during one block of runs shows in both)
                     Ac, bc = np.ascontiguousarray(A), np.ascontiguousarray(b)
-                    t_tk, r_tk, P, lp_tk, hi_tk, t_dq, red_mask = timed_pair(
-                        lambda: Polytope(A, b).minimal(), lambda: daqp.minrep(Ac, bc), TOOLKIT_REPS)
-                    t_bl, r_bl, keep, lp_bl, _ = timed(
-                        lambda: naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs"),
-                        BASELINE_REPS if A.shape[0] < 200 else BASELINE_REPS_LARGE,
-                    )
+                    t_tk, r_tk, P, lp_tk, hi_tk, t_dq, red_mask, naive = timed_pair(
+                        lambda: Polytope(A, b).minimal(), lambda: daqp.minrep(Ac, bc), TOOLKIT_REPS,
+                        middle=lambda: timed(
+                            lambda: naive_redundant_rows(A, b, DEFAULT_TOL, backend="highs"),
+                            BASELINE_REPS if A.shape[0] < 200 else BASELINE_REPS_LARGE))
+                    t_bl, r_bl, keep, lp_bl, _ = naive
                     diff = set(_match_rows(A, b, P.A, P.b).tolist()) ^ set(keep.tolist())
                     if not diff or not diff <= set(_band_rows(A, b, keep)):
                         break  # same rows, or a difference outside the band: checked below
@@ -421,7 +429,7 @@ def write_report(path, red, proj, info, total_s):
     w("## 1. Redundancy removal: `Polytope.minimal()` vs one HiGHS LP per row")
     w("")
     w("- toolkit: `Polytope(A, b).minimal()` on a fresh object per repetition "
-      f"(`minimal_hrep` with `DEFAULT_TOL`), {TOOLKIT_REPS} repetitions;")
+      f"(`minimal_hrep` with `DEFAULT_TOL`), {TOOLKIT_REPS} repetitions, {(TOOLKIT_REPS + 1) // 2} before the baseline's runs and the rest after them;")
     w("- baseline: `naive_redundant_rows(A, b, DEFAULT_TOL, backend=\"highs\")`: one scipy HiGHS LP "
       f"per row on the whole current system, {BASELINE_REPS} repetitions ({BASELINE_REPS_LARGE} from 200 rows on);")
     w("- `daqp.minrep` (DAQP's redundancy removal in C, one call on the same rows, 5 repetitions, alternating with the toolkit's so that both see the same load): the speed bar of issue 14 (`minimal()` within 2x of it); `minrep same rows` says whether it keeps exactly the rows of the baseline (not required);")
