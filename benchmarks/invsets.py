@@ -594,7 +594,7 @@ def write_report(path, rows, rejected, info, total_s, quick):
     below = [r for r in rows if r["ratio"] < 20.0]
     w(f"- issue 14's bars: median ratio ≥ 50x: {med:.1f}x, **{'met' if med >= 50 else 'not met'}**; no row "
       f"below 20x: {len(below)} rows below, **{'met' if not below else 'not met'}**; median cost per LP "
-      f"≤ 0.1 ms: whole call / LPs {1e3 * tk_per:.2f} ms, **{'met' if tk_per <= 1e-4 else 'not met'}** "
+      f"≤ 0.1 ms: whole call / LPs {1e3 * tk_per:.3f} ms, **{'met' if tk_per <= 1e-4 else 'not met'}** "
       f"(solver time alone {1e3 * solver_per:.3f} ms).")
     w(f"- the earlier bar (toolkit ≥ 20x faster on the thesis examples and on n = 6) is met in "
       f"{len(met)} of {len(thesis + n6)} of those rows: " + ("**met**." if len(met) == len(thesis + n6)
