@@ -827,7 +827,7 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
         if _walk_pays(todo.size, K.size):
             wit |= _walked_witnesses(AK, bK, y0, tK, todo, hb[todo], tb[todo])
     gone = np.zeros(0, dtype=int)  # kept rows shown implied together by their LP certificates
-    asked = {}  # kept row -> DAQP's answer (x, y) to its LP over all kept rows (raised by 1)
+    asked = None  # (rows, X, Y, ok): DAQP's answers to their LPs over all kept rows (own row raised)
     if not wit.all():
         todo = (~wit).nonzero()[0]
         implied = np.zeros(K.size, dtype=bool)  # DAQP's verdict in doubt: decided one by one below
@@ -846,7 +846,7 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
             wit[jo[_witness_ok(AK, bK, jo, X[ok], tK[jo])]] = True
             left = ok & ~wit[todo]
             gone = _implied_together(AK, bK, tK, todo[left], Y[left], wit)
-            asked = {int(j): (X[r], Y[r]) for r, j in enumerate(todo) if ok[r]}
+            asked = (todo, X, Y, ok)
     keep = np.ones(K.size, dtype=bool)
     keep[gone] = False
     if not (wit | ~keep).all():
@@ -855,10 +855,14 @@ def _certify(A, b, y0, slack, tol: Tolerance, kept, repaired: bool):
         # DAQP answered above, and that answer is finished instead of asking DAQP again
         lps = RowLPs(AK, bK)
         same = gone.size == 0
+        answers = {}
+        if asked is not None:
+            rows, X, Y, ok = asked
+            answers = {int(j): (X[r], Y[r]) for r, j in enumerate(rows) if ok[r]}
         for i in (~keep).nonzero()[0]:
             lps.drop(i)
         for i in (~wit & keep).nonzero()[0]:
-            value, x, _ = lps.max(AK[i], raise_row=i, answer=asked.get(int(i)) if same else None)
+            value, x, _ = lps.max(AK[i], raise_row=i, answer=answers.get(int(i)) if same else None)
             if x is None:
                 return None
             if value <= bK[i] + tK[i]:
