@@ -36,6 +36,18 @@ def _kept(A, b):
     return np.flatnonzero(red == 0), np.flatnonzero(red != 0)
 
 
+def _redundant_claimed_kept(monkeypatch, seed, m, d, count):
+    """A random-offset system whose DAQP classification (faked) keeps ``count`` redundant rows
+    besides the irredundant ones: ``(A, b)``."""
+    A, b = random_offset_system(seed, m, d)
+    K, R = _kept(A, b)
+    mask = np.ones(m, dtype=int)
+    mask[K] = 0
+    mask[R[:count]] = 0
+    fake_minrep(monkeypatch, minrep, mask)
+    return A, b
+
+
 @pytest.mark.parametrize("d, m", [(3, 120), (4, 150), (5, 200), (6, 200)])
 def test_walked_witness_rays_prove_facets(d, m):
     A, b = random_offset_system(7100 + d, m, d)
@@ -115,12 +127,7 @@ def test_a_removed_facet_is_caught_on_both_paths(monkeypatch, m):
 def test_kept_redundant_rows_are_dropped_on_both_paths(monkeypatch, m):
     # five redundant rows claimed as kept: they get no witness, their LPs show them implied, and
     # the rows left are the naive baseline's
-    A, b = random_offset_system(7500 + m, m, 4)
-    K, R = _kept(A, b)
-    mask = np.ones(m, dtype=int)
-    mask[K] = 0
-    mask[R[:5]] = 0
-    fake_minrep(monkeypatch, minrep, mask)
+    A, b = _redundant_claimed_kept(monkeypatch, 7500 + m, m, 4, 5)
     y0, _ = chebyshev_ball(A, b)
     keep = minrep.certified_minrep(A, b, y0, DEFAULT_TOL)
     np.testing.assert_array_equal(keep, naive_redundant_rows(A, b, DEFAULT_TOL))
@@ -209,12 +216,7 @@ def test_kept_redundant_rows_go_together_when_their_certificates_allow(monkeypat
     # five redundant rows claimed as kept, 40 rows: their DAQP LPs (own row raised) carry Farkas
     # certificates that lean on proved facets only, so all five go at once -- no LP one at a time
     # (the sequential loop asks RowLPs.max) -- and the rows are the naive baseline's
-    A, b = random_offset_system(7540, 40, 4)
-    K, R = _kept(A, b)
-    mask = np.ones(40, dtype=int)
-    mask[K] = 0
-    mask[R[:5]] = 0
-    fake_minrep(monkeypatch, minrep, mask)
+    A, b = _redundant_claimed_kept(monkeypatch, 7540, 40, 4, 5)
     one_by_one = []
     rmax = minrep.RowLPs.max
     monkeypatch.setattr(minrep.RowLPs, "max", lambda self, *a, **k: one_by_one.append(a) or rmax(self, *a, **k))
@@ -375,12 +377,7 @@ def test_no_lp_is_asked_of_daqp_twice(monkeypatch, m):
     # that answer is finished, not asked for again -- and the rows are the naive baseline's
     import daqp
 
-    A, b = random_offset_system(7600 + m, m, 5)
-    K, R = _kept(A, b)
-    mask = np.ones(m, dtype=int)
-    mask[K] = 0
-    mask[R[:4]] = 0
-    fake_minrep(monkeypatch, minrep, mask)
+    A, b = _redundant_claimed_kept(monkeypatch, 7600 + m, m, 5, 4)
     monkeypatch.setattr(minrep, "_implied_together", lambda *args: np.zeros(0, dtype=int))
     monkeypatch.setattr(minrep, "_walk_pays", lambda r, k: False)  # more rows for the LPs
     seen, repeated = set(), []
