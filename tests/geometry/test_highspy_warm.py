@@ -107,7 +107,7 @@ def test_the_polish_refuses_a_wrong_basis(monkeypatch):
 
     h.getBasis = bad_basis
     out = hb._highspy_solve(h, a, G, g)
-    assert out is None or abs(out[0] - highs_max_tight(a, G, g)) <= 1e-8 * (1 + abs(out[0]))
+    assert out is None  # a swapped, non-optimal basis and no pivots: no answer
 
 
 def test_row_lps_stops_finishing_refused_answers(monkeypatch):
