@@ -92,7 +92,7 @@ def test_the_polish_refuses_a_wrong_basis(monkeypatch):
     # a basis that is not optimal and cannot be finished in the pivots allowed: no answer, not a
     # wrong one
     a, G, g = _lp(3)
-    monkeypatch.setattr(hb, "_HIGHSPY_POLISH_PIVOTS", 0)
+    monkeypatch.setattr(hb, "_POLISH_PIVOTS", 0)
     h = _Proxy(hb._highspy_dual_model(G, g), shift=1e-6)
     real = h._h.getBasis
 

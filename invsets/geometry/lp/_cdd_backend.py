@@ -17,7 +17,7 @@ from __future__ import annotations
 import cdd
 import numpy as np
 
-from ._certify import _CERT_TOL, _certified, _feasible, _lp_certified, _polish
+from ._certify import _CERT_TOL, _POLISH_PIVOTS, _certified, _feasible, _lp_certified, _polish
 from ._counting import _tick
 from ._quiet import silenced
 from ._result import LPResult
@@ -138,7 +138,7 @@ def _cdd_max(a, A_ub, b_ub):
     if _certified(a, A_ub, b_ub, x, y, val, _CERT_TOL):
         return (val, x, y), None
     basis = [i for i, _ in _cdd_basis(lp, A_ub.shape[0])]
-    out = _polish(a, A_ub, b_ub, basis, 2 * n)
+    out = _polish(a, A_ub, b_ub, basis, _POLISH_PIVOTS * n)
     if out is not None:
         return out, None
     if x.shape == (n,) and _feasible(x, A_ub, b_ub, A_ub[:0], b_ub[:0]):

@@ -12,6 +12,9 @@ import numpy as np
 from ...tolerance import BASIS_UPDATE_MIN, LP_CERT_REL, PIVOT_TOL
 
 _CERT_TOL = LP_CERT_REL  # every accepted LP optimum is certified to this (_certified)
+#: pivots per variable that the callers of :func:`_polish` allow it (from cddlib's basis, after a
+#: crossover, from HiGHS' basis; the benchmark's crossover LPs needed at most 7 in 6 variables)
+_POLISH_PIVOTS = 2
 
 
 def _feasible(x, A_ub, b_ub, A_eq, b_eq) -> bool:

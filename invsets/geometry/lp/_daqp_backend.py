@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...tolerance import DAQP_PRIMAL_TOL
-from ._certify import _CERT_TOL, _certified, _certified_rows, _crossover, _lp_certified, _min, _polish
+from ._certify import _CERT_TOL, _POLISH_PIVOTS, _certified, _certified_rows, _crossover, _lp_certified, _min, _polish
 from ._counting import _tick
 from ._result import LPResult
 
@@ -220,9 +220,6 @@ def crossover_applies(n: int) -> bool:
     """Whether :func:`_daqp_max` finishes an uncertified DAQP answer in ``n`` variables by a
     crossover (so that asking DAQP again can still pay where its answer was refused once)."""
     return _CROSSOVER_DIMS[0] <= n <= _CROSSOVER_DIMS[1]
-
-
-_POLISH_PIVOTS = 2  # pivots per variable after a crossover (the LPs above needed at most 7 in 6)
 
 
 _ONE_SIDED: dict = {}  # m -> (lower bounds -inf, senses 0) of an LP with m one-sided rows

@@ -13,7 +13,7 @@ from scipy.optimize import linprog as _scipy_linprog
 
 from ...errors import SolverError
 from ...tolerance import HIGHS_FEAS_TOL
-from ._certify import _CERT_TOL, _certified, _lp_certified, _polish
+from ._certify import _CERT_TOL, _POLISH_PIVOTS, _certified, _lp_certified, _polish
 from ._counting import _tick
 from ._quiet import silenced
 from ._result import LPResult
@@ -114,11 +114,7 @@ def _highspy_solve(h, a, G, g, live=None):
     basis = np.flatnonzero(status == _hs.HighsBasisStatus.kBasic)
     if basis.size != d:
         return None
-    return _polish(a, G, g, basis, _HIGHSPY_POLISH_PIVOTS * d)
-
-
-#: primal simplex pivots per variable that :func:`_highspy_solve` spends on HiGHS' basis
-_HIGHSPY_POLISH_PIVOTS = 2
+    return _polish(a, G, g, basis, _POLISH_PIVOTS * d)
 
 
 def _highspy_run(h) -> bool:
