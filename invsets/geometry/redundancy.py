@@ -419,10 +419,22 @@ def _project_thin(Ar, br, thin, d):
     return Ay - AV @ Vt, by - AV @ c
 
 
+def _rounding_floor(y0) -> float:
+    """The rounding of a point ``y0`` (a Chebyshev centre): a ball no wider is flat whatever the
+    tolerance."""
+    return ROUNDING_REL * (1.0 + float(np.abs(y0).max(initial=0.0)))
+
+
+def _flat_bound(br, floor: float, tol: Tolerance) -> float:
+    """The largest Chebyshev radius that :func:`minimal_hrep` may take as flat for unit rows with
+    offsets ``br`` (the touching rows decide within it): a wider set is full-dimensional."""
+    return max(FLAT_FACTOR * tol.bound(float(np.abs(br).max())), floor)
+
+
 def _warn_collapse(width, flat_tol, y0, d, k):
     """:class:`~invsets.tolerance.ScaleWarning` when ``k`` thin directions of width up to ``width``
     are taken as flat although the width is above the rounding of the data."""
-    floor = ROUNDING_REL * (1.0 + float(np.abs(y0).max(initial=0.0)))
+    floor = _rounding_floor(y0)
     if width > floor:
         warnings.warn(
             f"a {d}-dimensional set {width:.3g} wide (centre at distance "
@@ -512,9 +524,9 @@ def minimal_hrep(A, b, Ae, be, tol: Tolerance, _depth: int = 0) -> MinimalHRep:
     # The centre is not unique (in a needle it can sit next to the far end), so the smallest
     # tolerance among the touching rows is used.
     slack = br - Ar @ y0
-    floor = ROUNDING_REL * (1.0 + float(np.abs(y0).max(initial=0.0)))
+    floor = _rounding_floor(y0)
     # the threshold below is at most this (|b_touch| <= max |br|): a wider ball is not flat
-    flat = radius <= max(FLAT_FACTOR * tol.bound(float(np.abs(br).max())), floor)
+    flat = radius <= _flat_bound(br, floor, tol)
     if flat:
         touch = slack <= radius + 1e-9 * (1.0 + abs(radius))
         b_touch = float(np.abs(br[touch]).min()) if np.any(touch) else 0.0
@@ -587,8 +599,7 @@ def box_hrep(lo, hi, tol: Tolerance) -> MinimalHRep | None:
         return None
     center = 0.5 * (lo + hi)
     radius = 0.5 * float(np.min(hi - lo))
-    floor = ROUNDING_REL * (1.0 + float(np.abs(center).max()))
-    if not radius > max(FLAT_FACTOR * tol.bound(float(np.abs(br).max())), floor):
+    if not radius > _flat_bound(br, _rounding_floor(center), tol):
         return None
     return MinimalHRep(Ar, br + 0.0, np.zeros((0, n)), np.zeros(0), False, center, radius)
 
