@@ -86,8 +86,7 @@ from .lp import RowLPs, _tick
 from .planar import polygon_vertices
 # DAQP's LP settings and its cached one-sided bounds: those of the LP facade (one source)
 from .lp._daqp_backend import _DAQP_LP_SETTINGS as _DAQP_SETTINGS
-from .lp._certify import _certified
-from .lp._daqp_backend import _daqp_array, _daqp_refused, _one_sided
+from .lp._daqp_backend import _daqp_array, _one_sided
 
 try:
     import daqp as _daqp
@@ -931,15 +930,11 @@ def _removed_rows(AK, bK, AR, bR, y0, iters):
         cutting = []
         lps = RowLPs(AK, bK)
         for i in (~proved).nonzero()[0]:
-            out = None
-            if full[i]:
-                # DAQP's answer to this very LP, whose multipliers did not prove the row: its
-                # optimum if certified (the row cuts), else finished as the LP facade finishes
-                # it (face LP, crossover) -- DAQP is not asked the same LP again
-                v = float(AR[i] @ X[i])
-                out = (v, X[i], Y[i]) if _certified(AR[i], AK, bK, X[i], Y[i], v, _CERT_TOL) else \
-                    _daqp_refused(AR[i], AK, bK, X[i], Y[i])
-            value, x, y = out if out is not None else lps.max(AR[i], daqp=not asked[i])
+            # where DAQP answered this very LP (its multipliers did not prove the row), that answer:
+            # its optimum if certified (the row cuts), else finished as RowLPs finishes one -- DAQP
+            # is not asked the same LP again
+            value, x, y = (lps.max(AR[i], answer=(X[i], Y[i])) if full[i]
+                           else lps.max(AR[i], daqp=not asked[i]))
             if x is None:
                 return None  # the LP failed: the caller's route decides
             if value > bR[i]:
