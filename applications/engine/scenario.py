@@ -283,7 +283,9 @@ def run_both(params: dict, steps: int = STEPS, *, workers: int = 1, repeats: int
         with ProcessPoolExecutor(max_workers=2) as ex:
             out = list(ex.map(_run_one, jobs))
         return {r.name: r for r in out}
-    repeats = max(1, int(repeats))
+    if int(repeats) < 1:
+        raise ParameterError(f"run_both: repeats must be at least 1, got {repeats!r}")
+    repeats = int(repeats)
     reps: dict[str, list[Run]] = {"MPC": [], "RHSC": []}
     for k in range(repeats):
         for job in (jobs if k % 2 == 0 else jobs[::-1]):

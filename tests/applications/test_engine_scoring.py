@@ -10,7 +10,7 @@ import pytest
 
 from applications.engine import scenario as S
 from applications.engine import scoring, tuning
-from invsets.errors import DimensionError, NonFiniteError
+from invsets.errors import DimensionError, NonFiniteError, ParameterError
 
 
 def test_statistics_by_hand():
@@ -170,6 +170,13 @@ def test_run_both_refuses_repetitions_that_differ(monkeypatch):
     monkeypatch.setattr(S, "_run_one", fake)
     with pytest.raises(RuntimeError, match="not deterministic"):
         S.run_both({"MPC": {}, "RHSC": {}}, steps=2, repeats=2)
+
+
+@pytest.mark.parametrize("repeats", [0, -1])
+def test_run_both_refuses_fewer_than_one_repetition(monkeypatch, repeats):
+    monkeypatch.setattr(S, "_run_one", lambda job, progress=None: pytest.fail("no loop may run"))
+    with pytest.raises(ParameterError, match="repeats must be at least 1"):
+        S.run_both({"MPC": {}, "RHSC": {}}, steps=2, repeats=repeats)
 
 
 def test_repeated_closed_loops_are_the_same_closed_loop(short_runs):
